@@ -1,0 +1,108 @@
+cmake_minimum_required(VERSION 3.18)
+project(seil VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(SEIL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SEIL_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(mujoco REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(PNG REQUIRED)
+find_package(GIF REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TCMALLOC REQUIRED IMPORTED_TARGET libtcmalloc_minimal)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# core: types shared by every module; depends on nothing but Eigen.
+add_library(seil_core
+  src/seil/core/action.cc
+  src/seil/core/camera_frame.cc
+  src/seil/core/error.cc
+  src/seil/core/pose.cc
+)
+target_include_directories(seil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(seil_core PUBLIC Eigen3::Eigen)
+
+# sim: MuJoCo scene, gripper, simulated depth cameras, offscreen renderer for videos.
+add_library(seil_sim
+  src/seil/sim/camera_rig.cc
+  src/seil/sim/depth_camera.cc
+  src/seil/sim/gripper.cc
+  src/seil/sim/mjcf_scene.cc
+  src/seil/sim/simulation.cc
+)
+target_link_libraries(seil_sim PUBLIC seil_core mujoco::mujoco)
+
+# render: headless OpenGL (EGL, falling back to OSMesa) pictures of a scene, for videos.
+add_library(seil_render
+  src/seil/sim/gl_context.cc
+  src/seil/sim/scene_renderer.cc
+)
+# EGL and OSMesa are dlopen'ed, not linked: MuJoCo resolves GL through whichever platform library
+# is globally visible, so the one not in use must stay out of the process (gl_context.h).
+target_include_directories(seil_render PRIVATE ${EGL_INCLUDE_DIRS} ${OSMESA_INCLUDE_DIRS})
+target_link_libraries(seil_render PUBLIC seil_core mujoco::mujoco PRIVATE ${CMAKE_DL_LIBS})
+
+# tasks: one folder per task (scene objects, reset, success, expert), the registry, rollouts.
+add_library(seil_tasks
+  src/seil/tasks/block_in_bowl/block_in_bowl.cc
+  src/seil/tasks/block_stacking/block_stacking.cc
+  src/seil/tasks/environment.cc
+  src/seil/tasks/objects.cc
+  src/seil/tasks/placement.cc
+  src/seil/tasks/registry.cc
+  src/seil/tasks/rollout.cc
+  src/seil/tasks/waypoint_expert.cc
+)
+target_link_libraries(seil_tasks PUBLIC seil_sim)
+
+# imageio: PNG and animated GIF files.
+add_library(seil_imageio
+  src/seil/imageio/gif_writer.cc
+  src/seil/imageio/png_writer.cc
+)
+target_link_libraries(seil_imageio PUBLIC seil_core PRIVATE PNG::PNG GIF::GIF)
+
+# data: demonstration files (HDF5, robomimic layout).
+add_library(seil_data
+  src/seil/data/demo_file.cc
+  src/seil/data/h5_handles.cc
+)
+# HDF5 is PUBLIC only so the data module's own test can edit files through h5_handles.h;
+# the public header (demo_file.h) does not include hdf5.h.
+target_include_directories(seil_data PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(seil_data PUBLIC seil_core nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+
+add_library(seil_apps_lib
+  apps/collect_command.cc
+  apps/inspect_command.cc
+  apps/command_common.cc
+  apps/episode_video.cc
+)
+target_include_directories(seil_apps_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
+target_link_libraries(seil_apps_lib PUBLIC seil_tasks seil_data seil_imageio seil_render CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+
+add_executable(seil apps/seil.cpp)
+# tcmalloc: page faults are very expensive on the development machine (platform-facts.md).
+target_link_libraries(seil PRIVATE seil_apps_lib PkgConfig::TCMALLOC)
+
+if(SEIL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SEIL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

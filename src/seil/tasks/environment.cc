@@ -1,0 +1,28 @@
+#include "seil/tasks/environment.h"
+
+namespace seil {
+
+Environment::Environment(std::unique_ptr<Task> task, SimulationConfig config)
+    : task_(std::move(task)), sim_(task_->scene(), task_->object_bodies(), std::move(config)) {}
+
+void Environment::reset(std::uint64_t seed) {
+  Rng rng(seed);
+  sim_.reset();
+  task_->reset(sim_, rng);
+  sim_.advance(kSettleSteps);
+  steps_ = 0;
+}
+
+StepOutcome Environment::step(const Action& action) {
+  StepOutcome outcome;
+  outcome.clipped = sim_.step(action).clipped;
+  ++steps_;
+  if (task_->success(sim_)) {
+    sim_.advance(kSuccessCheckSteps);
+    outcome.success = task_->success(sim_);
+  }
+  outcome.done = outcome.success || steps_ >= max_steps();
+  return outcome;
+}
+
+}  // namespace seil

@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test program per module file under test: seil_add_test(NAME LIBS...) builds NAME.cc.
+function(seil_add_test name)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main PkgConfig::TCMALLOC)
+  target_compile_definitions(${name} PRIVATE SEIL_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+seil_add_test(core_action_test seil_core)
+seil_add_test(core_camera_frame_test seil_core)
+seil_add_test(sim_depth_camera_test seil_tasks)
+seil_add_test(sim_gripper_test seil_tasks)
+seil_add_test(tasks_block_stacking_test seil_tasks)
+seil_add_test(tasks_block_in_bowl_test seil_tasks)
+seil_add_test(tasks_rollout_test seil_tasks)
+seil_add_test(data_demo_file_test seil_data seil_tasks)
+seil_add_test(imageio_test seil_imageio)
+seil_add_test(sim_scene_renderer_test seil_render seil_sim)
+seil_add_test(apps_cli_test seil_apps_lib)

@@ -1,0 +1,25 @@
+#pragma once
+// Small scenes shared by the simulation tests.
+#include "seil/sim/simulation.h"
+#include "seil/tasks/objects.h"
+
+namespace seil::testing {
+
+// One 5 cm cube named "cube" (object 0) on the table.
+inline Simulation cube_scene(SimulationConfig config = {}) {
+  SceneObjects objects;
+  objects.worldbody_xml = cube_mjcf("cube", 0.05, {0.8, 0.2, 0.2});
+  return Simulation(objects, {"cube"}, config);
+}
+
+// Moves the gripper by repeated steps toward `goal` with the given opening.
+inline void move_to(Simulation& sim, const Pose& goal, double p_open, int max_steps = 40) {
+  for (int i = 0; i < max_steps; ++i) {
+    const Pose p = sim.robot_state().pose;
+    sim.step(Action{p_open, goal.x - p.x, goal.y - p.y, goal.z - p.z, wrap_angle(goal.yaw - p.yaw)});
+    const Pose q = sim.robot_state().pose;
+    if ((q.position() - goal.position()).norm() < 1e-3 && std::abs(wrap_angle(q.yaw - goal.yaw)) < 0.01) return;
+  }
+}
+
+}  // namespace seil::testing
