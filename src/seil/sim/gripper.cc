@@ -34,12 +34,14 @@ std::string gripper_mjcf_body(const Pose& at) {
   const std::string pad_size = mjcf_numbers(
       {GripperGeometry::kPadHalfThickness_m, GripperGeometry::kPadHalfWidth_m, G});
   const std::string travel = mjcf_numbers({0, GripperGeometry::kMaxFingerTravel_m});
-  const std::string palm_z = mjcf_numbers({2 * G + 0.01});
+  const std::string palm_z = mjcf_numbers({GripperGeometry::kPalmCentreZ_m});
+  const std::string palm_size = mjcf_numbers(
+      {GripperGeometry::kPalmHalfX_m, GripperGeometry::kPalmHalfY_m, GripperGeometry::kPalmHalfZ_m});
   std::string xml;
   xml += "    <body name=\"gripper_target\" mocap=\"true\" pos=\"" + pos + "\" quat=\"" + quat + "\"/>\n";
   xml += "    <body name=\"gripper\" pos=\"" + pos + "\" quat=\"" + quat + "\">\n";
   xml += "      <freejoint name=\"gripper_free\"/>\n";
-  xml += "      <geom name=\"palm\" type=\"box\" size=\"0.06 0.015 0.01\" pos=\"0 0 " + palm_z +
+  xml += "      <geom name=\"palm\" type=\"box\" size=\"" + palm_size + "\" pos=\"0 0 " + palm_z +
          "\" mass=\"0.3\" rgba=\"0.25 0.25 0.3 1\"/>\n";
   xml += "      <geom name=\"wrist\" type=\"cylinder\" size=\"0.02 0.04\" pos=\"0 0 " +
          mjcf_numbers({2 * G + 0.06}) + "\" mass=\"0.1\" rgba=\"0.3 0.3 0.35 1\"/>\n";

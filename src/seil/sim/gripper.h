@@ -8,16 +8,10 @@
 #include <string>
 
 #include "seil/core/action.h"
+#include "seil/core/gripper_geometry.h"
 #include "seil/core/pose.h"
 
 namespace seil {
-
-struct GripperGeometry {
-  static constexpr double kMaxFingerTravel_m = 0.045;  // per finger: 0.09 m opening when open
-  static constexpr double kPadHalfThickness_m = 0.005;
-  static constexpr double kPadHalfWidth_m = 0.01;
-  static constexpr double kPadHalfLength_m = 0.03;  // fingers reach 0.06 m above the tips
-};
 
 // MJCF of the gripper body tree at pose `at`, and of its weld and actuators.
 std::string gripper_mjcf_body(const Pose& at);

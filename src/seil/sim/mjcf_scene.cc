@@ -28,20 +28,20 @@ std::string scene_xml(const SceneObjects& objects) {
   <size njmax="3000" nconmax="600"/>
   <visual>
     <global offwidth="640" offheight="640"/>
-    <quality shadowsize="2048"/>
+    <quality shadowsize="1024"/>
     <map znear="0.01" zfar="20"/>
   </visual>
   <default>
     <geom friction="1 0.005 0.0001" condim="4"/>
   </default>
   <asset>
-    <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.78 0.70" rgb2="0.76 0.72 0.64" width="256" height="256"/>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.80 0.76 0.68" rgb2="0.62 0.58 0.52" width="256" height="256"/>
     <material name="table" texture="grid" texrepeat="8 8"/>
 )";
   xml += objects.asset_xml;
   xml += R"(  </asset>
   <worldbody>
-    <light pos="0.45 0 1.5" dir="0 0 -1" diffuse="0.8 0.8 0.8"/>
+    <light pos="0.45 0 1.5" dir="0 0 -1" directional="true" diffuse="0.7 0.7 0.7" specular="0.1 0.1 0.1"/>
     <geom name="table" type="plane" size="1 1 0.01" material="table"/>
 )";
   xml += gripper_mjcf_body(start_pose());

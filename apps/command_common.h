@@ -1,0 +1,34 @@
+#pragma once
+// What every sub-command shares: its output folder, config.json / summary.json, progress
+// timing and a clean stop on Ctrl-C (no half-written file left posing as complete).
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "seil/sim/simulation.h"
+
+namespace seil::app {
+
+// Creates DIR (and parents); throws seil::Error if it cannot, or if it is a file.
+void prepare_out_dir(const std::string& dir);
+
+// Writes `value` to PATH atomically (PATH.partial, then rename).
+void write_json(const std::string& path, const nlohmann::json& value);
+
+// SIGINT / SIGTERM set a flag instead of killing the process; long loops call
+// throw_if_interrupted() between units of work, so destructors clean partial files up.
+void install_interrupt_handler();
+void throw_if_interrupted();
+
+class Stopwatch {
+ public:
+  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+// Every setting of a simulation, as written to config.json and to a dataset's env_args.
+nlohmann::json simulation_config_json(const SimulationConfig& config);
+
+}  // namespace seil::app

@@ -1,0 +1,32 @@
+// The seil command-line program: one thin function per sub-command (apps/*_command.h).
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "collect_command.h"
+#include "command_common.h"
+#include "inspect_command.h"
+#include "seil/core/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"seil: sample-efficient equivariant imitation learning for robot manipulation"};
+  app.require_subcommand(1);
+  seil::app::add_collect_command(app);
+  seil::app::add_inspect_command(app);
+  spdlog::set_pattern("[%H:%M:%S] %v");
+  seil::app::install_interrupt_handler();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const seil::Error& e) {
+    std::fprintf(stderr, "seil: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "seil: internal error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

@@ -1,0 +1,133 @@
+// The command line as a user meets it: outputs, summaries, and bad input.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "collect_command.h"
+#include "inspect_command.h"
+#include "seil/core/error.h"
+#include "seil/data/demo_file.h"
+
+namespace seil::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tmp_dir(const std::string& name) {
+  const std::string dir = std::string(SEIL_TEST_TMP) + "/apps_cli/" + name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Runs the seil binary; returns its exit status, and its stderr in `err`.
+int run_seil(const std::string& args, std::string* err = nullptr) {
+  const std::string err_file = std::string(SEIL_TEST_TMP) + "/apps_cli/stderr.txt";
+  const int status = std::system((std::string(SEIL_BINARY) + " " + args + " >/dev/null 2>" + err_file).c_str());
+  if (err) *err = read_bytes(err_file);
+  return WEXITSTATUS(status);
+}
+
+CollectOptions small_collect(const std::string& out, std::uint64_t seed = 5) {
+  CollectOptions o;
+  o.task = "block_stacking";
+  o.episodes = 2;
+  o.seed = seed;
+  o.out = out;
+  o.camera_resolution = 64;
+  return o;
+}
+
+TEST(Collect, WritesDemosConfigAndSummary) {
+  const std::string out = tmp_dir("collect");
+  const nlohmann::json summary = run_collect(small_collect(out));
+  EXPECT_EQ(summary["episodes"], 2);
+  for (const char* key : {"task", "episodes", "successes", "success_rate", "mean_steps", "seconds"}) {
+    EXPECT_TRUE(summary.contains(key)) << key;
+  }
+  EXPECT_EQ(read_json(out + "/summary.json"), summary);
+  const nlohmann::json config = read_json(out + "/config.json");
+  EXPECT_EQ(config["task"], "block_stacking");
+  EXPECT_EQ(config["simulation"]["cameras"][0]["resolution"], 64);
+  const DemoFileHeader header = read_demo_header(out + "/demos.h5");
+  EXPECT_EQ(header.num_demos, 2);
+  EXPECT_EQ(header.env_args["env_name"], "block_stacking");
+  EXPECT_FALSE(fs::exists(out + "/demos.h5.partial"));
+  const std::string text = describe_demo_file(out + "/demos.h5");
+  EXPECT_NE(text.find("2 demonstrations"), std::string::npos) << text;
+}
+
+TEST(Collect, SameSeedGivesByteIdenticalFileDifferentSeedDifferentStarts) {
+  const std::string a = tmp_dir("same_a"), b = tmp_dir("same_b"), c = tmp_dir("other");
+  run_collect(small_collect(a, 9));
+  run_collect(small_collect(b, 9));
+  run_collect(small_collect(c, 10));
+  EXPECT_EQ(read_bytes(a + "/demos.h5"), read_bytes(b + "/demos.h5"));
+  const Episode ea = read_demo(a + "/demos.h5", 0), ec = read_demo(c + "/demos.h5", 0);
+  EXPECT_NE(ea.observations[0].sim_state, ec.observations[0].sim_state);
+}
+
+TEST(Collect, BadOptionsFailBeforeWritingAnything) {
+  const std::string out = tmp_dir("bad") + "/never";
+  CollectOptions o = small_collect(out);
+  o.task = "block_juggling";
+  EXPECT_THROW(run_collect(o), Error);
+  o = small_collect(out);
+  o.episodes = 0;
+  EXPECT_THROW(run_collect(o), Error);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Collect, AFailedCollectKeepsTheEarlierFile) {
+  const std::string out = tmp_dir("keep");
+  run_collect(small_collect(out));
+  const std::string before = read_bytes(out + "/demos.h5");
+  CollectOptions o = small_collect(out, 77);
+  o.max_attempts = 1;  // cannot reach 2 successes: the collect fails after writing a partial file
+  EXPECT_THROW(run_collect(o), Error);
+  EXPECT_EQ(read_bytes(out + "/demos.h5"), before);
+  EXPECT_FALSE(fs::exists(out + "/demos.h5.partial"));
+}
+
+TEST(Cli, UnknownTaskIsOneLineAndNonZeroExit) {
+  std::string err;
+  EXPECT_NE(run_seil("collect --task block_juggling --out " + tmp_dir("cli") + "/x", &err), 0);
+  EXPECT_NE(err.find("block_juggling"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+}
+
+TEST(Cli, InspectOfMissingTruncatedOrForeignFileNamesTheFile) {
+  const std::string dir = tmp_dir("inspect");
+  std::string err;
+  EXPECT_NE(run_seil("inspect " + dir + "/missing.h5", &err), 0);
+  EXPECT_NE(err.find("missing.h5"), std::string::npos) << err;
+
+  run_collect(small_collect(dir + "/good"));
+  const std::string good = read_bytes(dir + "/good/demos.h5");
+  std::ofstream(dir + "/truncated.h5", std::ios::binary) << good.substr(0, good.size() / 3);
+  EXPECT_NE(run_seil("inspect " + dir + "/truncated.h5", &err), 0);
+  EXPECT_NE(err.find("truncated.h5"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+
+  std::ofstream(dir + "/text.h5") << "not a dataset\n";
+  EXPECT_NE(run_seil("inspect " + dir + "/text.h5", &err), 0);
+  EXPECT_NE(err.find("text.h5"), std::string::npos) << err;
+
+  EXPECT_EQ(run_seil("inspect " + dir + "/good/demos.h5", &err), 0) << err;
+}
+
+}  // namespace
+}  // namespace seil::app

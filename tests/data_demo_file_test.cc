@@ -1,0 +1,433 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "seil/core/action.h"
+#include "seil/core/episode.h"
+#include "seil/core/error.h"
+#include "seil/core/segment.h"
+#include "seil/data/demo_file.h"
+#include "seil/data/h5_handles.h"
+
+namespace seil {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kWidth = 16;
+constexpr int kHeight = 12;
+// Quantisation to 1e-4 m is exact to 5e-5 m; the float the reader returns adds up to half
+// a float ulp (< 1e-6 m below 6.5 m).
+constexpr double kDepthTolerance = 5e-5 + 1e-6;
+constexpr float kBeyondRangeM = 7.0f;  // past uint16's 6.5535 m: stored as no return
+
+std::string tmp_path(const std::string& name) {
+  const fs::path dir = fs::path(SEIL_TEST_TMP) / "data_demo_file";
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+
+CameraFrame make_frame(const std::string& name, int camera, int step) {
+  CameraFrame f;
+  f.name = name;
+  f.K = CameraIntrinsics{kWidth, kHeight, 20.0 + camera, 21.5 - camera, 8.25, 5.75};
+  f.X_WC = Eigen::Translation3d(0.4 + 0.1 * camera, -0.2, 0.9) *
+           Eigen::AngleAxisd(M_PI - 0.3 * camera, Eigen::Vector3d(1, 0.2 * camera, 0).normalized());
+  for (int row = 0; row < kHeight; ++row) {
+    for (int col = 0; col < kWidth; ++col) {
+      const int i = row * kWidth + col;
+      float depth = 0.5f + 0.0137f * row + 0.00913f * col + 0.0071f * step + 0.3f * camera +
+                    1e-5f * static_cast<float>((i * 7919) % 97);
+      SegmentLabel label = (col < 4) ? kSegmentTable : (row < 3 ? kSegmentGripper : kSegmentObject0 + (i + step) % 3);
+      if ((i + step) % 23 == 0) depth = 0.0f, label = kSegmentNone;  // no return
+      if (i == 5) depth = kBeyondRangeM;
+      f.depth_m.push_back(depth);
+      f.segments.push_back(label);
+    }
+  }
+  return f;
+}
+
+Episode make_episode(std::uint64_t seed, int steps, bool success, int state_size = 7) {
+  Episode e;
+  e.seed = seed;
+  e.success = success;
+  for (int t = 0; t <= steps; ++t) {
+    Observation obs;
+    obs.robot.pose = Pose{0.45 + 0.01 * t, -0.003 * t, 0.2 - 0.015 * t, 0.1 * t - 0.05 * seed};
+    obs.robot.opening = 1.0 - 0.2 * t;
+    obs.robot.holding = t % 2 == 1;
+    obs.frames = {make_frame("front", 0, t), make_frame("side", 1, t)};
+    for (int k = 0; k < state_size; ++k) obs.sim_state.push_back(std::sin(1.0 + k + 10.0 * t + seed) / 3.0);
+    e.observations.push_back(std::move(obs));
+  }
+  for (int t = 0; t < steps; ++t) {
+    e.actions.push_back(Action{t % 2 == 0 ? 1.0 : 0.25, 0.0123 - 0.001 * t, -0.02, 0.0071 * t, -0.3 + 0.1 * t});
+  }
+  return e;
+}
+
+nlohmann::json env_args() {
+  return {{"env_name", "block_stacking"}, {"env_kwargs", {{"num_objects", 2}}}, {"seil", {{"git", "test"}}}};
+}
+
+const ActionLimits kLimits{0.02, 0.39269908169872414};
+
+void write_file(const std::string& path, const std::vector<Episode>& episodes, const std::string& model_xml = "") {
+  DemoWriter writer(path, env_args(), kLimits, model_xml);
+  for (const Episode& e : episodes) writer.add(e);
+  writer.finish();
+}
+
+void expect_same_frames(const CameraFrame& want, const CameraFrame& got) {
+  EXPECT_EQ(got.name, want.name);
+  EXPECT_EQ(got.K.width, want.K.width);
+  EXPECT_EQ(got.K.height, want.K.height);
+  EXPECT_EQ(got.K.fx, want.K.fx);
+  EXPECT_EQ(got.K.fy, want.K.fy);
+  EXPECT_EQ(got.K.cx, want.K.cx);
+  EXPECT_EQ(got.K.cy, want.K.cy);
+  EXPECT_EQ(got.X_WC.matrix(), want.X_WC.matrix());
+  EXPECT_EQ(got.segments, want.segments);
+  ASSERT_EQ(got.depth_m.size(), want.depth_m.size());
+  for (std::size_t i = 0; i < want.depth_m.size(); ++i) {
+    if (want.depth_m[i] > 6.5535f) {
+      EXPECT_EQ(got.depth_m[i], 0.0f) << "pixel " << i;
+    } else {
+      EXPECT_NEAR(got.depth_m[i], want.depth_m[i], kDepthTolerance) << "pixel " << i;
+    }
+  }
+}
+
+void expect_same_episode(const Episode& want, const Episode& got) {
+  EXPECT_EQ(got.seed, want.seed);
+  EXPECT_EQ(got.success, want.success);
+  ASSERT_EQ(got.actions.size(), want.actions.size());
+  for (std::size_t t = 0; t < want.actions.size(); ++t) {
+    EXPECT_EQ(got.actions[t].p_open, want.actions[t].p_open);
+    EXPECT_EQ(got.actions[t].dx, want.actions[t].dx);
+    EXPECT_EQ(got.actions[t].dy, want.actions[t].dy);
+    EXPECT_EQ(got.actions[t].dz, want.actions[t].dz);
+    EXPECT_EQ(got.actions[t].dyaw, want.actions[t].dyaw);
+  }
+  ASSERT_EQ(got.observations.size(), want.observations.size());
+  for (std::size_t t = 0; t < want.observations.size(); ++t) {
+    SCOPED_TRACE("observation " + std::to_string(t));
+    const Observation& w = want.observations[t];
+    const Observation& g = got.observations[t];
+    EXPECT_EQ(g.robot.pose.x, w.robot.pose.x);
+    EXPECT_EQ(g.robot.pose.y, w.robot.pose.y);
+    EXPECT_EQ(g.robot.pose.z, w.robot.pose.z);
+    EXPECT_EQ(g.robot.pose.yaw, w.robot.pose.yaw);
+    EXPECT_EQ(g.robot.opening, w.robot.opening);
+    EXPECT_EQ(g.robot.holding, w.robot.holding);
+    EXPECT_EQ(g.sim_state, w.sim_state);
+    ASSERT_EQ(g.frames.size(), w.frames.size());
+    for (std::size_t c = 0; c < w.frames.size(); ++c) expect_same_frames(w.frames[c], g.frames[c]);
+  }
+}
+
+// Every dataset under node, by HDF5 path, with its stored bytes.
+void collect_datasets(const h5::Node& node, std::map<std::string, std::vector<std::uint8_t>>& out) {
+  for (const std::string& name : h5::child_names(node)) {
+    H5O_info_t info;
+    ASSERT_GE(H5Oget_info_by_name(node.id(), name.c_str(), &info, H5P_DEFAULT), 0);
+    if (info.type == H5O_TYPE_GROUP) {
+      collect_datasets(h5::open_group(node, name), out);
+    } else {
+      const h5::Dataset ds(node, name);
+      out[ds.field()] = ds.read_bytes();
+    }
+  }
+}
+
+std::map<std::string, std::vector<std::uint8_t>> all_datasets(const std::string& path) {
+  std::map<std::string, std::vector<std::uint8_t>> out;
+  collect_datasets(h5::open_file(path), out);
+  return out;
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// ---- round trip ----
+
+TEST(DemoFile, RoundTripsEverything) {
+  const std::string path = tmp_path("round_trip.h5");
+  const std::vector<Episode> episodes = {make_episode(11, 3, true), make_episode(12, 3, false)};
+  const std::string model_xml = "<mujoco>" + std::string(100000, ' ') + "</mujoco>";  // past the 64 KiB attribute limit
+  write_file(path, episodes, model_xml);
+
+  const DemoFileHeader header = read_demo_header(path);
+  EXPECT_EQ(header.num_demos, 2);
+  EXPECT_EQ(header.total_samples, 6);
+  EXPECT_EQ(header.env_args["env_name"], "block_stacking");
+  EXPECT_EQ(header.env_args["format_version"], kDemoFormatVersion);
+  EXPECT_EQ(header.env_args["type"], 1);
+  EXPECT_EQ(header.env_args["env_kwargs"]["num_objects"], 2);
+  EXPECT_EQ(header.env_args["env_kwargs"]["action_limits"]["dpos_m"], kLimits.dpos_m);
+  EXPECT_EQ(header.env_args["seil"]["git"], "test");
+
+  const std::vector<Episode> read = read_demos(path);
+  ASSERT_EQ(read.size(), episodes.size());
+  for (std::size_t i = 0; i < episodes.size(); ++i) {
+    SCOPED_TRACE("demo " + std::to_string(i));
+    expect_same_episode(episodes[i], read[i]);
+  }
+
+  ActionLimits limits{1.0, 1.0};
+  const Episode second = read_demo(path, 1, &limits);
+  EXPECT_EQ(limits.dpos_m, kLimits.dpos_m);
+  EXPECT_EQ(limits.drot_rad, kLimits.drot_rad);
+  expect_same_episode(episodes[1], second);
+  EXPECT_EQ(read_demo_model_file(path, 0), model_xml);
+}
+
+TEST(DemoFile, StoresNormalisedActionsRewardsAndDones) {
+  const std::string path = tmp_path("datasets.h5");
+  const Episode episode = make_episode(3, 3, true);
+  write_file(path, {episode});
+  const h5::Node file = h5::open_file(path);
+  const h5::Node demo = h5::open_group(file, "data/demo_0");
+
+  const auto normalized = h5::Dataset(demo, "actions").read<float>();
+  ASSERT_EQ(normalized.size(), 15u);
+  for (std::size_t t = 0; t < 3; ++t) {
+    const NormalizedAction u = normalize(episode.actions[t], kLimits);
+    for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(normalized[5 * t + k], u[k]);
+  }
+  EXPECT_EQ(h5::Dataset(demo, "rewards").read<double>(), (std::vector<double>{0, 0, 1}));
+  EXPECT_EQ(h5::Dataset(demo, "dones").read<std::int64_t>(), (std::vector<std::int64_t>{0, 0, 1}));
+  EXPECT_EQ(h5::read_attr_string(h5::open_group(demo, "obs"), "cameras"), R"(["front","side"])");
+  EXPECT_EQ(h5::Dataset(h5::open_group(demo, "final_obs"), "front_depth").shape(),
+            (std::vector<hsize_t>{1, kHeight, kWidth}));
+}
+
+TEST(DemoFile, RoundTripsEmptySimStateAndEpisodeWithoutActions) {
+  const std::string path = tmp_path("empty_state.h5");
+  const std::vector<Episode> episodes = {make_episode(5, 2, true, 0), make_episode(6, 0, false, 0)};
+  write_file(path, episodes);
+  EXPECT_EQ(read_demo_header(path).total_samples, 2);
+  const std::vector<Episode> read = read_demos(path);
+  ASSERT_EQ(read.size(), 2u);
+  expect_same_episode(episodes[0], read[0]);
+  expect_same_episode(episodes[1], read[1]);
+  EXPECT_EQ(read_demo_model_file(path, 0), "");
+}
+
+TEST(DemoFile, SameEpisodesGiveIdenticalBytes) {
+  const std::string a = tmp_path("same_a.h5");
+  const std::string b = tmp_path("same_b.h5");
+  const std::vector<Episode> episodes = {make_episode(21, 3, true), make_episode(22, 3, true)};
+  write_file(a, episodes);
+  write_file(b, episodes);
+  const auto datasets_a = all_datasets(a);
+  const auto datasets_b = all_datasets(b);
+  EXPECT_EQ(datasets_a.size(), 2u * (5 + 2 * (3 + 4)) + 2);  // per demo: 5 + obs/final_obs; 2 final states
+  EXPECT_EQ(datasets_a, datasets_b);
+  // With modification times off nothing else varies either: the files are equal.
+  EXPECT_EQ(file_bytes(a), file_bytes(b));
+}
+
+// ---- atomic writes ----
+
+TEST(DemoWriter, UnfinishedWriterRemovesPartialAndLeavesPathAlone) {
+  const std::string path = tmp_path("unfinished.h5");
+  { std::ofstream(path) << "previous contents"; }
+  {
+    DemoWriter writer(path, env_args(), kLimits);
+    writer.add(make_episode(1, 3, true));
+    EXPECT_TRUE(fs::exists(path + ".partial"));
+  }
+  EXPECT_FALSE(fs::exists(path + ".partial"));
+  EXPECT_EQ(file_bytes(path), "previous contents");
+
+  fs::remove(path);
+  try {
+    DemoWriter writer(path, env_args(), kLimits);
+    writer.add(make_episode(1, 3, true));
+    throw std::runtime_error("interrupted");
+  } catch (const std::runtime_error&) {
+  }
+  EXPECT_FALSE(fs::exists(path + ".partial"));
+  EXPECT_FALSE(fs::exists(path));
+}
+
+TEST(DemoWriter, FinishPublishesAndRejectsMisuse) {
+  const std::string path = tmp_path("finish.h5");
+  DemoWriter writer(path, env_args(), kLimits);
+  writer.add(make_episode(1, 2, true));
+  writer.finish();
+  EXPECT_TRUE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".partial"));
+  EXPECT_THROW(writer.add(make_episode(2, 2, true)), Error);
+  EXPECT_THROW(writer.finish(), Error);
+}
+
+TEST(DemoWriter, RejectsInconsistentEpisodesBeforeWriting) {
+  const std::string path = tmp_path("reject.h5");
+  DemoWriter writer(path, env_args(), kLimits);
+  Episode short_obs = make_episode(1, 3, true);
+  short_obs.observations.pop_back();
+  EXPECT_THROW(writer.add(short_obs), Error);
+  Episode moving_camera = make_episode(1, 3, true);
+  moving_camera.observations[2].frames[1].X_WC.translate(Eigen::Vector3d(0.01, 0, 0));
+  EXPECT_THROW(writer.add(moving_camera), Error);
+  Episode bad_state = make_episode(1, 3, true);
+  bad_state.observations[1].sim_state.push_back(0.0);
+  EXPECT_THROW(writer.add(bad_state), Error);
+  // Rejected episodes left nothing behind: the next one is still demo_0.
+  writer.add(make_episode(4, 3, true));
+  writer.finish();
+  EXPECT_EQ(read_demo_header(path).num_demos, 1);
+  EXPECT_EQ(read_demo(path, 0).seed, 4u);
+  EXPECT_THROW(DemoWriter(tmp_path("x.h5"), {{"env_kwargs", {}}}, kLimits), Error);  // no env_name
+}
+
+// ---- bad input ----
+
+// Runs read, expects a one-line seil::Error naming the file and the field.
+void expect_bad(const std::function<void()>& read, const std::string& path, const std::string& field,
+                const std::string& also = "") {
+  try {
+    read();
+    ADD_FAILURE() << "no error for " << field;
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    EXPECT_NE(message.find(field), std::string::npos) << message;
+    EXPECT_NE(message.find(also), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+}
+
+void expect_unreadable(const std::string& path, const std::string& field, const std::string& also = "") {
+  expect_bad([&] { read_demo_header(path); }, path, field, also);
+  expect_bad([&] { read_demo(path, 0); }, path, field, also);
+}
+
+// A good two-demo file at `name`, then edit(file) applied to it.
+std::string edited_file(const std::string& name, const std::function<void(const h5::Node&)>& edit) {
+  const std::string path = tmp_path(name);
+  write_file(path, {make_episode(1, 3, true), make_episode(2, 3, true)});
+  edit(h5::open_file(path, /*writable=*/true));
+  return path;
+}
+
+void set_env_args(const h5::Node& file, const std::string& text) {
+  h5::write_attr_string(h5::open_group(file, "data"), "env_args", text);
+}
+
+void remove_link(const h5::Node& file, const std::string& path) {
+  ASSERT_GE(H5Ldelete(file.id(), path.c_str(), H5P_DEFAULT), 0);
+}
+
+TEST(DemoFileBadInput, MissingFile) { expect_unreadable(tmp_path("does_not_exist.h5"), "", "no such file"); }
+
+TEST(DemoFileBadInput, NotHdf5) {
+  const std::string path = tmp_path("not_hdf5.h5");
+  std::ofstream(path) << "just some text, not an HDF5 file\n";
+  expect_unreadable(path, "", "not an HDF5 file");
+}
+
+TEST(DemoFileBadInput, Truncated) {
+  const std::string good = tmp_path("before_truncation.h5");
+  write_file(good, {make_episode(1, 3, true)});
+  const std::string path = tmp_path("truncated.h5");
+  std::ofstream(path, std::ios::binary) << file_bytes(good).substr(0, 1000);
+  expect_unreadable(path, "", "truncated");
+}
+
+TEST(DemoFileBadInput, MissingDataGroup) {
+  const std::string path = tmp_path("no_data.h5");
+  h5::create_group(h5::create_file(path), "other");
+  expect_unreadable(path, "field 'data'", "missing group");
+}
+
+TEST(DemoFileBadInput, MissingEnvArgs) {
+  const std::string path = tmp_path("no_env_args.h5");
+  h5::create_group(h5::create_file(path), "data");
+  expect_unreadable(path, "data/@env_args", "missing attribute");
+}
+
+TEST(DemoFileBadInput, EnvArgsNotJson) {
+  const std::string path = edited_file("env_args_not_json.h5", [](const h5::Node& f) { set_env_args(f, "{nope"); });
+  expect_unreadable(path, "data/@env_args", "not valid JSON");
+}
+
+TEST(DemoFileBadInput, EnvArgsWithoutFormatVersion) {
+  const std::string path = edited_file("no_version.h5", [](const h5::Node& f) {
+    set_env_args(f, R"({"env_name": "block_stacking", "type": 1, "env_kwargs": {}})");
+  });
+  expect_unreadable(path, "data/@env_args", "format_version");
+}
+
+TEST(DemoFileBadInput, EnvArgsWithoutEnvName) {
+  const std::string path = edited_file("no_env_name.h5", [](const h5::Node& f) {
+    set_env_args(f, R"({"format_version": 1, "type": 1, "env_kwargs": {}})");
+  });
+  expect_unreadable(path, "data/@env_args", "env_name");
+}
+
+TEST(DemoFileBadInput, WrongFormatVersion) {
+  const std::string path = edited_file("version_2.h5", [](const h5::Node& f) {
+    set_env_args(f, R"({"format_version": 2, "env_name": "block_stacking", "type": 1, "env_kwargs": {}})");
+  });
+  expect_unreadable(path, "data/@env_args", "format_version 2");
+}
+
+TEST(DemoFileBadInput, IndexOutOfRange) {
+  const std::string path = edited_file("range.h5", [](const h5::Node&) {});
+  expect_bad([&] { read_demo(path, 2); }, path, "data/demo_2", "out of range");
+  expect_bad([&] { read_demo(path, -1); }, path, "data/demo_-1", "out of range");
+}
+
+TEST(DemoFileBadInput, MissingDataset) {
+  const std::string path =
+      edited_file("no_pose.h5", [](const h5::Node& f) { remove_link(f, "data/demo_0/obs/robot_pose"); });
+  expect_bad([&] { read_demo(path, 0); }, path, "data/demo_0/obs/robot_pose", "missing dataset");
+  EXPECT_NO_THROW(read_demo(path, 1));  // the other demo is intact
+}
+
+TEST(DemoFileBadInput, WrongActionShape) {
+  const std::string path = edited_file("actions_n4.h5", [](const h5::Node& f) {
+    remove_link(f, "data/demo_0/actions");
+    h5::write_dataset<float>(h5::open_group(f, "data/demo_0"), "actions", {3, 4}, std::vector<float>(12, 0.0f));
+  });
+  expect_bad([&] { read_demo(path, 0); }, path, "data/demo_0/actions", "expected shape (N, 5), got (3, 4)");
+}
+
+TEST(DemoFileBadInput, ObservationLengthDiffersFromNumSamples) {
+  const std::string path = edited_file("opening_short.h5", [](const h5::Node& f) {
+    remove_link(f, "data/demo_1/obs/gripper_opening");
+    h5::write_dataset<double>(h5::open_group(f, "data/demo_1/obs"), "gripper_opening", {2}, {1.0, 0.5});
+  });
+  expect_bad([&] { read_demo(path, 1); }, path, "data/demo_1/obs/gripper_opening",
+             "expected shape (N,) with N = 3, got (2,)");
+}
+
+TEST(DemoFileBadInput, DepthWithoutIntrinsics) {
+  const std::string path = edited_file("no_fx.h5", [](const h5::Node& f) {
+    const h5::Dataset depth(h5::open_group(f, "data/demo_0/obs"), "side_depth");
+    ASSERT_GE(H5Adelete(depth.id(), "fx"), 0);
+  });
+  expect_bad([&] { read_demo(path, 0); }, path, "data/demo_0/obs/side_depth/@fx", "missing attribute");
+}
+
+TEST(DemoFileBadInput, TotalDisagreesWithDemos) {
+  const std::string path = edited_file(
+      "total.h5", [](const h5::Node& f) { h5::write_attr<std::int64_t>(h5::open_group(f, "data"), "total", 5); });
+  expect_unreadable(path, "data/@total", "5");
+}
+
+}  // namespace
+}  // namespace seil
