@@ -129,5 +129,18 @@ TEST(Cli, InspectOfMissingTruncatedOrForeignFileNamesTheFile) {
   EXPECT_EQ(run_seil("inspect " + dir + "/good/demos.h5", &err), 0) << err;
 }
 
+TEST(Cli, InterruptedCollectLeavesNoFilePosingAsComplete) {
+  const std::string out = tmp_dir("interrupt");
+  const std::string script = "(" + std::string(SEIL_BINARY) + " collect --task block_stacking --episodes 200 --out " +
+                             out + " >/dev/null 2>" + out + "/stderr.txt & pid=$!; sleep 2; kill -INT $pid; wait $pid;" +
+                             " echo $? > " + out + "/status.txt)";
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  EXPECT_NE(std::stoi(read_bytes(out + "/status.txt")), 0);
+  EXPECT_NE(read_bytes(out + "/stderr.txt").find("interrupted"), std::string::npos) << read_bytes(out + "/stderr.txt");
+  EXPECT_FALSE(fs::exists(out + "/demos.h5"));
+  EXPECT_FALSE(fs::exists(out + "/demos.h5.partial"));
+  EXPECT_FALSE(fs::exists(out + "/summary.json"));
+}
+
 }  // namespace
 }  // namespace seil::app

@@ -539,7 +539,7 @@ void DemoWriter::add(const Episode& episode) {
     h5::write_attr<std::int64_t>(demo, "num_samples", static_cast<std::int64_t>(n));
     h5::write_attr<std::uint64_t>(demo, "seed", episode.seed);
     h5::write_attr<std::int64_t>(demo, "success", episode.success ? 1 : 0);
-    if (!w.model_xml.empty()) h5::write_attr_string(demo, "model_file", w.model_xml);
+    if (!w.model_xml.empty()) h5::write_attr_string(demo, "model_file", w.model_xml, h5::StringKind::kVariable);
 
     std::vector<float> normalized;
     std::vector<double> metric, rewards(n, 0.0);

@@ -342,17 +342,19 @@ Handle open_attr(hid_t loc, const std::string& file, const std::string& field, c
 }  // namespace
 
 void write_attr_string(hid_t loc, const std::string& file, const std::string& field, const std::string& name,
-                       const std::string& value) {
+                       const std::string& value, StringKind kind) {
+  const bool variable = kind == StringKind::kVariable;
   Handle type(H5Tcopy(H5T_C_S1));
-  if (!type.valid() || H5Tset_size(type.get(), H5T_VARIABLE) < 0 || H5Tset_cset(type.get(), H5T_CSET_UTF8) < 0) {
+  const std::size_t size = variable ? H5T_VARIABLE : std::max<std::size_t>(1, value.size());
+  if (!type.valid() || H5Tset_size(type.get(), size) < 0 || H5Tset_cset(type.get(), H5T_CSET_UTF8) < 0 ||
+      (!variable && H5Tset_strpad(type.get(), H5T_STR_NULLPAD) < 0)) {
     throw file_error(file, attr_field_of(field, name), with_detail("cannot create string type"));
   }
   Handle space(H5Screate(H5S_SCALAR));
   Handle attr = create_attr(loc, file, field, name, type.get(), space.get());
   const char* text = value.c_str();
-  if (H5Awrite(attr.get(), type.get(), &text) < 0) {
-    throw file_error(file, attr_field_of(field, name), with_detail("cannot write attribute"));
-  }
+  const herr_t written = variable ? H5Awrite(attr.get(), type.get(), &text) : H5Awrite(attr.get(), type.get(), text);
+  if (written < 0) throw file_error(file, attr_field_of(field, name), with_detail("cannot write attribute"));
 }
 
 void write_attr_raw(hid_t loc, const std::string& file, const std::string& field, const std::string& name,

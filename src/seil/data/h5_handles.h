@@ -173,10 +173,13 @@ class Dataset {
 };
 
 // Attributes on a group or dataset (loc is its hid_t; field is its HDF5 path for messages).
-// Strings are written as variable-length UTF-8 (what h5py writes for a Python str, and free
-// of the 64 KiB attribute limit, which matters for MJCF model files).
+// Strings are fixed-length UTF-8 by default: HDF5 1.10 can crash reading a corrupted
+// variable-length string attribute, while a damaged fixed-length one reads as garbage text
+// that the JSON parser then rejects cleanly (h5py returns bytes, which json.loads takes).
+// Variable length is for values that may exceed the 64 KiB attribute limit (MJCF models).
+enum class StringKind { kFixed, kVariable };
 void write_attr_string(hid_t loc, const std::string& file, const std::string& field, const std::string& name,
-                       const std::string& value);
+                       const std::string& value, StringKind kind = StringKind::kFixed);
 void write_attr_raw(hid_t loc, const std::string& file, const std::string& field, const std::string& name,
                     hid_t file_type, hid_t memory_type, const void* data, hsize_t count, bool scalar);
 template <typename T>
@@ -210,8 +213,9 @@ std::vector<T> read_attr_array(hid_t loc, const std::string& file, const std::st
 }
 
 // Convenience overloads on a Node (its own attributes).
-inline void write_attr_string(const Node& node, const std::string& name, const std::string& value) {
-  write_attr_string(node.id(), node.file(), node.path(), name, value);
+inline void write_attr_string(const Node& node, const std::string& name, const std::string& value,
+                              StringKind kind = StringKind::kFixed) {
+  write_attr_string(node.id(), node.file(), node.path(), name, value, kind);
 }
 template <typename T>
 void write_attr(const Node& node, const std::string& name, T value) {
