@@ -69,9 +69,24 @@ add_library(seil_tasks
 )
 target_link_libraries(seil_tasks PUBLIC seil_sim)
 
+# obs: the projection Pi (cloud + robot state -> gripper-centred depth image).
+add_library(seil_obs
+  src/seil/obs/projection.cc
+)
+target_link_libraries(seil_obs PUBLIC seil_core)
+
+# augment: Transition Simulation and SO(2) rotation augmentation.
+add_library(seil_augment
+  src/seil/augment/gripper_collision.cc
+  src/seil/augment/rotation_augmentation.cc
+  src/seil/augment/transition_simulation.cc
+)
+target_link_libraries(seil_augment PUBLIC seil_core)
+
 # imageio: PNG and animated GIF files.
 add_library(seil_imageio
   src/seil/imageio/gif_writer.cc
+  src/seil/imageio/observation_picture.cc
   src/seil/imageio/png_writer.cc
 )
 target_link_libraries(seil_imageio PUBLIC seil_core PRIVATE PNG::PNG GIF::GIF)
@@ -80,11 +95,12 @@ target_link_libraries(seil_imageio PUBLIC seil_core PRIVATE PNG::PNG GIF::GIF)
 add_library(seil_data
   src/seil/data/demo_file.cc
   src/seil/data/h5_handles.cc
+  src/seil/data/training_buffer.cc
 )
 # HDF5 is PUBLIC only so the data module's own test can edit files through h5_handles.h;
 # the public header (demo_file.h) does not include hdf5.h.
 target_include_directories(seil_data PUBLIC ${HDF5_INCLUDE_DIRS})
-target_link_libraries(seil_data PUBLIC seil_core nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+target_link_libraries(seil_data PUBLIC seil_core seil_obs seil_augment nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
 
 add_library(seil_apps_lib
   apps/collect_command.cc

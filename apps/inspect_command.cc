@@ -1,11 +1,17 @@
 #include "inspect_command.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 
+#include "command_common.h"
+#include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "seil/data/training_buffer.h"
+#include "seil/imageio/observation_picture.h"
+#include "seil/imageio/png_writer.h"
 
 namespace seil::app {
 
@@ -42,11 +48,128 @@ std::string describe_demo_file(const std::string& path) {
   return text;
 }
 
+namespace {
+
+nlohmann::json action_json(const NormalizedAction& a, const ActionLimits& limits) {
+  const Action m = denormalize(a, limits);
+  return {{"normalised", {a[0], a[1], a[2], a[3], a[4]}}, {"metric", {m.p_open, m.dx, m.dy, m.dz, m.dyaw}}};
+}
+
+nlohmann::json pose_json(const Pose& p) { return {p.x, p.y, p.z, p.yaw}; }
+
+}  // namespace
+
+nlohmann::json inspect_step(const InspectStepOptions& o) {
+  const DemoFileHeader header = read_demo_header(o.data);
+  if (o.episode < 0 || o.episode >= header.num_demos) {
+    throw Error(o.data + ": --episode " + std::to_string(o.episode) + " is out of range: the file has " +
+                std::to_string(header.num_demos) + " demos");
+  }
+  ActionLimits limits;
+  const Episode episode = read_demo(o.data, o.episode, &limits);
+  if (o.step < 0 || o.step >= static_cast<int>(episode.num_steps())) {
+    throw Error(o.data + ": --step " + std::to_string(o.step) + " is out of range: demo " +
+                std::to_string(o.episode) + " has " + std::to_string(episode.num_steps()) + " steps");
+  }
+  prepare_out_dir(o.out);
+  BufferConfig config;
+  config.seed = o.seed;
+  write_json(o.out + "/config.json", {{"command", "inspect"},
+                                      {"data", o.data},
+                                      {"episode", o.episode},
+                                      {"step", o.step},
+                                      {"seed", o.seed},
+                                      {"rotations", o.rotations},
+                                      {"observation_size_px", config.observation.size_px},
+                                      {"observation_extent_m", config.observation.extent_m},
+                                      {"ts", {{"n", config.ts.breadth_n}, {"m", config.ts.depth_m},
+                                              {"sigma", config.ts.sigma}}},
+                                      {"angles_per_sample", config.rotation.angles_per_sample}});
+  const TrainingBuffer buffer({episode}, config, limits);
+
+  const int scale = 3;
+  const float max_depth = static_cast<float>(episode.observations[o.step].robot.pose.z + 0.02);
+  nlohmann::json index = nlohmann::json::array();
+  std::vector<RgbImage> samples_row, rotations_row;
+  int k = 0;
+  for (std::size_t i = 0; i < buffer.size(); ++i) {
+    const TrainingSample& s = buffer.sample(i);
+    if (s.step != o.step) continue;
+    RgbImage picture = observation_picture(s.image, scale, max_depth);
+    draw_action(&picture, s.action, s.image.holding > 0.5f);
+    char name[64];
+    if (s.origin == SampleOrigin::kExpert) {
+      std::snprintf(name, sizeof(name), "observation.png");
+    } else {
+      std::snprintf(name, sizeof(name), "ts_%02d_%s.png", k++, origin_name(s.origin));
+    }
+    write_png(o.out + "/" + name, picture);
+    samples_row.push_back(picture);
+    index.push_back({{"file", name}, {"origin", origin_name(s.origin)}, {"pose", pose_json(s.robot.pose)},
+                     {"action", action_json(s.action, limits)}});
+    if (s.origin != SampleOrigin::kExpert) continue;
+    // Rotated copies of the expert sample: a quarter turn (exact), then the sample's own angles.
+    for (int r = 0; r < o.rotations; ++r) {
+      TrainingSample turned;
+      double theta = M_PI / 2;
+      if (r == 0) {
+        turned = s;
+        turned.image = rotate_image(s.image, theta);
+        turned.action = rotate_action(s.action, theta, config.rotation.out_of_box);
+      } else {
+        const int choice = std::min(r, buffer.choices() - 1);
+        theta = buffer.angle(i, choice);
+        turned = buffer.augmented(i, choice);
+      }
+      RgbImage rotated = observation_picture(turned.image, scale, max_depth);
+      draw_action(&rotated, turned.action, turned.image.holding > 0.5f);
+      std::snprintf(name, sizeof(name), "rotated_%02d.png", r);
+      write_png(o.out + "/" + name, rotated);
+      rotations_row.push_back(rotated);
+      index.push_back({{"file", name}, {"origin", "rotated expert"}, {"angle_rad", theta},
+                       {"action", action_json(turned.action, limits)}});
+    }
+  }
+  const RgbImage top = picture_row(samples_row), bottom = picture_row(rotations_row);
+  RgbImage sheet = RgbImage::blank(std::max(top.width, bottom.width), top.height + bottom.height);
+  std::fill(sheet.rgb.begin(), sheet.rgb.end(), 255);
+  for (int r = 0; r < top.height; ++r) std::copy(top.pixel(r, 0), top.pixel(r, 0) + 3 * top.width, sheet.pixel(r, 0));
+  for (int r = 0; r < bottom.height; ++r) {
+    std::copy(bottom.pixel(r, 0), bottom.pixel(r, 0) + 3 * bottom.width, sheet.pixel(top.height + r, 0));
+  }
+  write_png(o.out + "/sheet.png", sheet);
+  write_json(o.out + "/index.json", index);
+  const nlohmann::json summary = {{"data", o.data},           {"episode", o.episode},
+                                  {"step", o.step},           {"pictures", index.size() + 1},
+                                  {"samples_of_step", samples_row.size()}};
+  write_json(o.out + "/summary.json", summary);
+  return summary;
+}
+
 void add_inspect_command(CLI::App& app) {
   auto file = std::make_shared<std::string>();
-  CLI::App* cmd = app.add_subcommand("inspect", "print a summary of a demonstration file");
-  cmd->add_option("file", *file, "demonstration file (demos.h5)")->required();
-  cmd->callback([file] { std::cout << describe_demo_file(*file); });
+  auto step = std::make_shared<InspectStepOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "inspect", "summarise a demonstration file, or (with --out) draw one step's training samples");
+  cmd->add_option("file", *file, "demonstration file (demos.h5) to summarise");
+  cmd->add_option("--data", step->data, "demonstration file whose step to draw");
+  cmd->add_option("--episode", step->episode, "demonstration index")->capture_default_str();
+  cmd->add_option("--step", step->step, "step index within the demonstration")->capture_default_str();
+  cmd->add_option("--out", step->out, "folder for the pictures");
+  cmd->add_option("--seed", step->seed, "seed of Transition Simulation and the angles")->capture_default_str();
+  cmd->add_option("--rotations", step->rotations, "rotated copies to draw")->capture_default_str();
+  cmd->callback([file, step] {
+    if (!step->out.empty()) {
+      if (step->data.empty()) step->data = *file;
+      if (step->data.empty()) throw Error("inspect --out needs --data FILE");
+      const nlohmann::json summary = inspect_step(*step);
+      std::cout << "wrote " << summary["pictures"] << " pictures of demo " << step->episode << " step " << step->step
+                << " to " << step->out << " (sheet.png shows them all)\n";
+      return;
+    }
+    if (file->empty()) throw Error("inspect needs a FILE (or --data FILE --episode E --step T --out DIR)");
+    std::cout << describe_demo_file(*file);
+  });
 }
 
 }  // namespace seil::app

@@ -1,3 +1,5 @@
 find_package(benchmark REQUIRED)
 add_executable(seil_bench_sim sim_bench.cc)
 target_link_libraries(seil_bench_sim PRIVATE seil_tasks seil_data benchmark::benchmark benchmark::benchmark_main PkgConfig::TCMALLOC)
+add_executable(seil_bench_buffer buffer_bench.cc)
+target_link_libraries(seil_bench_buffer PRIVATE seil_data seil_tasks benchmark::benchmark benchmark::benchmark_main PkgConfig::TCMALLOC)

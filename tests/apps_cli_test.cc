@@ -129,6 +129,34 @@ TEST(Cli, InspectOfMissingTruncatedOrForeignFileNamesTheFile) {
   EXPECT_EQ(run_seil("inspect " + dir + "/good/demos.h5", &err), 0) << err;
 }
 
+TEST(Inspect, DrawsTheStepsSamplesAndRejectsBadIndices) {
+  const std::string dir = tmp_dir("inspect_step");
+  run_collect(small_collect(dir + "/demos"));
+  InspectStepOptions o;
+  o.data = dir + "/demos/demos.h5";
+  o.episode = 1;
+  o.step = 2;
+  o.out = dir + "/pictures";
+  const nlohmann::json summary = inspect_step(o);
+  EXPECT_EQ(summary["samples_of_step"], 5);  // the expert pair and n = 4 TS samples
+  EXPECT_TRUE(fs::exists(o.out + "/observation.png"));
+  EXPECT_TRUE(fs::exists(o.out + "/sheet.png"));
+  int ts = 0, rotated = 0;
+  for (const auto& entry : fs::directory_iterator(o.out)) {
+    const std::string name = entry.path().filename().string();
+    ts += name.rfind("ts_", 0) == 0;
+    rotated += name.rfind("rotated_", 0) == 0;
+  }
+  EXPECT_EQ(ts, 4);
+  EXPECT_EQ(rotated, o.rotations);
+  EXPECT_EQ(read_json(o.out + "/index.json").size(), 5u + o.rotations);
+  o.episode = 2;
+  EXPECT_THROW(inspect_step(o), Error);
+  o.episode = 0;
+  o.step = 1000;
+  EXPECT_THROW(inspect_step(o), Error);
+}
+
 TEST(Cli, InterruptedCollectLeavesNoFilePosingAsComplete) {
   const std::string out = tmp_dir("interrupt");
   const std::string script = "(" + std::string(SEIL_BINARY) + " collect --task block_stacking --episodes 200 --out " +

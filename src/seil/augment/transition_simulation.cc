@@ -1,0 +1,116 @@
+#include "seil/augment/transition_simulation.h"
+
+#include <algorithm>
+#include <array>
+
+#include "seil/augment/gripper_collision.h"
+#include "seil/core/error.h"
+#include "seil/core/gripper_geometry.h"
+#include <cmath>
+
+namespace seil {
+
+TransitionSimulationConfig TransitionSimulationConfig::reference() {
+  TransitionSimulationConfig c;
+  c.validity_check = false;
+  c.data_balancing = false;
+  c.reference_trigger = true;
+  return c;
+}
+
+const char* origin_name(SampleOrigin origin) {
+  switch (origin) {
+    case SampleOrigin::kExpert: return "expert";
+    case SampleOrigin::kSimulated: return "simulated";
+    case SampleOrigin::kBalanced: return "balanced";
+  }
+  return "?";
+}
+
+TransitionSimulator::TransitionSimulator(TransitionSimulationConfig config, ActionLimits limits, Workspace workspace)
+    : config_(config), limits_(limits), workspace_(workspace) {
+  if (config.breadth_n < 0 || config.depth_m < 1 || !(config.sigma >= 0)) {
+    throw Error("transition simulation: breadth_n must be >= 0, depth_m >= 1 and sigma >= 0");
+  }
+}
+
+bool TransitionSimulator::eligible(const Episode& episode, std::size_t t) const {
+  if (config_.breadth_n == 0 || t >= episode.num_steps()) return false;
+  if (!config_.reference_trigger) return true;
+  // The reference simulates after appending transition t when t >= 2, the previous state
+  // was not holding, and the transition does not end the episode.
+  return t >= 2 && !episode.observations[t - 1].robot.holding && t + 1 < episode.num_steps();
+}
+
+std::string TransitionSimulator::invalid_reason(const PointCloud& near_cloud, const RobotState& robot,
+                                                const Pose& candidate) const {
+  if (robot.holding) return "holding";
+  if (!workspace_.contains(candidate.position())) return "workspace";
+  if (gripper_collisions(near_cloud, candidate, robot.opening) > 0) return "collision";
+  return "";
+}
+
+std::vector<SampleSpec> TransitionSimulator::simulate(const Episode& episode, std::size_t t, const PointCloud& cloud,
+                                                      Rng& rng, SimulationCounts* counts) const {
+  const Observation& s = episode.observations.at(t);
+  const Observation& s_next = episode.observations.at(t + 1);
+  const NormalizedAction a = normalize(clip_action(episode.actions.at(t), limits_), limits_);
+  std::vector<SampleSpec> out;
+  out.push_back(SampleSpec{static_cast<int>(t), s.robot, a, SampleOrigin::kExpert});
+  ++counts->expert;
+  if (!eligible(episode, t)) return out;
+
+  // Only points within reach of the simulated poses can collide with the gripper: each
+  // simulated step moves at most dpos per axis, and the gripper spans less than its
+  // palm's half diagonal around its axis and reaches the palm's top above the tips.
+  const double travel = config_.depth_m * limits_.dpos_m;
+  const double radius = travel + std::hypot(GripperGeometry::kPalmHalfX_m, GripperGeometry::kPalmHalfY_m) + 0.01;
+  const double top = s_next.robot.pose.z + travel + GripperGeometry::kPalmCentreZ_m + GripperGeometry::kPalmHalfZ_m;
+  const PointCloud near = points_near(cloud, s_next.robot.pose.position(), radius, top);
+  const double scale[4] = {limits_.dpos_m, limits_.dpos_m, limits_.dpos_m, limits_.drot_rad};
+
+  for (int j = 0; j < config_.breadth_n; ++j) {
+    Pose from = s_next.robot.pose;                        // p'
+    std::array<double, 4> inverse = {-a[1], -a[2], -a[3], -a[4]};  // a^-1 on (x, y, z, yaw)
+    for (int k = 0; k < config_.depth_m; ++k) {
+      std::array<double, 4> u;
+      for (int i = 0; i < 4; ++i) u[i] = std::clamp(inverse[i] + config_.sigma * rng.normal(), -1.0, 1.0);
+      Pose candidate{from.x + u[0] * scale[0], from.y + u[1] * scale[1], from.z + u[2] * scale[2],
+                     from.yaw + u[3] * scale[3]};
+      RobotState robot = s.robot;
+      std::string why;
+      if (config_.validity_check) {
+        why = invalid_reason(near, robot, candidate);
+      } else {
+        // The reference clips the pose and keeps the unclipped label.
+        const Eigen::Vector3d lo(workspace_.lo.x(), workspace_.lo.y(), config_.reference_min_z_m);
+        const Eigen::Vector3d p = candidate.position().cwiseMax(lo).cwiseMin(workspace_.hi);
+        candidate.x = p.x(), candidate.y = p.y(), candidate.z = p.z();
+      }
+      if (!why.empty()) {
+        ++counts->rejected;
+        if (why == "workspace") ++counts->rejected_workspace;
+        if (why == "collision") ++counts->rejected_collision;
+        if (why == "holding") ++counts->rejected_holding;
+        if (config_.data_balancing) {
+          // Algorithm 1, lines 8-11: the expert pair again, for this and the rest of the chain.
+          for (int rest = k; rest < config_.depth_m; ++rest) {
+            out.push_back(SampleSpec{static_cast<int>(t), s.robot, a, SampleOrigin::kBalanced});
+            ++counts->balanced;
+          }
+        }
+        break;  // a chain cannot continue from an invalid pose
+      }
+      robot.pose = candidate;
+      const NormalizedAction label{a[0], static_cast<float>(-u[0]), static_cast<float>(-u[1]),
+                                   static_cast<float>(-u[2]), static_cast<float>(-u[3])};
+      out.push_back(SampleSpec{static_cast<int>(t), robot, label, SampleOrigin::kSimulated, j, k});
+      ++counts->simulated;
+      from = candidate;  // depth: the next simulated state lies one noisy step before this one
+      inverse = u;
+    }
+  }
+  return out;
+}
+
+}  // namespace seil

@@ -1,0 +1,76 @@
+#pragma once
+// Transition Simulation (Algorithm 1 of the paper). From an expert transition
+// T = (s, a, s'), with s = (C, p, r): draw a~^-1 = a^-1 + eps (eps ~ N(0, sigma) on the
+// pose components, normalised units), put the gripper at p~ = p' + a~^-1 and label it with
+// a~ = (lambda, -(a~^-1)), the exact move back to p'. Depth m chains further steps back
+// from p~; breadth n restarts from p'. Only poses are simulated here: the buffer renders
+// each simulated state as Pi(C, p~) from the real step's cloud.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "seil/core/action.h"
+#include "seil/core/episode.h"
+#include "seil/core/point_cloud.h"
+#include "seil/core/pose.h"
+#include "seil/core/rng.h"
+
+namespace seil {
+
+struct TransitionSimulationConfig {
+  int breadth_n = 4;
+  int depth_m = 1;
+  double sigma = 0.4;              // noise std in normalised action units (x, y, z, yaw)
+  bool validity_check = true;      // the paper's check: in the workspace, fingers free, not holding
+  bool data_balancing = true;      // an invalid sample is replaced by a copy of the expert pair
+  bool reference_trigger = false;  // simulate only where the reference code does (t >= 2, s_{t-1} not holding, not last)
+  double reference_min_z_m = 0.08; // the reference's z clip, used when validity_check is off
+
+  // The reference code as it runs (reference-implementation.md section 4): no validity
+  // check (clipped poses kept with unchanged labels), no data balancing, its trigger.
+  static TransitionSimulationConfig reference();
+};
+
+enum class SampleOrigin : std::uint8_t { kExpert = 0, kSimulated = 1, kBalanced = 2 };
+const char* origin_name(SampleOrigin origin);
+
+// One (state, label) pair before rendering: the robot state to render the step's cloud
+// from, and the normalised action the policy should output there.
+struct SampleSpec {
+  int step = 0;          // index t of the real transition (its cloud is that of s_t)
+  RobotState robot;      // pose p~ (or p for expert and balanced copies), opening, holding
+  NormalizedAction action{};
+  SampleOrigin origin = SampleOrigin::kExpert;
+  int chain = -1;        // breadth index j of a simulated sample (-1 otherwise)
+  int depth = -1;        // depth index k of a simulated sample
+};
+
+struct SimulationCounts {
+  int expert = 0, simulated = 0, balanced = 0, rejected = 0;
+  int rejected_workspace = 0, rejected_collision = 0, rejected_holding = 0;
+};
+
+class TransitionSimulator {
+ public:
+  TransitionSimulator(TransitionSimulationConfig config, ActionLimits limits, Workspace workspace);
+
+  const TransitionSimulationConfig& config() const { return config_; }
+
+  // Whether step t of an episode is simulated at all (depends on the trigger rule).
+  bool eligible(const Episode& episode, std::size_t t) const;
+
+  // The samples of transition t: the expert pair first, then the n x m simulated (or
+  // balanced) ones. `cloud` is s_t's fused cloud; counts accumulate.
+  std::vector<SampleSpec> simulate(const Episode& episode, std::size_t t, const PointCloud& cloud, Rng& rng,
+                                   SimulationCounts* counts) const;
+
+  // Why a pose is not a valid simulated state: "" when valid.
+  std::string invalid_reason(const PointCloud& near_cloud, const RobotState& robot, const Pose& candidate) const;
+
+ private:
+  TransitionSimulationConfig config_;
+  ActionLimits limits_;
+  Workspace workspace_;
+};
+
+}  // namespace seil
