@@ -19,6 +19,7 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)
 find_package(GIF REQUIRED)
+find_package(Torch REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TCMALLOC REQUIRED IMPORTED_TARGET libtcmalloc_minimal)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
@@ -39,12 +40,13 @@ target_link_libraries(seil_core PUBLIC Eigen3::Eigen)
 # sim: MuJoCo scene, gripper, simulated depth cameras, offscreen renderer for videos.
 add_library(seil_sim
   src/seil/sim/camera_rig.cc
+  src/seil/sim/config_json.cc
   src/seil/sim/depth_camera.cc
   src/seil/sim/gripper.cc
   src/seil/sim/mjcf_scene.cc
   src/seil/sim/simulation.cc
 )
-target_link_libraries(seil_sim PUBLIC seil_core mujoco::mujoco)
+target_link_libraries(seil_sim PUBLIC seil_core mujoco::mujoco nlohmann_json::nlohmann_json)
 
 # render: headless OpenGL (EGL, falling back to OSMesa) pictures of a scene, for videos.
 add_library(seil_render
@@ -60,11 +62,13 @@ target_link_libraries(seil_render PUBLIC seil_core mujoco::mujoco PRIVATE ${CMAK
 add_library(seil_tasks
   src/seil/tasks/block_in_bowl/block_in_bowl.cc
   src/seil/tasks/block_stacking/block_stacking.cc
+  src/seil/tasks/drawer_opening/drawer_opening.cc
   src/seil/tasks/environment.cc
   src/seil/tasks/objects.cc
   src/seil/tasks/placement.cc
   src/seil/tasks/registry.cc
   src/seil/tasks/rollout.cc
+  src/seil/tasks/shoe_packing/shoe_packing.cc
   src/seil/tasks/waypoint_expert.cc
 )
 target_link_libraries(seil_tasks PUBLIC seil_sim)
@@ -102,14 +106,38 @@ add_library(seil_data
 target_include_directories(seil_data PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(seil_data PUBLIC seil_core seil_obs seil_augment nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
 
+# nn: equivariant layers and the policies (libtorch appears only in nn/, train/ and batch assembly).
+add_library(seil_nn
+  src/seil/nn/d4_layers.cc
+  src/seil/nn/equivariant_policy.cc
+  src/seil/nn/cnn_policy.cc
+  src/seil/nn/implicit_policy.cc
+  src/seil/nn/policy.cc
+)
+target_link_libraries(seil_nn PUBLIC seil_core ${TORCH_LIBRARIES})
+target_compile_options(seil_nn PUBLIC ${TORCH_CXX_FLAGS})
+
+# train: the trainer, closed-loop evaluator, checkpoints, the robot-facing policy runner.
+add_library(seil_train
+  src/seil/train/checkpoint.cc
+  src/seil/train/evaluator.cc
+  src/seil/train/policy_runner.cc
+  src/seil/train/train_config.cc
+  src/seil/train/trainer.cc
+)
+target_link_libraries(seil_train PUBLIC seil_nn seil_data seil_tasks nlohmann_json::nlohmann_json)
+
 add_library(seil_apps_lib
   apps/collect_command.cc
   apps/inspect_command.cc
   apps/command_common.cc
   apps/episode_video.cc
+  apps/eval_command.cc
+  apps/run_command.cc
+  apps/train_command.cc
 )
 target_include_directories(seil_apps_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
-target_link_libraries(seil_apps_lib PUBLIC seil_tasks seil_data seil_imageio seil_render CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+target_link_libraries(seil_apps_lib PUBLIC seil_train seil_tasks seil_data seil_imageio seil_render CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 
 add_executable(seil apps/seil.cpp)
 # tcmalloc: page faults are very expensive on the development machine (platform-facts.md).

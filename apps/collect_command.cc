@@ -9,6 +9,7 @@
 #include "episode_video.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "seil/sim/config_json.h"
 #include "seil/tasks/registry.h"
 #include "seil/tasks/rollout.h"
 

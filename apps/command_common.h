@@ -5,7 +5,6 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "seil/sim/simulation.h"
 
 namespace seil::app {
 
@@ -27,8 +26,5 @@ class Stopwatch {
  private:
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
-
-// Every setting of a simulation, as written to config.json and to a dataset's env_args.
-nlohmann::json simulation_config_json(const SimulationConfig& config);
 
 }  // namespace seil::app

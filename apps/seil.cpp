@@ -7,7 +7,10 @@
 
 #include "collect_command.h"
 #include "command_common.h"
+#include "eval_command.h"
 #include "inspect_command.h"
+#include "run_command.h"
+#include "train_command.h"
 #include "seil/core/error.h"
 
 int main(int argc, char** argv) {
@@ -15,6 +18,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   seil::app::add_collect_command(app);
   seil::app::add_inspect_command(app);
+  seil::app::add_train_command(app);
+  seil::app::add_eval_command(app);
+  seil::app::add_run_command(app);
   spdlog::set_pattern("[%H:%M:%S] %v");
   seil::app::install_interrupt_handler();
   try {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <sstream>
+#include <string>
 
 namespace seil {
 
@@ -25,6 +27,17 @@ class Rng {
   }
   double normal(double mean, double stddev) { return mean + stddev * normal(); }
   std::uint64_t next() { return engine_(); }
+
+  // The full generator state as text, to checkpoint and resume a stream exactly.
+  std::string state() const {
+    std::ostringstream out;
+    out << engine_;
+    return out.str();
+  }
+  void set_state(const std::string& state) {
+    std::istringstream in(state);
+    in >> engine_;
+  }
 
  private:
   std::mt19937_64 engine_;

@@ -76,6 +76,36 @@ void Simulation::set_object_pose(int i, const Eigen::Vector3d& p_W, const Eigen:
   mj_forward(model_.get(), data_.get());
 }
 
+void Simulation::place_fixture(int i, const Eigen::Vector3d& p_W, double yaw) {
+  const int body = object_body_.at(i);
+  const int mocap = model_->body_mocapid[body];
+  if (mocap < 0) throw Error("scene: object body " + std::to_string(body) + " is not a mocap body (a fixture)");
+  mjtNum* p = data_->mocap_pos + 3 * mocap;
+  mjtNum* q = data_->mocap_quat + 4 * mocap;
+  p[0] = p_W.x(), p[1] = p_W.y(), p[2] = p_W.z();
+  q[0] = std::cos(yaw / 2), q[1] = 0, q[2] = 0, q[3] = std::sin(yaw / 2);
+  mj_forward(model_.get(), data_.get());
+}
+
+int Simulation::scalar_joint(const std::string& joint) const {
+  const int id = mj_name2id(model_.get(), mjOBJ_JOINT, joint.c_str());
+  if (id < 0) throw Error("scene: no joint named '" + joint + "'");
+  const int type = model_->jnt_type[id];
+  if (type != mjJNT_SLIDE && type != mjJNT_HINGE) throw Error("scene: joint '" + joint + "' has more than one dof");
+  return id;
+}
+
+double Simulation::joint_position(const std::string& joint) const {
+  return data_->qpos[model_->jnt_qposadr[scalar_joint(joint)]];
+}
+
+void Simulation::set_joint_position(const std::string& joint, double q) {
+  const int id = scalar_joint(joint);
+  data_->qpos[model_->jnt_qposadr[id]] = q;
+  data_->qvel[model_->jnt_dofadr[id]] = 0;
+  mj_forward(model_.get(), data_.get());
+}
+
 Eigen::Vector3d Simulation::object_position(int i) const {
   const mjtNum* p = data_->xpos + 3 * object_body_.at(i);
   return {p[0], p[1], p[2]};

@@ -52,6 +52,14 @@ class Simulation {
   // Sets a free-floating object's pose and zeroes its velocity (no-op position for fixed bodies is an error).
   void place_object(int i, const Eigen::Vector3d& p_W, double yaw);
   void set_object_pose(int i, const Eigen::Vector3d& p_W, const Eigen::Quaterniond& q_W);
+  // Fixtures (a cabinet, a rack): objects whose root is a mocap body, so that nothing can push
+  // them, yet each episode puts them elsewhere. Their child bodies keep their joints. Throws
+  // for an object whose root is not a mocap body.
+  void place_fixture(int i, const Eigen::Vector3d& p_W, double yaw);
+  // Position of a one-dof (slide or hinge) joint, and setting it at rest, by joint name (a
+  // drawer's opening, say); both throw for an unknown or multi-dof joint.
+  double joint_position(const std::string& joint) const;
+  void set_joint_position(const std::string& joint, double q);
   Eigen::Vector3d object_position(int i) const;
   Eigen::Quaterniond object_orientation(int i) const;
   double object_yaw(int i) const;
@@ -73,6 +81,7 @@ class Simulation {
 
  private:
   bool bodies_touch(int body_a, int body_b_or_table) const;
+  int scalar_joint(const std::string& joint) const;
 
   SimulationConfig config_;
   std::string xml_;

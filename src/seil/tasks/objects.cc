@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <vector>
 
 #include "seil/sim/mjcf_scene.h"
 
@@ -11,6 +12,32 @@ namespace {
 std::string rgba_attr(const Rgba& c) { return mjcf_numbers({c.r, c.g, c.b, c.a}); }
 
 std::string quat_attr(const Eigen::Quaterniond& q) { return mjcf_numbers({q.w(), q.x(), q.y(), q.z()}); }
+
+std::string vec_attr(const Eigen::Vector3d& v) { return mjcf_numbers({v.x(), v.y(), v.z()}); }
+
+// `extra` carries further attributes (mass, contact bits), each with a leading space.
+std::string box_geom(const Eigen::Vector3d& half, const Eigen::Vector3d& centre, const std::string& rgba,
+                     const std::string& extra = "") {
+  return "      <geom type=\"box\" size=\"" + vec_attr(half) + "\" pos=\"" + vec_attr(centre) + "\" rgba=\"" + rgba +
+         "\"" + extra + "/>\n";
+}
+
+std::string cylinder_geom(double radius, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                          const std::string& rgba, const std::string& extra = "") {
+  return "      <geom type=\"cylinder\" size=\"" + mjcf_numbers({radius}) + "\" fromto=\"" + vec_attr(from) + " " +
+         vec_attr(to) + "\" rgba=\"" + rgba + "\"" + extra + "/>\n";
+}
+
+std::string mass_attr(double kg) { return " mass=\"" + mjcf_numbers({kg}) + "\""; }
+
+// Contacts with a fixture (a body nothing can push away) stiffen with depth: soft as MuJoCo's
+// default at rest (solimp 0.9), near rigid 5 mm in (0.999). With default contacts the gripper's
+// weld to its target (solref 0.01) wins against a fixed wall, and a gripper commanded into it
+// step after step sinks a little further each time and passes through. A stiff contact at rest
+// (tiny resting penetration) is no cure: MuJoCo 2.2.2's box-box collider then now and again
+// adds a phantom contact as deep as a box is long and launches a shoe resting on the rack
+// (mujoco issue 3476). solmix makes these settings, not the other geom's, govern the contact.
+const char* const kFixtureContact = " solref=\"0.02 1\" solimp=\"0.9 0.999 0.005\" solmix=\"1000\"";
 
 }  // namespace
 
@@ -48,6 +75,119 @@ std::string bowl_mjcf(const std::string& name, const BowlGeometry& bowl, const R
     xml += "      <geom type=\"box\" size=\"" + mjcf_numbers({half_thick, half_width, half_length}) + "\" pos=\"" +
            mjcf_numbers({r_centre * std::cos(phi), r_centre * std::sin(phi), z_centre}) + "\" quat=\"" +
            quat_attr(q) + "\" mass=\"0.01\" rgba=\"" + rgba + "\"/>\n";
+  }
+  xml += "    </body>\n";
+  return xml;
+}
+
+std::string cabinet_mjcf(const std::string& name, const CabinetGeometry& c, const Rgba& shell_colour,
+                         const Rgba& drawer_colour, const Rgba& handle_colour) {
+  using V = Eigen::Vector3d;
+  const double t = c.wall_thickness_m;
+  const double zc = c.drawer_centre_z_m;
+  // The shell's inner faces, one clearance away from the drawer.
+  const double in_y = c.drawer_width_m / 2 + c.clearance_m;
+  const double in_bottom = zc - c.drawer_height_m / 2 - c.clearance_m;
+  const double in_top = zc + c.drawer_height_m / 2 + c.clearance_m;
+  const double in_back = -c.drawer_depth_m / 2 - c.clearance_m;
+  const double front = c.drawer_depth_m / 2 - c.face_overhang_m;
+  const double run = front - in_back;  // length of the side, top and bottom walls
+  const double run_x = 0.5 * (front + in_back);
+  // Shell and drawer share contype 2 / conaffinity 1: neither collides with the other, both
+  // with everything else (default 1 / 1). The shell is welded to the world (a mocap body),
+  // so MuJoCo's parent filter would not separate them.
+  const std::string bits = std::string(" contype=\"2\" conaffinity=\"1\"") + kFixtureContact;
+  const std::string shell = rgba_attr(shell_colour);
+  std::string xml = "    <body name=\"" + name + "\" mocap=\"true\">\n";
+  for (double side : {-1.0, 1.0}) {
+    xml += box_geom(V(run / 2, t / 2, (in_top - in_bottom) / 2), V(run_x, side * (in_y + t / 2), zc), shell, bits);
+  }
+  for (double z : {in_bottom - t / 2, in_top + t / 2}) {
+    xml += box_geom(V(run / 2, in_y + t, t / 2), V(run_x, 0, z), shell, bits);
+  }
+  xml += box_geom(V(t / 2, in_y + t, (in_top + t) / 2), V(in_back - t / 2, 0, (in_top + t) / 2), shell, bits);
+
+  const std::string drawer = rgba_attr(drawer_colour);
+  const std::string handle = rgba_attr(handle_colour);
+  const double hd = c.drawer_depth_m / 2, hw = c.drawer_width_m / 2, hh = c.drawer_height_m / 2;
+  const std::string m = mass_attr(c.drawer_mass_kg / 8) + bits;  // eight geoms share the mass
+  xml += "      <body name=\"" + name + "_drawer\">\n";
+  xml += "        <joint name=\"" + cabinet_slide_joint(name) + "\" type=\"slide\" axis=\"1 0 0\" range=\"" +
+         mjcf_numbers({0, c.max_opening_m}) + "\" damping=\"" + mjcf_numbers({c.damping_Ns_per_m}) +
+         "\" frictionloss=\"" + mjcf_numbers({c.frictionloss_N}) + "\" armature=\"0.01\"/>\n";
+  xml += box_geom(V(hd, hw, t / 2), V(0, 0, zc - hh + t / 2), drawer, m);
+  for (double side : {-1.0, 1.0}) xml += box_geom(V(hd, t / 2, hh), V(0, side * (hw - t / 2), zc), drawer, m);
+  xml += box_geom(V(t / 2, hw - t, hh), V(-c.face_x(), 0, zc), drawer, m);
+  xml += box_geom(V(t / 2, hw, hh), V(c.face_x(), 0, zc), drawer, m);
+  // The handle: a bar across the face, held out by two side bars.
+  const double hx = c.handle_x();
+  xml += cylinder_geom(c.handle_diameter_m / 2, V(hx, -c.handle_length_m / 2, zc), V(hx, c.handle_length_m / 2, zc),
+                       handle, m);
+  for (double side : {-1.0, 1.0}) {
+    const double y = side * c.sidebar_spacing_m / 2;
+    xml += cylinder_geom(c.sidebar_diameter_m / 2, V(c.face_x() + t / 2, y, zc), V(hx, y, zc), handle, m);
+  }
+  xml += "      </body>\n";
+  xml += "    </body>\n";
+  return xml;
+}
+
+std::string shoe_mjcf(const std::string& name, const ShoeGeometry& shoe, const Rgba& colour) {
+  using V = Eigen::Vector3d;
+  const double W = shoe.width_m, L = shoe.length_m, H = shoe.height_m;
+  const double sole = 0.24 * H;      // sole thickness
+  const double vamp_top = 0.76 * H;  // the front upper is lower than the heel
+  const double toe_top = 0.57 * H;
+  const double toe_r = 0.45 * W;       // rounded toe cap, a little narrower than the sole
+  const double toe_y = L / 2 - W / 2;  // the cap's axis: its front meets the sole's toe end
+  struct Piece {
+    bool cylinder;
+    V half;  // box half sizes; for a cylinder (radius, -, half height)
+    V centre;
+  };
+  const std::vector<Piece> pieces = {
+      // The sole is one box, square-toed: a flat box face on the rack gives a patch of contacts
+      // with vertical normals, whereas a rounded (cylinder) sole end touched through the convex
+      // collider's single, leaning contact and sent dropped shoes sliding.
+      {false, V(W / 2, L / 2, sole / 2), V(0, 0, sole / 2)},
+      {false, V(W / 2, L / 4, (H - sole) / 2), V(0, -L / 4, (H + sole) / 2)},                     // heel and quarter
+      {false, V(W / 2, 0.15 * L, (vamp_top - sole) / 2), V(0, 0.15 * L, (vamp_top + sole) / 2)},  // vamp
+      {true, V(toe_r, 0, (toe_top - sole) / 2), V(0, toe_y, (toe_top + sole) / 2)},               // toe cap
+  };
+  // Masses in proportion to volume, so that the centre of mass sits towards the heel.
+  auto volume = [](const Piece& p) {
+    return p.cylinder ? M_PI * p.half.x() * p.half.x() * 2 * p.half.z() : 8 * p.half.x() * p.half.y() * p.half.z();
+  };
+  double total = 0;
+  for (const auto& p : pieces) total += volume(p);
+  const std::string rgba = rgba_attr(colour);
+  std::string xml = "    <body name=\"" + name + "\">\n      <freejoint/>\n";
+  for (const auto& p : pieces) {
+    const std::string m = mass_attr(shoe.mass_kg * volume(p) / total);
+    if (p.cylinder) {
+      const V dz(0, 0, p.half.z());
+      xml += cylinder_geom(p.half.x(), p.centre - dz, p.centre + dz, rgba, m);
+    } else {
+      xml += box_geom(p.half, p.centre, rgba, m);
+    }
+  }
+  xml += "    </body>\n";
+  return xml;
+}
+
+std::string shoe_rack_mjcf(const std::string& name, const ShoeRackGeometry& rack, const Rgba& colour) {
+  using V = Eigen::Vector3d;
+  const std::string rgba = rgba_attr(colour);
+  const double leg_height = rack.height_m - rack.board_thickness_m;
+  std::string xml = "    <body name=\"" + name + "\" mocap=\"true\">\n";
+  xml += box_geom(V(rack.depth_m / 2, rack.width_m / 2, rack.board_thickness_m / 2),
+                  V(0, 0, rack.height_m - rack.board_thickness_m / 2), rgba, kFixtureContact);
+  const double lx = rack.depth_m / 2 - rack.leg_side_m / 2, ly = rack.width_m / 2 - rack.leg_side_m / 2;
+  for (double sx : {-1.0, 1.0}) {
+    for (double sy : {-1.0, 1.0}) {
+      xml += box_geom(V(rack.leg_side_m / 2, rack.leg_side_m / 2, leg_height / 2), V(sx * lx, sy * ly, leg_height / 2),
+                      rgba, kFixtureContact);
+    }
   }
   xml += "    </body>\n";
   return xml;

@@ -1,6 +1,7 @@
 #pragma once
-// MJCF of the objects tasks are built from. Every object is a root body with a free
-// joint; MuJoCo collides convex shapes only, so concave objects are unions of boxes.
+// MJCF of the objects tasks are built from. Every movable object is a root body with a free
+// joint, every fixture (cabinet, rack) a mocap root body; MuJoCo collides convex shapes only,
+// so concave objects are unions of boxes and cylinders (the depth cameras see primitives only).
 #include <string>
 
 namespace seil {
@@ -25,5 +26,66 @@ struct BowlGeometry {
 // 45 degrees (one contact patch, the block does not sink) and tilted wall boxes that start
 // above the base, so that they never touch the table.
 std::string bowl_mjcf(const std::string& name, const BowlGeometry& bowl, const Rgba& colour);
+
+// A cabinet with one drawer, drawer1.urdf at the reference's scale 0.3, plus the reference's
+// fixed handle (drawer_handle.py, not scaled). Frame: origin on the floor below the closed
+// drawer's centre, +x the drawer's pull direction, z up.
+struct CabinetGeometry {
+  double wall_thickness_m = 0.006;
+  double drawer_depth_m = 0.21;  // outer, along x
+  double drawer_width_m = 0.21;
+  double drawer_height_m = 0.09;
+  double drawer_centre_z_m = 0.054;
+  double clearance_m = 0.003;       // between the drawer and the shell on every side
+  double face_overhang_m = 0.0015;  // the drawer face stands this far out of the shell
+  double handle_offset_m = 0.05;    // from the face's mid-plane to the bar's axis
+  double handle_length_m = 0.1;
+  double handle_diameter_m = 0.015;
+  double sidebar_spacing_m = 0.07;
+  double sidebar_diameter_m = 0.01;
+  double max_opening_m = 0.2;  // slide range
+  double drawer_mass_kg = 0.3;
+  // A pulled drawer stays where it is left; nothing opens it but a pull.
+  double damping_Ns_per_m = 2.0;
+  double frictionloss_N = 0.5;
+
+  double face_x() const { return drawer_depth_m / 2 - wall_thickness_m / 2; }  // face mid-plane
+  double handle_x() const { return face_x() + handle_offset_m; }               // bar axis
+};
+
+// Root body `name` is a mocap body (a fixture, Simulation::place_fixture); the drawer is
+// body `name`_drawer on slide joint cabinet_slide_joint(name), with the handle on it.
+// Drawer and shell do not collide with each other (the joint alone guides the drawer).
+std::string cabinet_mjcf(const std::string& name, const CabinetGeometry& cabinet, const Rgba& shell_colour,
+                         const Rgba& drawer_colour, const Rgba& handle_colour);
+inline std::string cabinet_slide_joint(const std::string& name) { return name + "_slide"; }
+
+// A shoe from boxes (the reference's shoe_right mesh is about 0.037 x 0.10 x 0.042 m): a sole,
+// a full-height heel and quarter at the back, a lower vamp and a narrower, lower toe cap at the
+// front, so that toe and heel differ in the cloud. Frame: origin at the middle of the sole's
+// underside, +y towards the toe, x across; the gripper grasps it across x at the origin, where
+// both sides are flat and full width from the sole up to the vamp.
+struct ShoeGeometry {
+  double width_m = 0.037;
+  double length_m = 0.10;
+  double height_m = 0.042;  // at the heel
+  double mass_kg = 0.4;
+};
+
+std::string shoe_mjcf(const std::string& name, const ShoeGeometry& shoe, const Rgba& colour);
+
+// A shoe rack (the reference's shoe_rack_short bench at scale 0.7, about 0.11 x 0.195 x 0.09 m):
+// a board on four legs. Frame: origin on the floor below the board's centre. The two slots are
+// on the board's top at (0, -+slot_offset_m, height_m). Root body `name` is a mocap body.
+struct ShoeRackGeometry {
+  double depth_m = 0.112;  // along x
+  double width_m = 0.199;  // along y, the slots' axis
+  double height_m = 0.0945;
+  double board_thickness_m = 0.012;
+  double leg_side_m = 0.016;
+  double slot_offset_m = 0.035;
+};
+
+std::string shoe_rack_mjcf(const std::string& name, const ShoeRackGeometry& rack, const Rgba& colour);
 
 }  // namespace seil

@@ -6,6 +6,8 @@
 #include "seil/core/error.h"
 #include "seil/tasks/block_in_bowl/block_in_bowl.h"
 #include "seil/tasks/block_stacking/block_stacking.h"
+#include "seil/tasks/drawer_opening/drawer_opening.h"
+#include "seil/tasks/shoe_packing/shoe_packing.h"
 
 namespace seil {
 namespace {
@@ -14,6 +16,8 @@ const std::vector<std::pair<std::string, std::function<std::unique_ptr<Task>()>>
   static const std::vector<std::pair<std::string, std::function<std::unique_ptr<Task>()>>> tasks = {
       {"block_stacking", [] { return std::make_unique<BlockStackingTask>(); }},
       {"block_in_bowl", [] { return std::make_unique<BlockInBowlTask>(); }},
+      {"drawer_opening", [] { return std::make_unique<DrawerOpeningTask>(); }},
+      {"shoe_packing", [] { return std::make_unique<ShoePackingTask>(); }},
   };
   return tasks;
 }

@@ -1,0 +1,108 @@
+#include "eval_command.h"
+
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "command_common.h"
+#include "episode_video.h"
+#include "seil/core/error.h"
+#include "seil/data/demo_file.h"
+#include "seil/sim/config_json.h"
+#include "seil/tasks/registry.h"
+#include "seil/train/checkpoint.h"
+#include "seil/train/evaluator.h"
+#include "seil/train/policy_runner.h"
+
+namespace seil::app {
+
+nlohmann::json run_eval(const EvalCommandOptions& o) {
+  if (o.episodes <= 0) throw Error("--episodes must be positive, got " + std::to_string(o.episodes));
+  const bool random = o.policy == "random";
+  if (!o.policy.empty() && !random) throw Error("--policy must be 'random', got '" + o.policy + "'");
+  if (random == !o.checkpoint.empty()) throw Error("eval needs exactly one of --checkpoint FILE or --policy random");
+  if (random && o.task.empty()) throw Error("eval --policy random needs --task T");
+
+  std::optional<LoadedCheckpoint> checkpoint;
+  std::string task = o.task;
+  SimulationConfig sim_config;
+  EvalOptions options;
+  options.episodes = o.episodes;
+  options.seed = o.seed;
+  if (!random) {
+    torch::set_num_threads(2);
+    checkpoint = load_checkpoint(o.checkpoint, torch::Device(o.device));
+    task = checkpoint->meta.task;
+    if (!checkpoint->meta.simulation.empty()) {
+      sim_config = simulation_config_from_json(checkpoint->meta.simulation, o.checkpoint);
+    }
+    // Never evaluate on a demonstrated initial state (when the demonstrations are at hand).
+    if (!checkpoint->meta.data.empty() && std::filesystem::exists(checkpoint->meta.data)) {
+      for (const Episode& e : read_demos(checkpoint->meta.data)) options.excluded_seeds.insert(e.seed);
+    }
+  }
+  Environment env(make_task(task), sim_config);
+  prepare_out_dir(o.out);
+  write_json(o.out + "/config.json", {{"command", "eval"},
+                                      {"checkpoint", o.checkpoint},
+                                      {"policy", random ? "random" : "checkpoint"},
+                                      {"task", task},
+                                      {"episodes", o.episodes},
+                                      {"seed", o.seed},
+                                      {"video", o.video},
+                                      {"device", o.device},
+                                      {"simulation", simulation_config_json(sim_config)}});
+
+  PolicyFn policy;
+  std::unique_ptr<PolicyRunner> runner;
+  if (random) {
+    policy = random_policy(o.seed, sim_config.limits);
+  } else {
+    checkpoint->policy->eval();
+    const TrainConfig& c = checkpoint->meta.config;
+    runner = std::make_unique<PolicyRunner>(checkpoint->policy, c.buffer.observation, c.buffer.fusion,
+                                            checkpoint->meta.limits, torch::Device(o.device));
+    policy = [&runner](const Observation& obs) { return (*runner)(obs); };
+  }
+  std::unique_ptr<EpisodeVideo> video;
+  if (o.video) {
+    video = std::make_unique<EpisodeVideo>(env.sim(), o.out + "/videos");
+    options.on_step = [&video](const Simulation& sim) { video->add_frame(sim); };
+  }
+  Stopwatch clock;
+  options.on_episode = [&](int index, const Episode& e) {
+    if (video) video->finish_episode(index, e.success);
+    spdlog::info("eval {}: episode {}/{} {} in {} steps, {:.0f} s", task, index + 1, o.episodes,
+                 e.success ? "succeeded" : "failed", e.num_steps(), clock.seconds());
+    throw_if_interrupted();
+  };
+  const EvalResult r = evaluate(env, policy, options);
+  nlohmann::json episodes = nlohmann::json::array();
+  for (int i = 0; i < r.episodes; ++i) {
+    episodes.push_back({{"seed", r.seeds[i]}, {"success", static_cast<bool>(r.success[i])}, {"steps", r.steps[i]}});
+  }
+  const nlohmann::json summary = {{"task", task},           {"episodes", r.episodes},   {"successes", r.successes},
+                                  {"success_rate", r.success_rate}, {"mean_steps", r.mean_steps},
+                                  {"seconds", r.seconds},   {"per_episode", episodes}};
+  write_json(o.out + "/summary.json", summary);
+  spdlog::info("eval {}: {}/{} successes ({:.0f} %)", task, r.successes, r.episodes, 100 * r.success_rate);
+  return summary;
+}
+
+void add_eval_command(CLI::App& app) {
+  auto o = std::make_shared<EvalCommandOptions>();
+  CLI::App* cmd = app.add_subcommand("eval", "evaluate a policy in closed loop");
+  cmd->add_option("--checkpoint", o->checkpoint, "a checkpoint written by seil train");
+  cmd->add_option("--policy", o->policy, "'random': uniformly random actions (a floor)");
+  cmd->add_option("--task", o->task, "task, with --policy random");
+  cmd->add_option("--episodes", o->episodes, "episodes")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed of the initial states")->capture_default_str();
+  cmd->add_option("--out", o->out, "output folder")->required();
+  cmd->add_flag("--video", o->video, "write an animated GIF per episode under OUT/videos");
+  cmd->add_option("--device", o->device, "cpu or cuda")->capture_default_str();
+  cmd->callback([o] { run_eval(*o); });
+}
+
+}  // namespace seil::app

@@ -1,0 +1,24 @@
+#pragma once
+// `seil eval (--checkpoint FILE | --policy random --task T) --episodes N --seed S --out DIR [--video]`
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace seil::app {
+
+struct EvalCommandOptions {
+  std::string checkpoint;
+  std::string policy;   // "random" for the uniformly random floor
+  std::string task;     // with --policy random
+  int episodes = 50;
+  std::uint64_t seed = 2000003;
+  std::string out;
+  bool video = false;
+  std::string device = "cpu";
+};
+
+void add_eval_command(CLI::App& app);
+nlohmann::json run_eval(const EvalCommandOptions& options);
+
+}  // namespace seil::app

@@ -1,0 +1,79 @@
+#include "run_command.h"
+
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "collect_command.h"
+#include "command_common.h"
+#include "eval_command.h"
+#include "train_command.h"
+
+namespace seil::app {
+
+nlohmann::json run_main_job(const RunOptions& o) {
+  prepare_out_dir(o.out);
+  write_json(o.out + "/config.json", {{"command", "run"},
+                                      {"task", o.task},
+                                      {"method", o.method},
+                                      {"protocol", o.protocol},
+                                      {"demos", o.demos},
+                                      {"eval_episodes", o.eval_episodes},
+                                      {"seed", o.seed},
+                                      {"steps", o.steps},
+                                      {"out", o.out}});
+  Stopwatch clock;
+  nlohmann::json summary = {{"task", o.task}, {"method", o.method}, {"protocol", o.protocol}};
+
+  const std::string demos = o.out + "/collect/demos.h5";
+  if (std::filesystem::exists(demos)) {
+    spdlog::info("run: reusing {}", demos);  // a resumed run keeps its demonstrations
+  } else {
+    CollectOptions collect;
+    collect.task = o.task;
+    collect.episodes = o.demos;
+    collect.seed = o.seed;
+    collect.out = o.out + "/collect";
+    summary["collect"] = run_collect(collect);
+  }
+
+  TrainOptions train;
+  train.data = demos;
+  train.method = o.method;
+  train.protocol = o.protocol;
+  train.out = o.out + "/train";
+  train.seed = static_cast<long long>(o.seed);
+  train.steps = o.steps;
+  summary["train"] = run_train(train);
+
+  EvalCommandOptions eval;
+  eval.checkpoint = o.out + "/train/best.ckpt";
+  eval.episodes = o.eval_episodes;
+  eval.seed = o.seed + 2000003;  // fresh initial states: neither the demonstrations' nor training's evaluations'
+  eval.out = o.out + "/eval";
+  summary["eval"] = run_eval(eval);
+  summary["success_rate"] = summary["eval"]["success_rate"];
+  summary["seconds"] = clock.seconds();
+  write_json(o.out + "/summary.json", summary);
+  spdlog::info("run: {} on {} from {} demonstrations: success rate {:.0f} % over {} episodes ({:.0f} s in all)",
+               o.method, o.task, o.demos, 100 * summary["success_rate"].get<double>(), o.eval_episodes,
+               clock.seconds());
+  return summary;
+}
+
+void add_run_command(CLI::App& app) {
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* cmd = app.add_subcommand("run", "the main job: collect, train SEIL, evaluate (embedded defaults)");
+  cmd->add_option("--task", o->task, "task")->capture_default_str();
+  cmd->add_option("--method", o->method, "method to train")->capture_default_str();
+  cmd->add_option("--protocol", o->protocol, "cpu or paper")->capture_default_str();
+  cmd->add_option("--demos", o->demos, "expert demonstrations")->capture_default_str();
+  cmd->add_option("--eval-episodes", o->eval_episodes, "final evaluation episodes")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed")->capture_default_str();
+  cmd->add_option("--steps", o->steps, "gradient steps (default: the protocol's)");
+  cmd->add_option("--out", o->out, "output folder")->required();
+  cmd->callback([o] { run_main_job(*o); });
+}
+
+}  // namespace seil::app

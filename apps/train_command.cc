@@ -1,0 +1,86 @@
+#include "train_command.h"
+
+#include <spdlog/spdlog.h>
+
+#include <fstream>
+#include <memory>
+
+#include "command_common.h"
+#include "seil/core/error.h"
+#include "seil/train/trainer.h"
+
+namespace seil::app {
+
+TrainConfig train_config_of(const TrainOptions& o) {
+  TrainConfig config = make_train_config(o.method, o.protocol);
+  if (!o.config_file.empty()) {
+    std::ifstream in(o.config_file);
+    if (!in) throw Error(o.config_file + ": cannot read the --config file");
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(o.config_file + ": not valid JSON (" + std::string(e.what()) + ")");
+    }
+    if (j.contains("train")) j = j["train"];  // a run's own config.json works as it is
+    // The file's method and protocol, if it names them, choose the defaults it then overrides
+    // (so that an ablation file can switch a method's own settings off).
+    const std::string method = j.is_object() && j.contains("method") && j["method"].is_string()
+                                   ? j["method"].get<std::string>() : o.method;
+    const std::string protocol = j.is_object() && j.contains("protocol") && j["protocol"].is_string()
+                                     ? j["protocol"].get<std::string>() : o.protocol;
+    config = train_config_from_json(j, make_train_config(method, protocol), o.config_file);
+  }
+  if (o.steps > 0) config.steps = o.steps;
+  if (o.seed >= 0) config.seed = static_cast<std::uint64_t>(o.seed);
+  if (o.eval_episodes >= 0) config.eval_episodes = o.eval_episodes;
+  if (o.eval_every > 0) config.eval_every = o.eval_every;
+  if (o.no_rotation_aug) config.buffer.rotation.enabled = false;
+  config.device = o.device;
+  return config;
+}
+
+nlohmann::json run_train(const TrainOptions& o) {
+  if (o.data.empty()) throw Error("train needs --data FILE");
+  TrainRequest request;
+  request.config = train_config_of(o);
+  request.data = o.data;
+  request.out = o.out;
+  request.max_demos = o.demos;
+  request.should_stop = [] {
+    try {
+      throw_if_interrupted();
+      return false;
+    } catch (const Error&) {
+      return true;
+    }
+  };
+  request.log = [&o](const std::string& line) { spdlog::info("train {}: {}", o.method, line); };
+  prepare_out_dir(o.out);
+  const nlohmann::json summary = train(request);
+  spdlog::info("train {}: best success rate {:.2f} at step {}, last {}, {:.0f} s training + {:.0f} s evaluation",
+               o.method, summary["best_success_rate"].get<double>(), summary["best_step"].get<int>(),
+               summary["last_success_rate"].dump(), summary["train_seconds"].get<double>(),
+               summary["eval_seconds"].get<double>());
+  return summary;
+}
+
+void add_train_command(CLI::App& app) {
+  auto o = std::make_shared<TrainOptions>();
+  CLI::App* cmd = app.add_subcommand("train", "train a policy on demonstrations, evaluating as it goes");
+  cmd->add_option("--data", o->data, "demonstration file (demos.h5)")->required();
+  cmd->add_option("--method", o->method, "seil, equi_bc, cnn_bc, cnn_bc_ts or implicit_bc")->capture_default_str();
+  cmd->add_option("--protocol", o->protocol, "cpu or paper")->capture_default_str();
+  cmd->add_option("--config", o->config_file, "JSON file overriding any training setting");
+  cmd->add_option("--out", o->out, "output folder (resumes from OUT/last.ckpt if present)")->required();
+  cmd->add_option("--steps", o->steps, "gradient steps (default: the protocol's)");
+  cmd->add_option("--seed", o->seed, "seed of the network, the buffer and the batches");
+  cmd->add_option("--demos", o->demos, "use only the first N demonstrations");
+  cmd->add_option("--eval-episodes", o->eval_episodes, "episodes per evaluation");
+  cmd->add_option("--eval-every", o->eval_every, "steps between evaluations");
+  cmd->add_flag("--no-rotation-aug", o->no_rotation_aug, "turn the SO(2) rotation augmentation off");
+  cmd->add_option("--device", o->device, "cpu or cuda")->capture_default_str();
+  cmd->callback([o] { run_train(*o); });
+}
+
+}  // namespace seil::app

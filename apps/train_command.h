@@ -1,0 +1,31 @@
+#pragma once
+// `seil train --data FILE --method M --out DIR [--protocol P] [--config FILE] [--steps K] ...`
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "seil/train/train_config.h"
+
+namespace seil::app {
+
+struct TrainOptions {
+  std::string data;
+  std::string method = "seil";
+  std::string protocol = "cpu";
+  std::string config_file;  // JSON with any subset of the settings (see OUT/config.json of a run)
+  std::string out;
+  int steps = 0;            // 0: the protocol's
+  long long seed = -1;      // -1: the default
+  int demos = 0;            // use the first N demonstrations (0: all)
+  int eval_episodes = -1;
+  int eval_every = 0;
+  bool no_rotation_aug = false;
+  std::string device = "cpu";
+};
+
+// The full training config these options describe (method, protocol, file, flags).
+TrainConfig train_config_of(const TrainOptions& options);
+void add_train_command(CLI::App& app);
+nlohmann::json run_train(const TrainOptions& options);
+
+}  // namespace seil::app

@@ -1,0 +1,31 @@
+#pragma once
+// CNN BC (the reference's `Actor`, reference-implementation.md 5b): 3x3 convolutions
+// 32-64-128-256-512 (scaled by n_hidden / 64) with ReLU and 2x2 max pools after the first
+// four, a spatial soft-argmax, Linear(2C, 5), tanh. Trained with MSE.
+#include "seil/nn/policy.h"
+
+namespace seil::nn {
+
+// The reference's convolution trunk shared by the CNN policy and the implicit policy's
+// energy model: `blocks` 3x3 conv + ReLU (+ pool) stages.
+struct ConvTrunkImpl : torch::nn::Module {
+  ConvTrunkImpl(int in_channels, const std::vector<int>& channels, int pooled_blocks);
+  torch::Tensor forward(torch::Tensor x);
+  torch::nn::ModuleList convs;
+  int pooled_blocks;
+};
+TORCH_MODULE(ConvTrunk);
+
+class CnnPolicyImpl : public PolicyImpl {
+ public:
+  explicit CnnPolicyImpl(const PolicyConfig& config);
+  torch::Tensor forward(const torch::Tensor& images);
+  torch::Tensor act(const torch::Tensor& images) override { return forward(images); }
+  torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& actions) override;
+
+ private:
+  ConvTrunk trunk_{nullptr};
+  torch::nn::Linear head_{nullptr};
+};
+
+}  // namespace seil::nn

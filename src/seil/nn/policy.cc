@@ -1,0 +1,55 @@
+#include "seil/nn/policy.h"
+
+#include "seil/core/error.h"
+#include "seil/nn/cnn_policy.h"
+#include "seil/nn/equivariant_policy.h"
+#include "seil/nn/implicit_policy.h"
+
+namespace seil::nn {
+
+torch::Tensor spatial_soft_argmax(const torch::Tensor& features) {
+  const int64_t b = features.size(0), c = features.size(1), h = features.size(2), w = features.size(3);
+  const torch::Tensor weights = torch::softmax(features.reshape({b, c, h * w}), -1).reshape({b, c, h, w});
+  const torch::Tensor rows = torch::linspace(-1.0, 1.0, h, features.options());
+  const torch::Tensor cols = torch::linspace(-1.0, 1.0, w, features.options());
+  const torch::Tensor row = (weights.sum(3) * rows).sum(2);  // B x C
+  const torch::Tensor col = (weights.sum(2) * cols).sum(2);
+  return torch::stack({row, col}, 2).reshape({b, 2 * c});
+}
+
+namespace {
+
+// The equivariant network as a policy: MSE on its tanh outputs.
+class EquivariantMsePolicy : public PolicyImpl {
+ public:
+  explicit EquivariantMsePolicy(const PolicyConfig& c) {
+    EquivariantPolicyOptions o;
+    o.input_size = c.input_size;
+    o.n_hidden = c.n_hidden;
+    o.dihedral = c.dihedral;
+    o.first_pool = c.first_pool;
+    net_ = register_module("net", EquivariantPolicy(o));
+  }
+  torch::Tensor act(const torch::Tensor& images) override { return net_->forward(images); }
+  torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& actions) override {
+    return torch::mse_loss(net_->forward(images), actions);
+  }
+
+ private:
+  EquivariantPolicy net_{nullptr};
+};
+
+}  // namespace
+
+std::shared_ptr<PolicyImpl> make_policy(const PolicyConfig& config) {
+  try {
+    if (config.architecture == "equivariant") return std::make_shared<EquivariantMsePolicy>(config);
+    if (config.architecture == "cnn") return std::make_shared<CnnPolicyImpl>(config);
+    if (config.architecture == "implicit") return std::make_shared<ImplicitPolicyImpl>(config);
+  } catch (const std::invalid_argument& e) {
+    throw Error("policy '" + config.architecture + "': " + e.what());
+  }
+  throw Error("unknown policy architecture '" + config.architecture + "' (known: equivariant, cnn, implicit)");
+}
+
+}  // namespace seil::nn

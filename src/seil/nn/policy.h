@@ -1,0 +1,43 @@
+#pragma once
+// The policy interface every method trains and evaluates through: images in (B x 2 x H x W:
+// depth, holding flag), normalised actions out (B x 5: p_open, dx, dy, dz, dyaw in [-1, 1]).
+// Explicit policies (equivariant, CNN) regress the action with MSE; the implicit policy
+// learns an energy with InfoNCE and acts by derivative-free optimisation.
+#include <torch/torch.h>
+
+#include <memory>
+#include <string>
+
+namespace seil::nn {
+
+struct PolicyConfig {
+  std::string architecture = "equivariant";  // "equivariant", "cnn" or "implicit"
+  int input_size = 128;
+  int n_hidden = 64;        // width: the equivariant net's fields scale with it, the CNNs' channels too
+  bool dihedral = true;     // D4 (true) or C4 (false), equivariant only
+  bool first_pool = true;   // equivariant only: drop the first pool for 64 x 64 inputs
+  // Implicit BC (reference-implementation.md section 5c).
+  int ibc_negatives = 2048;      // uniform counter-examples per sample for InfoNCE
+  int ibc_samples = 2048;        // derivative-free optimiser population
+  int ibc_iterations = 3;
+  double ibc_noise = 0.33;       // resampling noise, halved every iteration
+  double ibc_bound = 1.1;        // samples live in [-bound, bound]^5
+};
+
+class PolicyImpl : public torch::nn::Module {
+ public:
+  // The action for each image, normalised to [-1, 1] (deterministic for explicit policies).
+  virtual torch::Tensor act(const torch::Tensor& images) = 0;
+  // The training loss on a batch of expert actions (B x 5).
+  virtual torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& actions) = 0;
+};
+
+// Builds the policy of `config`; throws seil::Error on an unknown architecture or a shape
+// the architecture cannot take.
+std::shared_ptr<PolicyImpl> make_policy(const PolicyConfig& config);
+
+// SpatialSoftArgmax: per channel, the softmax-weighted mean (row, col) position in [-1, 1],
+// interleaved (row_c, col_c): B x C x H x W -> B x 2C.
+torch::Tensor spatial_soft_argmax(const torch::Tensor& features);
+
+}  // namespace seil::nn

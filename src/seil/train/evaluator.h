@@ -1,0 +1,38 @@
+#pragma once
+// Closed-loop evaluation: episodes from seeds derived from `seed` (skipping any seed of the
+// demonstrations, so that no evaluation starts from a demonstrated initial state), the
+// policy acting on what the cameras see. Deterministic per seed.
+#include <cstdint>
+#include <functional>
+#include <set>
+#include <vector>
+
+#include "seil/tasks/rollout.h"
+
+namespace seil {
+
+struct EvalOptions {
+  int episodes = 50;
+  std::uint64_t seed = 1000003;
+  std::set<std::uint64_t> excluded_seeds;  // the demonstrations' initial-state seeds
+  StepObserver on_step;                                  // e.g. a video frame per step
+  std::function<void(int index, const Episode&)> on_episode;  // after each episode
+};
+
+struct EvalResult {
+  int episodes = 0;
+  int successes = 0;
+  double success_rate = 0.0;
+  double mean_steps = 0.0;
+  double seconds = 0.0;
+  std::vector<std::uint64_t> seeds;
+  std::vector<bool> success;
+  std::vector<int> steps;
+};
+
+// The seeds evaluate() uses, in order.
+std::vector<std::uint64_t> evaluation_seeds(const EvalOptions& options);
+
+EvalResult evaluate(Environment& env, const PolicyFn& policy, const EvalOptions& options);
+
+}  // namespace seil

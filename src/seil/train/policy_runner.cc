@@ -1,0 +1,29 @@
+#include "seil/train/policy_runner.h"
+
+namespace seil {
+
+PolicyRunner::PolicyRunner(std::shared_ptr<nn::PolicyImpl> policy, ObservationConfig observation, FusionOptions fusion,
+                           ActionLimits limits, torch::Device device)
+    : policy_(std::move(policy)), observation_(observation), fusion_(fusion), limits_(limits), device_(device) {}
+
+torch::Tensor PolicyRunner::input(const ObservationImage& image) const {
+  const int n = image.size;
+  torch::Tensor x = torch::empty({1, 2, n, n});
+  std::copy(image.depth_m.begin(), image.depth_m.end(), x.data_ptr<float>());
+  x[0][1].fill_(image.holding);
+  return x.to(device_);
+}
+
+Action PolicyRunner::act(const PointCloud& cloud, const RobotState& robot) const {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor a = policy_->act(input(project(cloud, robot, observation_))).to(torch::kCPU).contiguous();
+  NormalizedAction u;
+  for (int i = 0; i < 5; ++i) u[i] = a[0][i].item<float>();
+  return denormalize(u, limits_);
+}
+
+Action PolicyRunner::operator()(const Observation& observation) const {
+  return act(fuse_frames(observation.frames, fusion_), observation.robot);
+}
+
+}  // namespace seil

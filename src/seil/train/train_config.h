@@ -1,0 +1,48 @@
+#pragma once
+// Everything a training run uses, in one struct with defaults, written to config.json
+// beside the run and inside every checkpoint, and read back from JSON (`--config`).
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "seil/data/training_buffer.h"
+#include "seil/nn/policy.h"
+
+namespace seil {
+
+struct TrainConfig {
+  std::string method = "seil";    // seil, equi_bc, cnn_bc, cnn_bc_ts, implicit_bc
+  std::string protocol = "cpu";   // cpu or paper (protocols.h)
+  int steps = 2000;
+  int batch_size = 64;
+  double lr = 1e-3;
+  double weight_decay = 1e-5;
+  int lr_step_every = 0;          // StepLR period in steps (0: constant); the implicit policy uses 100
+  double lr_gamma = 0.99;
+  int eval_every = 500;
+  int eval_episodes = 20;
+  std::uint64_t seed = 0;
+  std::uint64_t eval_seed = 1000003;  // evaluation initial states: derived from this, disjoint from the demos'
+  int threads = 2;
+  std::string device = "cpu";
+  int log_every = 50;
+  nn::PolicyConfig policy;
+  BufferConfig buffer;
+};
+
+// The method's architecture and switches (TS on for seil and cnn_bc_ts, the implicit
+// policy's schedule and no weight decay), applied on top of the protocol's numbers.
+void apply_method(const std::string& method, TrainConfig* config);
+// The protocol's numbers: image size, width, batch, steps, evaluations.
+void apply_protocol(const std::string& protocol, TrainConfig* config);
+// method + protocol from scratch: what `seil train --method M --protocol P` starts from.
+TrainConfig make_train_config(const std::string& method, const std::string& protocol);
+
+nlohmann::json to_json(const TrainConfig& config);
+// Reads a config written by to_json (or a partial one: missing keys keep `base`'s values);
+// throws seil::Error naming `source` and the bad field.
+TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& base, const std::string& source);
+
+const std::vector<std::string>& method_names();
+
+}  // namespace seil

@@ -1,0 +1,254 @@
+#include "seil/train/trainer.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <set>
+
+#include "seil/core/error.h"
+#include "seil/data/demo_file.h"
+#include "seil/sim/config_json.h"
+#include "seil/tasks/registry.h"
+#include "seil/train/checkpoint.h"
+#include "seil/train/evaluator.h"
+#include "seil/train/policy_runner.h"
+
+namespace seil {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+void append_line(const std::string& path, const nlohmann::json& j) {
+  std::ofstream out(path, std::ios::app);
+  out << j.dump() << "\n";
+}
+
+void write_json_file(const std::string& path, const nlohmann::json& j) {
+  const std::string partial = path + ".partial";
+  {
+    std::ofstream out(partial);
+    out << j.dump(2) << "\n";
+    if (!out) throw Error(path + ": cannot write");
+  }
+  std::filesystem::rename(partial, path);
+}
+
+torch::Tensor to_tensor(std::vector<float>& data, std::vector<int64_t> shape, const torch::Device& device) {
+  return torch::from_blob(data.data(), shape, torch::kFloat32).to(device, /*non_blocking=*/false, /*copy=*/true);
+}
+
+void set_lr(torch::optim::Adam& optimizer, double lr) {
+  for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+}
+
+// Configs must agree on everything that shapes the run for a resume to be honest.
+std::string resume_mismatch(const TrainConfig& saved, const TrainConfig& now) {
+  nlohmann::json a = to_json(saved), b = to_json(now);
+  for (auto* j : {&a, &b}) {
+    j->erase("steps");  // a run may be extended
+    j->erase("log_every");
+    j->erase("threads");
+    j->erase("device");
+  }
+  if (a == b) return "";
+  const nlohmann::json diff = nlohmann::json::diff(a, b);
+  return diff.empty() ? "" : diff[0].value("path", std::string("?"));
+}
+
+}  // namespace
+
+nlohmann::json train(const TrainRequest& request) {
+  const TrainConfig& config = request.config;
+  auto log = [&request](const std::string& line) {
+    if (request.log) request.log(line);
+  };
+  if (config.steps <= 0 || config.batch_size <= 0 || config.eval_every <= 0 || config.eval_episodes < 0) {
+    throw Error("train: steps, batch_size and eval_every must be positive, eval_episodes non-negative");
+  }
+  torch::set_num_threads(config.threads);
+  const torch::Device device(config.device);
+  if (device.is_cuda() && !torch::cuda::is_available()) throw Error("train: --device cuda but no CUDA device here");
+
+  // Demonstrations and the environment they came from.
+  const DemoFileHeader header = read_demo_header(request.data);
+  std::vector<Episode> demos = read_demos(request.data);
+  if (request.max_demos > 0 && static_cast<int>(demos.size()) > request.max_demos) demos.resize(request.max_demos);
+  ActionLimits limits;
+  read_demo(request.data, 0, &limits);
+  const std::string task = header.env_args.at("env_name").get<std::string>();
+  const nlohmann::json& kwargs = header.env_args.at("env_kwargs");
+  const SimulationConfig sim_config = kwargs.contains("simulation")
+                                          ? simulation_config_from_json(kwargs.at("simulation"), request.data)
+                                          : SimulationConfig{};
+  std::set<std::uint64_t> demo_seeds;
+  for (const Episode& e : demos) demo_seeds.insert(e.seed);
+
+  std::filesystem::create_directories(request.out);
+  const std::string last_path = request.out + "/last.ckpt", best_path = request.out + "/best.ckpt";
+  const std::string metrics_path = request.out + "/metrics.jsonl";
+
+  torch::manual_seed(config.seed);
+  CheckpointMeta meta;
+  meta.config = config;
+  meta.limits = limits;
+  meta.task = task;
+  meta.data = request.data;
+  meta.simulation = simulation_config_json(sim_config);
+  Rng batch_rng(derive_seed(config.seed, 7));
+  std::shared_ptr<nn::PolicyImpl> policy;
+  std::optional<LoadedCheckpoint> saved;
+  if (std::filesystem::exists(last_path)) {
+    saved = load_checkpoint(last_path, device);
+    const std::string field = resume_mismatch(saved->meta.config, config);
+    if (!field.empty()) {
+      throw Error(last_path + ": made with a different config (field '" + field.substr(1) +
+                  "'): use another --out to start afresh");
+    }
+    policy = saved->policy;
+    meta = saved->meta;
+    meta.config = config;
+    batch_rng.set_state(meta.batch_rng_state);
+    if (saved->torch_rng_state.defined()) set_torch_rng_state(saved->torch_rng_state);
+    log("resuming from " + last_path + " at step " + std::to_string(meta.step));
+  } else {
+    policy = nn::make_policy(config.policy);
+    policy->to(device);
+    std::filesystem::remove(metrics_path);
+  }
+  torch::optim::Adam optimizer(policy->parameters(),
+                               torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay));
+  if (saved && saved->optimizer) optimizer.load(*saved->optimizer);
+  saved.reset();
+  write_json_file(request.out + "/config.json",
+                  {{"command", "train"}, {"data", request.data}, {"out", request.out},
+                   {"max_demos", request.max_demos}, {"task", task}, {"train", to_json(config)},
+                   {"simulation", simulation_config_json(sim_config)}});
+
+  const auto build_start = Clock::now();
+  const TrainingBuffer buffer(demos, config.buffer, limits, sim_config.workspace);
+  const double build_seconds = seconds_since(build_start);
+  {
+    const SimulationCounts& c = buffer.counts();
+    char line[256];
+    std::snprintf(line, sizeof(line),
+                  "buffer: %zu samples from %zu demos (%d expert, %d simulated, %d balanced) in %.1f s, %.0f MB",
+                  buffer.size(), demos.size(), c.expert, c.simulated, c.balanced, build_seconds,
+                  buffer.memory_bytes() / 1e6);
+    log(line);
+  }
+
+  Environment env(make_task(task), sim_config);
+  const PolicyRunner runner(policy, config.buffer.observation, config.buffer.fusion, limits, device);
+  EvalOptions eval_options;
+  eval_options.episodes = config.eval_episodes;
+  eval_options.seed = config.eval_seed;
+  eval_options.excluded_seeds = demo_seeds;
+
+  auto checkpoint = [&](const std::string& path) {
+    meta.batch_rng_state = batch_rng.state();
+    save_checkpoint(path, meta, *policy, &optimizer);
+  };
+  auto run_evaluation = [&]() {
+    // Evaluation must not disturb the training streams: the implicit policy samples.
+    const torch::Tensor rng_state = torch_rng_state();
+    policy->eval();
+    const EvalResult r = evaluate(env, [&runner](const Observation& o) { return runner(o); }, eval_options);
+    policy->train();
+    set_torch_rng_state(rng_state);
+    const nlohmann::json e = {{"step", meta.step},          {"success_rate", r.success_rate},
+                              {"successes", r.successes},  {"episodes", r.episodes},
+                              {"mean_steps", r.mean_steps}, {"seconds", r.seconds}};
+    meta.evals.push_back(e);
+    append_line(metrics_path, {{"eval", e}});
+    char line[200];
+    std::snprintf(line, sizeof(line), "eval at step %d: %d/%d successes (%.0f %%), %.1f steps, %.0f s", meta.step,
+                  r.successes, r.episodes, 100 * r.success_rate, r.mean_steps, r.seconds);
+    log(line);
+    if (r.success_rate > meta.best_success_rate) {
+      meta.best_success_rate = r.success_rate;
+      meta.best_step = meta.step;
+      checkpoint(best_path);
+    }
+  };
+
+  policy->train();
+  Batch batch;
+  const auto train_start = Clock::now();
+  double loss_sum = 0.0;
+  int loss_count = 0;
+  const int start_step = meta.step;
+  while (meta.step < config.steps) {
+    if (request.should_stop && request.should_stop()) {
+      checkpoint(last_path);
+      throw Error("interrupted at step " + std::to_string(meta.step) + ": " + last_path +
+                  " saved; run the same command again to resume");
+    }
+    if (config.lr_step_every > 0) {
+      set_lr(optimizer, config.lr * std::pow(config.lr_gamma, meta.step / config.lr_step_every));
+    }
+    buffer.fill_batch(&batch, config.batch_size, batch_rng);
+    const torch::Tensor images = to_tensor(batch.images, {batch.size, 2, batch.height, batch.width}, device);
+    const torch::Tensor actions = to_tensor(batch.actions, {batch.size, 5}, device);
+    optimizer.zero_grad();
+    const torch::Tensor loss = policy->loss(images, actions);
+    loss.backward();
+    optimizer.step();
+    ++meta.step;
+    loss_sum += loss.item<double>();
+    ++loss_count;
+    if (meta.step % config.log_every == 0 || meta.step == config.steps) {
+      const double elapsed = seconds_since(train_start);
+      const double per_step = elapsed / (meta.step - start_step);
+      append_line(metrics_path, {{"step", meta.step}, {"loss", loss_sum / loss_count}});
+      char line[200];
+      std::snprintf(line, sizeof(line), "step %d/%d  loss %.5f  %.0f ms/step  %.0f s elapsed", meta.step,
+                    config.steps, loss_sum / loss_count, 1000 * per_step, elapsed);
+      log(line);
+      loss_sum = 0.0;
+      loss_count = 0;
+    }
+    if (meta.step % config.eval_every == 0 || meta.step == config.steps) {
+      if (config.eval_episodes > 0) run_evaluation();
+      checkpoint(last_path);
+    }
+  }
+  const double train_seconds = seconds_since(train_start);
+  double eval_seconds = 0.0;
+  nlohmann::json evals = nlohmann::json::array();
+  for (const auto& e : meta.evals) {
+    evals.push_back({{"step", e["step"]}, {"success_rate", e["success_rate"]}});
+    eval_seconds += e["seconds"].get<double>();
+  }
+  const SimulationCounts& c = buffer.counts();
+  const nlohmann::json summary = {
+      {"method", config.method},
+      {"protocol", config.protocol},
+      {"task", task},
+      {"demos", demos.size()},
+      {"steps", meta.step},
+      {"evals", evals},
+      {"best_success_rate", meta.best_success_rate},
+      {"best_step", meta.best_step},
+      {"last_success_rate", meta.evals.empty() ? nlohmann::json() : meta.evals.back()["success_rate"]},
+      {"train_seconds", train_seconds},
+      {"eval_seconds", eval_seconds},
+      {"buffer", {{"samples", buffer.size()},
+                  {"expert", c.expert},
+                  {"simulated", c.simulated},
+                  {"balanced", c.balanced},
+                  {"rejected_workspace", c.rejected_workspace},
+                  {"rejected_collision", c.rejected_collision},
+                  {"rejected_holding", c.rejected_holding},
+                  {"build_seconds", build_seconds},
+                  {"bytes", buffer.memory_bytes()}}},
+      {"checkpoints", {{"best", best_path}, {"last", last_path}}},
+  };
+  write_json_file(request.out + "/summary.json", summary);
+  return summary;
+}
+
+}  // namespace seil

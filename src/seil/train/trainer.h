@@ -1,0 +1,27 @@
+#pragma once
+// Training one method on one demonstration file: the buffer (TS + augmentation), MSE or
+// InfoNCE with Adam, closed-loop evaluation every eval_every steps, best and last
+// checkpoints, resuming from OUT/last.ckpt after an interruption. Writes OUT/config.json,
+// OUT/metrics.jsonl (losses and evaluations as they happen) and OUT/summary.json.
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "seil/train/train_config.h"
+
+namespace seil {
+
+struct TrainRequest {
+  TrainConfig config;
+  std::string data;                     // demos.h5
+  std::string out;                      // the run's folder
+  int max_demos = 0;                    // use only the first N demonstrations (0: all)
+  std::function<bool()> should_stop;    // polled every step; true: checkpoint and stop
+  std::function<void(const std::string&)> log;  // progress lines
+};
+
+// Runs (or resumes) the training; returns the summary written to OUT/summary.json. A stop
+// request saves OUT/last.ckpt and throws seil::Error saying how to resume.
+nlohmann::json train(const TrainRequest& request);
+
+}  // namespace seil

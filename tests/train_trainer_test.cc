@@ -1,0 +1,232 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "seil/core/error.h"
+#include "seil/data/demo_file.h"
+#include "seil/nn/implicit_policy.h"
+#include "seil/sim/config_json.h"
+#include "seil/tasks/registry.h"
+#include "seil/tasks/rollout.h"
+#include "seil/train/checkpoint.h"
+#include "seil/train/trainer.h"
+
+namespace seil {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tmp_dir(const std::string& name) {
+  const std::string dir = std::string(SEIL_TEST_TMP) + "/train/" + name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Two Block Stacking demonstrations with small cameras, written once.
+const std::string& demo_file() {
+  static const std::string path = [] {
+    const std::string dir = tmp_dir("demos");
+    SimulationConfig sim;
+    sim.rig = CameraRigConfig::reference(64);
+    Environment env(make_task("block_stacking"), sim);
+    DemoWriter writer(dir + "/demos.h5",
+                      {{"env_name", "block_stacking"}, {"env_kwargs", {{"simulation", simulation_config_json(sim)}}}},
+                      sim.limits);
+    for (int k = 0; k < 2; ++k) writer.add(expert_episode(env, derive_seed(3, k)));
+    writer.finish();
+    return dir + "/demos.h5";
+  }();
+  return path;
+}
+
+TrainConfig tiny(const std::string& method) {
+  TrainConfig c = make_train_config(method, "cpu");
+  c.steps = 6;
+  c.batch_size = 4;
+  c.eval_every = 3;
+  c.eval_episodes = 0;
+  c.log_every = 3;
+  c.threads = 1;
+  // The smallest the equivariant layout takes: 64 x 64 without the first pool.
+  c.policy.input_size = method == "seil" || method == "equi_bc" ? 64 : 32;
+  c.policy.first_pool = false;
+  c.policy.n_hidden = 8;
+  c.policy.ibc_negatives = 16;
+  c.policy.ibc_samples = 32;
+  c.buffer.observation.size_px = c.policy.input_size;
+  c.buffer.rotation.angles_per_sample = 4;
+  return c;
+}
+
+nlohmann::json run(const TrainConfig& c, const std::string& out) {
+  TrainRequest r;
+  r.config = c;
+  r.data = demo_file();
+  r.out = out;
+  return train(r);
+}
+
+torch::Tensor flat_weights(const std::string& checkpoint) {
+  const LoadedCheckpoint loaded = load_checkpoint(checkpoint, torch::kCPU);
+  std::vector<torch::Tensor> all;
+  for (const auto& p : loaded.policy->parameters()) all.push_back(p.detach().flatten());
+  return torch::cat(all);
+}
+
+TEST(TrainConfig, JsonRoundTripAndBadFields) {
+  TrainConfig c = make_train_config("cnn_bc_ts", "paper");
+  c.buffer.rotation.out_of_box = OutOfBoxRule::kClip;
+  c.seed = 17;
+  const TrainConfig back = train_config_from_json(to_json(c), TrainConfig{}, "test");
+  EXPECT_EQ(to_json(back), to_json(c));
+  EXPECT_EQ(back.policy.architecture, "cnn");
+  EXPECT_TRUE(back.buffer.transition_simulation);
+  EXPECT_EQ(back.buffer.rotation.out_of_box, OutOfBoxRule::kClip);
+  EXPECT_THROW(train_config_from_json({{"stpes", 5}}, c, "f.json"), Error);
+  EXPECT_THROW(train_config_from_json({{"steps", "many"}}, c, "f.json"), Error);
+  EXPECT_THROW(make_train_config("dqn", "cpu"), Error);
+  EXPECT_THROW(make_train_config("seil", "gpu"), Error);
+  try {
+    train_config_from_json({{"policy", {{"n_hiden", 3}}}}, c, "f.json");
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("policy/n_hiden"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(make_train_config("equi_bc", "cpu").buffer.transition_simulation);
+  EXPECT_EQ(make_train_config("implicit_bc", "cpu").weight_decay, 0.0);
+}
+
+TEST(Trainer, InterruptedAndResumedRunEndsWithTheSameWeights) {
+  const std::string whole = tmp_dir("whole"), parts = tmp_dir("parts");
+  for (const std::string method : {"cnn_bc", "implicit_bc"}) {
+    fs::remove_all(whole), fs::remove_all(parts);
+    const TrainConfig c = tiny(method);
+    run(c, whole);
+    TrainConfig first = c;
+    first.steps = 3;
+    run(first, parts);
+    const nlohmann::json summary = run(c, parts);  // resumes at step 3 from parts/last.ckpt
+    EXPECT_EQ(summary["steps"], 6);
+    EXPECT_TRUE(torch::equal(flat_weights(whole + "/last.ckpt"), flat_weights(parts + "/last.ckpt"))) << method;
+  }
+}
+
+TEST(Trainer, AResumeWithAnotherConfigIsRefused) {
+  const std::string out = tmp_dir("mismatch");
+  run(tiny("cnn_bc"), out);
+  TrainConfig other = tiny("cnn_bc");
+  other.lr = 0.5;
+  try {
+    run(other, out);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("lr"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Trainer, EvaluatesWritesCheckpointsAndSummary) {
+  const std::string out = tmp_dir("eval");
+  TrainConfig c = tiny("seil");
+  c.eval_episodes = 1;
+  const nlohmann::json s = run(c, out);
+  EXPECT_EQ(s["evals"].size(), 2u);  // at steps 3 and 6
+  EXPECT_EQ(s["method"], "seil");
+  EXPECT_GE(s["best_success_rate"].get<double>(), 0.0);
+  EXPECT_GT(s["buffer"]["simulated"].get<int>(), 0);
+  for (const char* f : {"best.ckpt", "last.ckpt", "config.json", "summary.json", "metrics.jsonl"}) {
+    EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+  }
+  // The checkpoint is self-contained: config, limits, group, task, simulation.
+  const LoadedCheckpoint loaded = load_checkpoint(out + "/last.ckpt", torch::kCPU);
+  EXPECT_EQ(loaded.meta.task, "block_stacking");
+  EXPECT_EQ(loaded.meta.config.policy.architecture, "equivariant");
+  EXPECT_EQ(loaded.meta.step, 6);
+  EXPECT_EQ(loaded.meta.simulation["cameras"][0]["resolution"], 64);
+}
+
+TEST(Checkpoint, RoundTripGivesIdenticalOutputsAndBadFilesAreClearErrors) {
+  const std::string dir = tmp_dir("checkpoint");
+  TrainConfig c = tiny("cnn_bc");
+  torch::manual_seed(1);
+  auto policy = nn::make_policy(c.policy);
+  CheckpointMeta meta;
+  meta.config = c;
+  meta.task = "block_stacking";
+  save_checkpoint(dir + "/a.ckpt", meta, *policy, nullptr);
+  const LoadedCheckpoint back = load_checkpoint(dir + "/a.ckpt", torch::kCPU);
+  const torch::Tensor x = torch::rand({3, 2, 32, 32});
+  EXPECT_TRUE(torch::equal(policy->act(x), back.policy->act(x)));
+  EXPECT_FALSE(fs::exists(dir + "/a.ckpt.partial"));
+
+  EXPECT_THROW(load_checkpoint(dir + "/missing.ckpt", torch::kCPU), Error);
+  std::ofstream(dir + "/text.ckpt") << "not a checkpoint";
+  EXPECT_THROW(load_checkpoint(dir + "/text.ckpt", torch::kCPU), Error);
+  std::ifstream in(dir + "/a.ckpt", std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  std::ofstream(dir + "/cut.ckpt", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  try {
+    load_checkpoint(dir + "/cut.ckpt", torch::kCPU);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cut.ckpt"), std::string::npos);
+  }
+  // Weights of another shape than the config says.
+  TrainConfig wider = c;
+  wider.policy.n_hidden = 16;
+  auto other = nn::make_policy(wider.policy);
+  save_checkpoint(dir + "/mismatch.ckpt", meta, *other, nullptr);
+  EXPECT_THROW(load_checkpoint(dir + "/mismatch.ckpt", torch::kCPU), Error);
+}
+
+TEST(ImplicitPolicy, DerivativeFreeOptimiserFindsTheMinimumOfAKnownEnergy) {
+  torch::manual_seed(2);
+  nn::PolicyConfig c;
+  const torch::Tensor target = torch::tensor({{0.3f, -0.6f, 0.1f, 0.8f, -0.2f}, {-0.9f, 0.5f, 0.0f, -0.4f, 0.7f}});
+  // A sharp bowl (a trained energy model's minima are sharp: softmax(-E) at temperature 1
+  // only focuses the population when energies differ by many units).
+  auto energy = [&target](const torch::Tensor& a) { return 200 * (a - target.unsqueeze(1)).pow(2).sum(-1); };
+  // The reference's settings (2048 samples, 3 iterations) land within the last noise scale
+  // (0.08); more iterations refine further. A uniform guess is off by about 1.
+  const torch::Tensor best = nn::ImplicitPolicyImpl::optimise(energy, 2, c, torch::TensorOptions());
+  EXPECT_LT((best - target).abs().max().item<float>(), 0.15f);
+  c.ibc_iterations = 8;
+  const torch::Tensor finer = nn::ImplicitPolicyImpl::optimise(energy, 2, c, torch::TensorOptions());
+  EXPECT_LT((finer - target).abs().max().item<float>(), 0.03f);
+}
+
+TEST(Policies, TinyPoliciesOverfitAHandfulOfRealSteps) {
+  const std::vector<Episode> demos = {read_demo(demo_file(), 0)};
+  for (const std::string arch : {"cnn", "equivariant"}) {
+    BufferConfig b;
+    b.observation.size_px = 64;  // the smallest input the equivariant layout takes
+    b.transition_simulation = false;
+    b.rotation.enabled = false;
+    const TrainingBuffer buffer(demos, b, ActionLimits{});
+    Rng rng(1);
+    Batch batch = buffer.batch(8, rng);
+    const torch::Tensor x = torch::from_blob(batch.images.data(), {8, 2, 64, 64}).clone();
+    const torch::Tensor y = torch::from_blob(batch.actions.data(), {8, 5}).clone();
+    torch::manual_seed(3);
+    nn::PolicyConfig c;
+    c.architecture = arch;
+    c.input_size = 64;
+    c.first_pool = false;
+    c.n_hidden = 16;
+    auto policy = nn::make_policy(c);
+    torch::optim::Adam adam(policy->parameters(), torch::optim::AdamOptions(1e-3));
+    const double first = policy->loss(x, y).item<double>();
+    double last = first;
+    for (int i = 0; i < 300; ++i) {
+      adam.zero_grad();
+      const torch::Tensor loss = policy->loss(x, y);
+      loss.backward();
+      adam.step();
+      last = loss.item<double>();
+    }
+    EXPECT_LT(last, 0.2 * first) << arch << ": loss " << first << " -> " << last;
+  }
+}
+
+}  // namespace
+}  // namespace seil
