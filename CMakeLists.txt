@@ -99,6 +99,7 @@ target_link_libraries(seil_imageio PUBLIC seil_core PRIVATE PNG::PNG GIF::GIF)
 add_library(seil_data
   src/seil/data/demo_file.cc
   src/seil/data/h5_handles.cc
+  src/seil/data/json_file.cc
   src/seil/data/training_buffer.cc
 )
 # HDF5 is PUBLIC only so the data module's own test can edit files through h5_handles.h;

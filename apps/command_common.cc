@@ -24,23 +24,12 @@ void prepare_out_dir(const std::string& dir) {
   if (ec) throw Error(dir + ": cannot create the output folder: " + ec.message());
 }
 
-void write_json(const std::string& path, const nlohmann::json& value) {
-  const std::string partial = path + ".partial";
-  {
-    std::ofstream out(partial);
-    if (!out) throw Error(path + ": cannot write");
-    out << value.dump(2) << "\n";
-    if (!out) throw Error(path + ": write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(partial, path, ec);
-  if (ec) throw Error(path + ": cannot move into place: " + ec.message());
-}
-
 void install_interrupt_handler() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 }
+
+bool interrupt_requested() { return g_signal != 0; }
 
 void throw_if_interrupted() {
   if (g_signal != 0) throw Error("interrupted by signal " + std::to_string(g_signal.load()) + "; partial output removed");

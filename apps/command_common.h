@@ -5,18 +5,19 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "seil/data/json_file.h"  // write_json, for every command's config.json and summary.json
+
 
 namespace seil::app {
 
 // Creates DIR (and parents); throws seil::Error if it cannot, or if it is a file.
 void prepare_out_dir(const std::string& dir);
 
-// Writes `value` to PATH atomically (PATH.partial, then rename).
-void write_json(const std::string& path, const nlohmann::json& value);
 
 // SIGINT / SIGTERM set a flag instead of killing the process; long loops call
 // throw_if_interrupted() between units of work, so destructors clean partial files up.
 void install_interrupt_handler();
+bool interrupt_requested();
 void throw_if_interrupted();
 
 class Stopwatch {

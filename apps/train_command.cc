@@ -47,14 +47,7 @@ nlohmann::json run_train(const TrainOptions& o) {
   request.data = o.data;
   request.out = o.out;
   request.max_demos = o.demos;
-  request.should_stop = [] {
-    try {
-      throw_if_interrupted();
-      return false;
-    } catch (const Error&) {
-      return true;
-    }
-  };
+  request.should_stop = interrupt_requested;
   request.log = [&o](const std::string& line) { spdlog::info("train {}: {}", o.method, line); };
   prepare_out_dir(o.out);
   const nlohmann::json summary = train(request);

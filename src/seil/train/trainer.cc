@@ -9,6 +9,7 @@
 
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "seil/data/json_file.h"
 #include "seil/sim/config_json.h"
 #include "seil/tasks/registry.h"
 #include "seil/train/checkpoint.h"
@@ -25,16 +26,6 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 void append_line(const std::string& path, const nlohmann::json& j) {
   std::ofstream out(path, std::ios::app);
   out << j.dump() << "\n";
-}
-
-void write_json_file(const std::string& path, const nlohmann::json& j) {
-  const std::string partial = path + ".partial";
-  {
-    std::ofstream out(partial);
-    out << j.dump(2) << "\n";
-    if (!out) throw Error(path + ": cannot write");
-  }
-  std::filesystem::rename(partial, path);
 }
 
 torch::Tensor to_tensor(std::vector<float>& data, std::vector<int64_t> shape, const torch::Device& device) {
@@ -123,7 +114,7 @@ nlohmann::json train(const TrainRequest& request) {
                                torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay));
   if (saved && saved->optimizer) optimizer.load(*saved->optimizer);
   saved.reset();
-  write_json_file(request.out + "/config.json",
+  write_json(request.out + "/config.json",
                   {{"command", "train"}, {"data", request.data}, {"out", request.out},
                    {"max_demos", request.max_demos}, {"task", task}, {"train", to_json(config)},
                    {"simulation", simulation_config_json(sim_config)}});
@@ -247,7 +238,7 @@ nlohmann::json train(const TrainRequest& request) {
                   {"bytes", buffer.memory_bytes()}}},
       {"checkpoints", {{"best", best_path}, {"last", last_path}}},
   };
-  write_json_file(request.out + "/summary.json", summary);
+  write_json(request.out + "/summary.json", summary);
   return summary;
 }
 
