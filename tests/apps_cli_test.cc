@@ -35,7 +35,9 @@ std::string read_bytes(const std::string& path) {
 
 // Runs the seil binary; returns its exit status, and its stderr in `err`.
 int run_seil(const std::string& args, std::string* err = nullptr) {
-  const std::string err_file = std::string(SEIL_TEST_TMP) + "/apps_cli/stderr.txt";
+  // One file per test: ctest runs the CLI tests in parallel processes.
+  const std::string err_file = std::string(SEIL_TEST_TMP) + "/apps_cli/stderr_" +
+                               ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt";
   const int status = std::system((std::string(SEIL_BINARY) + " " + args + " >/dev/null 2>" + err_file).c_str());
   if (err) *err = read_bytes(err_file);
   return WEXITSTATUS(status);

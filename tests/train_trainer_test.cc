@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -27,7 +29,8 @@ std::string tmp_dir(const std::string& name) {
 // Two Block Stacking demonstrations with small cameras, written once.
 const std::string& demo_file() {
   static const std::string path = [] {
-    const std::string dir = tmp_dir("demos");
+    // Per process: ctest runs each test of this file in a process of its own, in parallel.
+    const std::string dir = tmp_dir("demos_" + std::to_string(::getpid()));
     SimulationConfig sim;
     sim.rig = CameraRigConfig::reference(64);
     Environment env(make_task("block_stacking"), sim);
