@@ -114,6 +114,7 @@ add_library(seil_nn
   src/seil/nn/cnn_policy.cc
   src/seil/nn/implicit_policy.cc
   src/seil/nn/policy.cc
+  src/seil/nn/precision.cc
 )
 target_link_libraries(seil_nn PUBLIC seil_core ${TORCH_LIBRARIES})
 target_compile_options(seil_nn PUBLIC ${TORCH_CXX_FLAGS})

@@ -63,7 +63,7 @@ nlohmann::json run_eval(const EvalCommandOptions& o) {
     checkpoint->policy->eval();
     const TrainConfig& c = checkpoint->meta.config;
     runner = std::make_unique<PolicyRunner>(checkpoint->policy, c.buffer.observation, c.buffer.fusion,
-                                            checkpoint->meta.limits, torch::Device(o.device));
+                                            checkpoint->meta.limits, torch::Device(o.device), c.precision);
     policy = [&runner](const Observation& obs) { return (*runner)(obs); };
   }
   std::unique_ptr<EpisodeVideo> video;

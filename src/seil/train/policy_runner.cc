@@ -1,10 +1,19 @@
 #include "seil/train/policy_runner.h"
 
+#include "seil/nn/precision.h"
+
 namespace seil {
 
 PolicyRunner::PolicyRunner(std::shared_ptr<nn::PolicyImpl> policy, ObservationConfig observation, FusionOptions fusion,
-                           ActionLimits limits, torch::Device device)
-    : policy_(std::move(policy)), observation_(observation), fusion_(fusion), limits_(limits), device_(device) {}
+                           ActionLimits limits, torch::Device device, std::string precision)
+    : policy_(std::move(policy)),
+      observation_(observation),
+      fusion_(fusion),
+      limits_(limits),
+      device_(device),
+      precision_(std::move(precision)) {
+  nn::check_precision(precision_);
+}
 
 torch::Tensor PolicyRunner::input(const ObservationImage& image) const {
   const int n = image.size;
@@ -16,7 +25,9 @@ torch::Tensor PolicyRunner::input(const ObservationImage& image) const {
 
 Action PolicyRunner::act(const PointCloud& cloud, const RobotState& robot) const {
   torch::NoGradGuard no_grad;
-  const torch::Tensor a = policy_->act(input(project(cloud, robot, observation_))).to(torch::kCPU).contiguous();
+  const nn::PrecisionScope scope(precision_, device_);
+  const torch::Tensor x = nn::to_input_layout(input(project(cloud, robot, observation_)), precision_);
+  const torch::Tensor a = policy_->act(x).to(torch::kCPU, torch::kFloat32).contiguous();
   NormalizedAction u;
   for (int i = 0; i < 5; ++i) u[i] = a[0][i].item<float>();
   return denormalize(u, limits_);

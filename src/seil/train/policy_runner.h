@@ -3,6 +3,7 @@
 // gripper pose, holding flag) in, a metric action out. The evaluator and a robot's policy
 // server call the same object, so the policy sees exactly what a robot would see.
 #include <memory>
+#include <string>
 
 #include "seil/core/action.h"
 #include "seil/core/episode.h"
@@ -14,7 +15,7 @@ namespace seil {
 class PolicyRunner {
  public:
   PolicyRunner(std::shared_ptr<nn::PolicyImpl> policy, ObservationConfig observation, FusionOptions fusion,
-               ActionLimits limits, torch::Device device);
+               ActionLimits limits, torch::Device device, std::string precision = "fp32");
 
   Action operator()(const Observation& observation) const;
   // The same from an already fused cloud (a real robot's own fusion, or a cached one).
@@ -28,6 +29,7 @@ class PolicyRunner {
   FusionOptions fusion_;
   ActionLimits limits_;
   torch::Device device_;
+  std::string precision_;
 };
 
 }  // namespace seil

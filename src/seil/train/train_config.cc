@@ -24,6 +24,7 @@ void visit_fields(TrainConfig& c, Visit&& v) {
   v("/eval_seed", c.eval_seed);
   v("/threads", c.threads);
   v("/device", c.device);
+  v("/precision", c.precision);
   v("/log_every", c.log_every);
   nn::PolicyConfig& p = c.policy;
   v("/policy/architecture", p.architecture);
@@ -92,6 +93,7 @@ void apply_protocol(const std::string& protocol, TrainConfig* c) {
     // The reference's numbers (reference-implementation.md section 1).
     c->steps = 20000;
     c->batch_size = 128;
+    c->precision = "fp32";
     c->eval_every = 2000;
     c->eval_episodes = 50;
     c->policy.input_size = 128;
@@ -104,12 +106,13 @@ void apply_protocol(const std::string& protocol, TrainConfig* c) {
   }
   if (protocol == "cpu") {
     // Chosen by measurement on the 2-core machine (docs/results.md).
-    c->steps = 1200;
+    c->steps = 3000;
     c->batch_size = 64;
-    c->eval_every = 400;
+    c->eval_every = 500;
     c->eval_episodes = 20;
+    c->precision = "bf16";
     c->policy.input_size = 64;
-    c->policy.n_hidden = 32;
+    c->policy.n_hidden = 16;
     c->policy.first_pool = false;
     c->policy.ibc_negatives = 256;
     c->policy.ibc_samples = 1024;

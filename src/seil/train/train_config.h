@@ -25,6 +25,7 @@ struct TrainConfig {
   std::uint64_t eval_seed = 1000003;  // evaluation initial states: derived from this, disjoint from the demos'
   int threads = 2;
   std::string device = "cpu";
+  std::string precision = "fp32";  // fp32 or bf16 (nn/precision.h); the cpu protocol trains in bf16
   int log_every = 50;
   nn::PolicyConfig policy;
   BufferConfig buffer;

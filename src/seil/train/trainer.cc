@@ -12,6 +12,7 @@
 #include "seil/data/json_file.h"
 #include "seil/sim/config_json.h"
 #include "seil/tasks/registry.h"
+#include "seil/nn/precision.h"
 #include "seil/train/checkpoint.h"
 #include "seil/train/evaluator.h"
 #include "seil/train/policy_runner.h"
@@ -60,6 +61,7 @@ nlohmann::json train(const TrainRequest& request) {
   if (config.steps <= 0 || config.batch_size <= 0 || config.eval_every <= 0 || config.eval_episodes < 0) {
     throw Error("train: steps, batch_size and eval_every must be positive, eval_episodes non-negative");
   }
+  nn::check_precision(config.precision);
   torch::set_num_threads(config.threads);
   const torch::Device device(config.device);
   if (device.is_cuda() && !torch::cuda::is_available()) throw Error("train: --device cuda but no CUDA device here");
@@ -133,7 +135,8 @@ nlohmann::json train(const TrainRequest& request) {
   }
 
   Environment env(make_task(task), sim_config);
-  const PolicyRunner runner(policy, config.buffer.observation, config.buffer.fusion, limits, device);
+  const PolicyRunner runner(policy, config.buffer.observation, config.buffer.fusion, limits, device,
+                           config.precision);
   EvalOptions eval_options;
   eval_options.episodes = config.eval_episodes;
   eval_options.seed = config.eval_seed;
@@ -182,10 +185,15 @@ nlohmann::json train(const TrainRequest& request) {
       set_lr(optimizer, config.lr * std::pow(config.lr_gamma, meta.step / config.lr_step_every));
     }
     buffer.fill_batch(&batch, config.batch_size, batch_rng);
-    const torch::Tensor images = to_tensor(batch.images, {batch.size, 2, batch.height, batch.width}, device);
+    const torch::Tensor images = nn::to_input_layout(
+        to_tensor(batch.images, {batch.size, 2, batch.height, batch.width}, device), config.precision);
     const torch::Tensor actions = to_tensor(batch.actions, {batch.size, 5}, device);
     optimizer.zero_grad();
-    const torch::Tensor loss = policy->loss(images, actions);
+    torch::Tensor loss;
+    {
+      const nn::PrecisionScope scope(config.precision, device);
+      loss = policy->loss(images, actions).to(torch::kFloat32);
+    }
     loss.backward();
     optimizer.step();
     ++meta.step;

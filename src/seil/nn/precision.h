@@ -1,0 +1,34 @@
+#pragma once
+// Numeric precision of the policy's convolutions. "fp32" is exact (the equivariance tests
+// run in it); "bf16" runs every convolution and matrix product in bfloat16 through CPU
+// autocast, on channels-last inputs, which oneDNN maps to the AVX-512 BF16 units: about 2x
+// less CPU per training step here (docs/performance.md). Weights, the optimiser and the
+// loss stay fp32. On CUDA, "bf16" uses CUDA autocast the same way.
+#include <torch/torch.h>
+
+#include <string>
+
+namespace seil::nn {
+
+// Throws seil::Error unless `precision` is "fp32" or "bf16".
+void check_precision(const std::string& precision);
+
+// While alive, runs the policy's forward at `precision` on `device`; restores the previous
+// state (and drops autocast's cast cache) when it goes.
+class PrecisionScope {
+ public:
+  PrecisionScope(const std::string& precision, const torch::Device& device);
+  ~PrecisionScope();
+  PrecisionScope(const PrecisionScope&) = delete;
+  PrecisionScope& operator=(const PrecisionScope&) = delete;
+
+ private:
+  bool cuda_ = false;
+  bool was_enabled_ = false;
+  at::ScalarType was_dtype_ = at::kFloat;
+};
+
+// The input layout `precision` wants: channels-last for bf16 (oneDNN's preferred layout).
+torch::Tensor to_input_layout(const torch::Tensor& images, const std::string& precision);
+
+}  // namespace seil::nn

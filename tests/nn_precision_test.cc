@@ -1,0 +1,75 @@
+#include <gtest/gtest.h>
+
+#include <ATen/autocast_mode.h>
+
+#include "seil/core/error.h"
+#include "seil/nn/policy.h"
+#include "seil/nn/precision.h"
+
+namespace seil::nn {
+namespace {
+
+PolicyConfig small_equivariant() {
+  PolicyConfig c;
+  c.architecture = "equivariant";
+  c.input_size = 64;
+  c.n_hidden = 8;
+  c.first_pool = false;
+  return c;
+}
+
+TEST(Precision, Bf16ActsCloseToFp32AndRestoresTheAutocastState) {
+  torch::manual_seed(0);
+  auto policy = make_policy(small_equivariant());
+  policy->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::rand({3, 2, 64, 64}) * 0.2;
+  const torch::Tensor fp32 = policy->act(x);
+  ASSERT_FALSE(at::autocast::is_cpu_enabled());
+  torch::Tensor bf16;
+  {
+    const PrecisionScope scope("bf16", torch::kCPU);
+    EXPECT_TRUE(at::autocast::is_cpu_enabled());
+    bf16 = policy->act(to_input_layout(x, "bf16")).to(torch::kFloat32);
+  }
+  EXPECT_FALSE(at::autocast::is_cpu_enabled());
+  EXPECT_TRUE(to_input_layout(x, "bf16").is_contiguous(torch::MemoryFormat::ChannelsLast));
+  // bf16 keeps 8 bits of mantissa: actions agree to a few hundredths, not exactly.
+  const double diff = (bf16 - fp32).abs().max().item<double>();
+  EXPECT_LT(diff, 0.05);
+  EXPECT_GT(diff, 0.0);  // it did run in another precision
+  {
+    const PrecisionScope scope("fp32", torch::kCPU);
+    EXPECT_FALSE(at::autocast::is_cpu_enabled());
+    EXPECT_TRUE(torch::equal(policy->act(x), fp32));
+  }
+}
+
+TEST(Precision, Bf16TrainingStepGivesFp32GradientsOnFp32Weights) {
+  torch::manual_seed(0);
+  auto policy = make_policy(small_equivariant());
+  policy->train();
+  const torch::Tensor x = torch::rand({4, 2, 64, 64}) * 0.2;
+  const torch::Tensor y = torch::rand({4, 5}) * 2 - 1;
+  torch::Tensor loss;
+  {
+    const PrecisionScope scope("bf16", torch::kCPU);
+    loss = policy->loss(to_input_layout(x, "bf16"), y).to(torch::kFloat32);
+  }
+  loss.backward();
+  EXPECT_TRUE(std::isfinite(loss.item<double>()));
+  for (const auto& p : policy->parameters()) {
+    EXPECT_EQ(p.scalar_type(), torch::kFloat32);
+    ASSERT_TRUE(p.grad().defined());
+    EXPECT_EQ(p.grad().scalar_type(), torch::kFloat32);
+  }
+}
+
+TEST(Precision, UnknownPrecisionIsAnError) {
+  EXPECT_THROW(check_precision("fp16"), Error);
+  EXPECT_THROW(PrecisionScope("int8", torch::kCPU), Error);
+  EXPECT_NO_THROW(check_precision("fp32"));
+}
+
+}  // namespace
+}  // namespace seil::nn
