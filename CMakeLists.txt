@@ -89,7 +89,9 @@ target_link_libraries(seil_augment PUBLIC seil_core)
 
 # imageio: PNG and animated GIF files.
 add_library(seil_imageio
+  src/seil/imageio/bitmap_font.cc
   src/seil/imageio/gif_writer.cc
+  src/seil/imageio/line_plot.cc
   src/seil/imageio/observation_picture.cc
   src/seil/imageio/png_writer.cc
 )
