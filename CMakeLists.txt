@@ -125,6 +125,8 @@ target_compile_options(seil_nn PUBLIC ${TORCH_CXX_FLAGS})
 add_library(seil_train
   src/seil/train/checkpoint.cc
   src/seil/train/evaluator.cc
+  src/seil/train/experiment_grid.cc
+  src/seil/train/experiment_results.cc
   src/seil/train/policy_runner.cc
   src/seil/train/train_config.cc
   src/seil/train/trainer.cc
@@ -132,11 +134,14 @@ add_library(seil_train
 target_link_libraries(seil_train PUBLIC seil_nn seil_data seil_tasks nlohmann_json::nlohmann_json)
 
 add_library(seil_apps_lib
+  apps/child_process.cc
   apps/collect_command.cc
   apps/inspect_command.cc
   apps/command_common.cc
   apps/episode_video.cc
   apps/eval_command.cc
+  apps/experiment_command.cc
+  apps/experiment_plots.cc
   apps/run_command.cc
   apps/train_command.cc
 )

@@ -8,6 +8,7 @@
 #include "collect_command.h"
 #include "command_common.h"
 #include "eval_command.h"
+#include "experiment_command.h"
 #include "inspect_command.h"
 #include "run_command.h"
 #include "train_command.h"
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   seil::app::add_train_command(app);
   seil::app::add_eval_command(app);
   seil::app::add_run_command(app);
+  seil::app::add_experiment_command(app);
   spdlog::set_pattern("[%H:%M:%S] %v");
   seil::app::install_interrupt_handler();
   try {

@@ -1,0 +1,202 @@
+#include "experiment_command.h"
+
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "child_process.h"
+#include "command_common.h"
+#include "experiment_plots.h"
+#include "seil/core/error.h"
+#include "seil/data/demo_file.h"
+#include "seil/train/experiment_results.h"
+
+namespace seil::app {
+namespace {
+
+struct Job {
+  std::string label;
+  std::vector<std::string> argv;
+  std::string log;
+};
+
+struct PoolOutcome {
+  int succeeded = 0;
+  std::vector<std::string> failed;  // labels, with their logs
+  bool interrupted = false;
+};
+
+// Runs `jobs`, at most `parallel` at once. On an interrupt, stops starting jobs, passes the
+// signal on to the running ones (so they checkpoint) and waits for them.
+PoolOutcome run_pool(std::deque<Job> jobs, int parallel) {
+  PoolOutcome outcome;
+  std::map<pid_t, Job> running;
+  bool forwarded = false;
+  while (!jobs.empty() || !running.empty()) {
+    if (interrupt_requested()) {
+      outcome.interrupted = true;
+      jobs.clear();  // what has not started stays pending
+      if (!forwarded) {
+        for (const auto& [pid, job] : running) kill(pid, SIGTERM);
+        forwarded = true;
+      }
+    }
+    while (!outcome.interrupted && !jobs.empty() && static_cast<int>(running.size()) < parallel) {
+      Job job = std::move(jobs.front());
+      jobs.pop_front();
+      spdlog::info("experiment: start {} (log {})", job.label, job.log);
+      const pid_t pid = start_process(job.argv, job.log);
+      running.emplace(pid, std::move(job));
+    }
+    int code = 0;
+    const pid_t pid = poll_child(&code);
+    if (pid <= 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      continue;
+    }
+    auto it = running.find(pid);
+    if (it == running.end()) continue;
+    if (code == 0) {
+      ++outcome.succeeded;
+      spdlog::info("experiment: finished {}", it->second.label);
+    } else if (!outcome.interrupted) {
+      outcome.failed.push_back(it->second.label + " (exit " + std::to_string(code) + ", see " + it->second.log + ")");
+      spdlog::warn("experiment: {} failed with exit code {} (see {})", it->second.label, code, it->second.log);
+    }
+    running.erase(it);
+  }
+  return outcome;
+}
+
+bool has_demos(const std::string& path, int episodes) {
+  if (!std::filesystem::exists(path)) return false;
+  try {
+    return read_demo_header(path).num_demos >= episodes;
+  } catch (const Error&) {
+    return false;  // damaged: collect again (the writer replaces it atomically)
+  }
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  const std::string partial = path + ".partial";
+  {
+    std::ofstream out(partial);
+    out << text;
+    if (!out) throw Error(partial + ": cannot write");
+  }
+  std::filesystem::rename(partial, path);
+}
+
+}  // namespace
+
+nlohmann::json run_experiment(const ExperimentOptions& o) {
+  const Grid grid = read_grid(o.grid);  // every run's settings are checked before anything runs
+  prepare_out_dir(o.out);
+  const Stopwatch clock;
+  const int parallel = std::max(1, o.parallel > 0 ? o.parallel : grid.parallel);
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = grid.threads_per_run > 0 ? grid.threads_per_run : std::max(1, cores / parallel);
+  write_text(o.out + "/grid.json", read_text(o.grid));  // the grid beside its results
+
+  std::vector<std::string> failed;
+  bool interrupted = false;
+  int started = 0;
+  if (!o.aggregate_only) {
+    const std::string exe = self_executable();
+    // Demonstrations first: every run of a (task, seed) shares them.
+    std::deque<Job> collect;
+    for (const GridData& d : grid.data) {
+      const std::string dir = o.out + "/" + d.dir;
+      if (has_demos(dir + "/demos.h5", d.episodes)) continue;
+      prepare_out_dir(dir);
+      collect.push_back({"collect " + d.dir,
+                         {exe, "collect", "--task", d.task, "--episodes", std::to_string(d.episodes), "--seed",
+                          std::to_string(d.seed), "--out", dir},
+                         dir + "/collect.log"});
+    }
+    PoolOutcome c = run_pool(std::move(collect), parallel);
+    failed = c.failed;
+    interrupted = c.interrupted;
+
+    const std::vector<RunResult> before = read_results(grid, o.out);
+    std::deque<Job> train;
+    int done = 0;
+    for (std::size_t i = 0; i < grid.runs.size() && !interrupted; ++i) {
+      const GridRun& run = grid.runs[i];
+      if (before[i].status == "done") {
+        ++done;
+        continue;
+      }
+      if (!has_demos(o.out + "/" + run.data, run.demos)) continue;  // its collection failed
+      if (o.limit > 0 && started >= o.limit) break;
+      const std::string dir = o.out + "/" + run.dir;
+      prepare_out_dir(dir);
+      TrainConfig config = run.config;
+      config.threads = threads;
+      write_json(dir + "/run_config.json", to_json(config));
+      train.push_back({run.dir,
+                       {exe, "train", "--data", o.out + "/" + run.data, "--method", run.variant.method, "--config",
+                        dir + "/run_config.json", "--out", dir, "--demos", std::to_string(run.demos)},
+                       dir + "/train.log"});
+      ++started;
+    }
+    spdlog::info("experiment: {} runs in the grid, {} finished before, {} to run now ({} at once, {} threads each)",
+                 grid.runs.size(), done, train.size(), parallel, threads);
+    PoolOutcome t = run_pool(std::move(train), parallel);
+    failed.insert(failed.end(), t.failed.begin(), t.failed.end());
+    interrupted = interrupted || t.interrupted;
+  }
+
+  // Aggregate whatever exists, finished or not.
+  const std::vector<RunResult> results = read_results(grid, o.out);
+  const std::vector<CellSummary> cells = summarise(grid, results);
+  const std::string table = results_table_markdown(grid, cells);
+  write_text(o.out + "/results.csv", results_csv(results));
+  write_text(o.out + "/table.md", table);
+  const std::vector<std::string> plots = write_experiment_plots(grid, cells, convergence_curves(grid, results),
+                                                                o.out + "/plots");
+  int finished = 0;
+  for (const RunResult& r : results) finished += r.status == "done";
+  const nlohmann::json summary = {{"runs", results.size()},  {"finished", finished},
+                                  {"failed", failed},        {"interrupted", interrupted},
+                                  {"seconds", clock.seconds()}, {"plots", plots}};
+  write_json(o.out + "/summary.json", summary);
+  spdlog::info("experiment: {}/{} runs finished; best success rate (%), mean ± standard error over seeds:\n{}",
+               finished, results.size(), table);
+  if (interrupted) {
+    throw Error("experiment interrupted: " + std::to_string(finished) + "/" + std::to_string(results.size()) +
+                " runs finished; run the same command again to resume");
+  }
+  if (!failed.empty()) {
+    std::string list;
+    for (const std::string& f : failed) list += "\n  " + f;
+    throw Error(std::to_string(failed.size()) + " job(s) failed:" + list);
+  }
+  return summary;
+}
+
+void add_experiment_command(CLI::App& app) {
+  auto o = std::make_shared<ExperimentOptions>();
+  CLI::App* cmd = app.add_subcommand("experiment", "a grid of training runs, resumable; table, CSV and plots");
+  cmd->add_option("--grid", o->grid, "grid file (JSON; README: Experiment grids)")->required();
+  cmd->add_option("--out", o->out, "experiment folder")->required();
+  cmd->add_option("--parallel", o->parallel, "runs at once (default: the grid's, else 1)");
+  cmd->add_option("--limit", o->limit, "start at most N runs now (the rest stay pending)");
+  cmd->add_flag("--aggregate-only", o->aggregate_only, "only rebuild results.csv, table.md and the plots");
+  cmd->callback([o] { run_experiment(*o); });
+}
+
+}  // namespace seil::app

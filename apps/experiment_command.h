@@ -1,0 +1,23 @@
+#pragma once
+// `seil experiment --grid FILE --out DIR [--parallel P] [--limit N] [--aggregate-only]`:
+// every run of the grid in its own folder under DIR/runs, demonstrations under DIR/data,
+// then DIR/results.csv, DIR/table.md and DIR/plots/*.png. Resumable: finished runs are
+// skipped, an interrupted one resumes from its last checkpoint.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace seil::app {
+
+struct ExperimentOptions {
+  std::string grid;
+  std::string out;
+  int parallel = 0;     // runs at once (0: the grid's "parallel")
+  int limit = 0;        // start at most N runs in this invocation (0: all)
+  bool aggregate_only = false;
+};
+
+void add_experiment_command(CLI::App& app);
+nlohmann::json run_experiment(const ExperimentOptions& options);
+
+}  // namespace seil::app

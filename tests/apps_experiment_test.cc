@@ -1,0 +1,153 @@
+// `seil experiment` as a user meets it: a tiny grid runs, is interrupted, resumes without
+// redoing finished work, and aggregates into its table, CSV and plots.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tmp_dir(const std::string& name) {
+  const std::string dir = std::string(SEIL_TEST_TMP) + "/apps_experiment/" + name + "_" + std::to_string(::getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Starts `seil experiment --grid GRID --out OUT ARGS`, output to OUT.log; returns its pid.
+pid_t start_experiment(const std::string& grid, const std::string& out, const std::vector<std::string>& extra) {
+  std::vector<std::string> args = {SEIL_BINARY, "experiment", "--grid", grid, "--out", out};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const std::string log = out + ".log";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    FILE* f = std::fopen(log.c_str(), "a");
+    dup2(fileno(f), 1);
+    dup2(fileno(f), 2);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+int run_experiment(const std::string& grid, const std::string& out, const std::vector<std::string>& extra = {}) {
+  return wait_exit(start_experiment(grid, out, extra));
+}
+
+// Two tiny CNN BC runs (seeds 0 and 1) on one Block in Bowl demonstration each.
+std::string write_grid(const std::string& dir, int steps, int eval_every, int eval_episodes) {
+  const std::string path = dir + "/grid.json";
+  std::ofstream(path) << nlohmann::json{
+      {"tasks", {"block_in_bowl"}},
+      {"methods", {"cnn_bc"}},
+      {"demos", {1}},
+      {"seeds", {0, 1}},
+      {"threads_per_run", 1},
+      {"config",
+       {{"steps", steps},
+        {"batch_size", 4},
+        {"eval_every", eval_every},
+        {"eval_episodes", eval_episodes},
+        {"precision", "fp32"},
+        {"policy", {{"n_hidden", 4}}}}}};
+  return path;
+}
+
+TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
+  const std::string dir = tmp_dir("limit");
+  const std::string grid = write_grid(dir, 4, 2, 1);
+  const std::string out = dir + "/exp";
+  // This invocation may start only one run: the other stays pending.
+  ASSERT_EQ(run_experiment(grid, out, {"--limit", "1"}), 0) << read_text(out + ".log");
+  const std::string first = out + "/runs/block_in_bowl/cnn_bc/demos1/seed0/summary.json";
+  ASSERT_TRUE(fs::exists(first)) << read_text(out + ".log");
+  EXPECT_FALSE(fs::exists(out + "/runs/block_in_bowl/cnn_bc/demos1/seed1/summary.json"));
+  EXPECT_NE(read_text(out + "/results.csv").find(",pending,"), std::string::npos);
+  const auto first_time = fs::last_write_time(first);
+
+  ASSERT_EQ(run_experiment(grid, out), 0) << read_text(out + ".log");
+  EXPECT_EQ(fs::last_write_time(first), first_time);  // not run again
+  EXPECT_NE(read_text(out + ".log").find("1 finished before, 1 to run now"), std::string::npos);
+  const std::string csv = read_text(out + "/results.csv");
+  EXPECT_EQ(csv.find(",pending,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("block_in_bowl,cnn_bc,cnn_bc,1,1,done,4,4,"), std::string::npos) << csv;
+  // The table has the method's row and the task's column; the plots exist and are PNGs.
+  const std::string table = read_text(out + "/table.md");
+  EXPECT_NE(table.find("| method | block_in_bowl 1 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| cnn_bc | "), std::string::npos) << table;
+  int pngs = 0;
+  for (const auto& f : fs::directory_iterator(out + "/plots")) {
+    if (f.path().extension() == ".png" && read_text(f.path().string()).substr(1, 3) == "PNG") ++pngs;
+  }
+  EXPECT_GE(pngs, 2);
+  const nlohmann::json summary = nlohmann::json::parse(read_text(out + "/summary.json"));
+  EXPECT_EQ(summary["finished"], 2);
+  EXPECT_TRUE(fs::exists(out + "/grid.json"));
+
+  // Nothing left: a third invocation runs nothing.
+  ASSERT_EQ(run_experiment(grid, out), 0);
+  EXPECT_NE(read_text(out + ".log").find("2 finished before, 0 to run now"), std::string::npos);
+}
+
+TEST(Experiment, AnInterruptedRunResumesFromItsCheckpoint) {
+  const std::string dir = tmp_dir("interrupt");
+  const std::string grid = write_grid(dir, 400, 10, 0);  // a checkpoint every 10 steps, no evaluations
+  const std::string out = dir + "/exp";
+  const std::string run = out + "/runs/block_in_bowl/cnn_bc/demos1/seed0";
+  const pid_t pid = start_experiment(grid, out, {"--parallel", "1"});
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+  int status = 0;
+  bool exited = false;
+  while (!fs::exists(run + "/last.ckpt") && std::chrono::steady_clock::now() < deadline) {
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;  // it should still be training
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_FALSE(exited) << read_text(out + ".log");
+  ASSERT_TRUE(fs::exists(run + "/last.ckpt")) << read_text(out + ".log");
+  kill(pid, SIGTERM);
+  EXPECT_NE(wait_exit(pid), 0);
+  EXPECT_FALSE(fs::exists(run + "/summary.json"));
+  EXPECT_NE(read_text(out + ".log").find("interrupted"), std::string::npos) << read_text(out + ".log");
+
+  ASSERT_EQ(run_experiment(grid, out), 0) << read_text(out + ".log");
+  EXPECT_NE(read_text(run + "/train.log").find("resuming from"), std::string::npos) << read_text(run + "/train.log");
+  const nlohmann::json s = nlohmann::json::parse(read_text(run + "/summary.json"));
+  EXPECT_EQ(s["steps"], 400);
+}
+
+TEST(Experiment, ABadGridFailsBeforeAnythingIsWritten) {
+  const std::string dir = tmp_dir("bad");
+  const std::string path = dir + "/grid.json";
+  std::ofstream(path) << R"({"tasks": ["block_in_bowl"], "methods": ["seil"], "demos": [1],
+                             "config": {"policy": {"n_hiden": 4}}})";
+  EXPECT_EQ(run_experiment(path, dir + "/exp"), 1);
+  EXPECT_NE(read_text(dir + "/exp.log").find("policy/n_hiden"), std::string::npos) << read_text(dir + "/exp.log");
+  EXPECT_FALSE(fs::exists(dir + "/exp"));
+}
+
+}  // namespace

@@ -1,0 +1,183 @@
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "seil/core/error.h"
+#include "seil/data/json_file.h"
+#include "seil/train/experiment_grid.h"
+#include "seil/train/experiment_results.h"
+
+namespace seil {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tmp_dir(const std::string& name) {
+  const std::string dir = std::string(SEIL_TEST_TMP) + "/experiment/" + name + "_" + std::to_string(::getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string error_of(const nlohmann::json& j) {
+  try {
+    parse_grid(j, "grid.json");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ExperimentGrid, ExpandsTasksVariantsDemosAndSeedsIntoFolders) {
+  const Grid g = parse_grid(nlohmann::json::parse(R"({
+    "tasks": ["drawer_opening", "block_in_bowl"], "methods": ["seil", "cnn_bc"],
+    "variants": [{"name": "seil_no_balancing", "method": "seil",
+                  "config": {"buffer": {"ts": {"data_balancing": false}}}}],
+    "demos": [1, 10], "seeds": [0, 1], "config": {"steps": 300}, "parallel": 2})"),
+                            "grid.json");
+  ASSERT_EQ(g.runs.size(), 2u * 3 * 2 * 2);
+  EXPECT_EQ(g.parallel, 2);
+  // Runs in the file's order; the table's task columns in the paper's.
+  EXPECT_EQ(g.runs[0].dir, "runs/drawer_opening/seil/demos1/seed0");
+  EXPECT_EQ(g.runs[1].dir, "runs/drawer_opening/seil/demos1/seed1");
+  EXPECT_EQ(g.runs[0].data, "data/drawer_opening/seed0/demos.h5");
+  EXPECT_EQ(g.tasks, (std::vector<std::string>{"block_in_bowl", "drawer_opening"}));
+  EXPECT_EQ(g.variants, (std::vector<std::string>{"seil", "cnn_bc", "seil_no_balancing"}));
+  // One demonstration set per (task, seed), large enough for the largest count.
+  ASSERT_EQ(g.data.size(), 4u);
+  for (const GridData& d : g.data) EXPECT_EQ(d.episodes, 10);
+  // The method's own settings, then the grid's and the variant's on top; the seed per run.
+  for (const GridRun& r : g.runs) {
+    EXPECT_EQ(r.config.steps, 300);
+    EXPECT_EQ(r.config.seed, r.seed);
+    EXPECT_EQ(r.config.method, r.variant.method);
+    EXPECT_EQ(r.config.buffer.transition_simulation, r.variant.method == "seil");
+    EXPECT_EQ(r.config.buffer.ts.data_balancing, r.variant.name != "seil_no_balancing");
+    EXPECT_EQ(r.config.policy.architecture, r.variant.method == "cnn_bc" ? "cnn" : "equivariant");
+  }
+}
+
+TEST(ExperimentGrid, SubGridsInheritTheTopLevelAndOverlapsRunOnce) {
+  const Grid g = parse_grid(nlohmann::json::parse(R"({
+    "seeds": [0], "config": {"steps": 100},
+    "grids": [{"tasks": ["block_in_bowl", "block_stacking"], "methods": ["seil"], "demos": [1, 10]},
+              {"tasks": ["block_in_bowl"], "methods": ["seil", "equi_bc"], "demos": [1, 5],
+               "config": {"eval_episodes": 3}}]})"),
+                            "grid.json");
+  // 4 from the first; the second adds seil 5, equi_bc 1 and 5 (seil 1 is already there).
+  ASSERT_EQ(g.runs.size(), 7u);
+  for (const GridRun& r : g.runs) EXPECT_EQ(r.config.steps, 100);
+  EXPECT_EQ(g.runs[4].dir, "runs/block_in_bowl/seil/demos5/seed0");
+  EXPECT_EQ(g.runs[4].config.eval_episodes, 3);
+  EXPECT_NE(g.runs[0].config.eval_episodes, 3);
+}
+
+TEST(ExperimentGrid, MistakesNameTheFileAndTheField) {
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}}, {"sedes", {0}}})
+                .find("grid.json: unknown field 'sedes'"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"tasks", {"block_juggling"}}, {"methods", {"seil"}}, {"demos", {1}}}).find("block_juggling"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"sail"}}, {"demos", {1}}}).find("sail"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {0}}}).find("demos"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}},
+                      {"config", {{"buffer", {{"ts", {{"balance", false}}}}}}}})
+                .find("buffer/ts/balance"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"demos", {1}}}).find("'methods' or 'variants'"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"demos", {1}},
+                      {"variants", {{{"name", "a/b"}, {"method", "seil"}}}}})
+                .find("plain folder name"),
+            std::string::npos);
+}
+
+TEST(ExperimentResults, MeanAndStandardErrorOnFixedValues) {
+  const MeanSe m = mean_and_se({0.5, 0.7, 0.9});
+  EXPECT_EQ(m.n, 3);
+  EXPECT_NEAR(m.mean, 0.7, 1e-12);
+  EXPECT_NEAR(m.se, 0.2 / std::sqrt(3.0), 1e-12);  // sample sd 0.2
+  const MeanSe one = mean_and_se({0.4});
+  EXPECT_NEAR(one.mean, 0.4, 1e-12);
+  EXPECT_EQ(one.se, 0.0);
+  EXPECT_EQ(mean_and_se({}).n, 0);
+}
+
+// Writes a finished run's summary with evaluations (step, rate).
+void write_summary(const std::string& dir, int steps, const std::vector<std::pair<int, double>>& evals) {
+  fs::create_directories(dir);
+  nlohmann::json e = nlohmann::json::array();
+  for (const auto& [s, r] : evals) e.push_back({{"step", s}, {"success_rate", r}});
+  write_json(dir + "/summary.json", {{"steps", steps}, {"evals", e}, {"train_seconds", 10.0}, {"eval_seconds", 2.0}});
+}
+
+TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
+  const std::string out = tmp_dir("aggregate");
+  const Grid g = parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["seil", "cnn_bc"],
+                                                      "demos": [1, 10], "seeds": [0, 1], "config": {"steps": 200}})"),
+                            "grid.json");
+  const std::string base = out + "/runs/block_in_bowl/";
+  write_summary(base + "seil/demos1/seed0", 200, {{100, 0.5}, {200, 0.4}});  // best 0.5
+  write_summary(base + "seil/demos1/seed1", 200, {{100, 0.6}, {200, 0.7}});  // best 0.7
+  write_summary(base + "seil/demos10/seed0", 200, {{100, 0.9}, {200, 1.0}});
+  write_summary(base + "seil/demos10/seed1", 200, {{100, 1.0}, {200, 0.9}});
+  write_summary(base + "cnn_bc/demos1/seed0", 200, {{100, 0.1}, {200, 0.2}});
+  // cnn_bc demos1 seed1: interrupted after one evaluation (metrics only, torn last line).
+  fs::create_directories(base + "cnn_bc/demos1/seed1");
+  std::ofstream(base + "cnn_bc/demos1/seed1/metrics.jsonl")
+      << R"({"step":50,"loss":0.3})" << "\n"
+      << R"({"eval":{"step":100,"success_rate":0.4,"successes":2,"episodes":5}})" << "\n"
+      << R"({"step":150,"lo)";
+  // cnn_bc demos10: nothing yet.
+
+  const std::vector<RunResult> results = read_results(g, out);
+  ASSERT_EQ(results.size(), 8u);
+  EXPECT_EQ(results[0].status, "done");
+  EXPECT_DOUBLE_EQ(results[0].best_success_rate(), 0.5);
+  EXPECT_EQ(results[5].status, "partial");
+  EXPECT_EQ(results[5].steps_done, 100);
+  EXPECT_EQ(results[6].status, "pending");
+
+  const std::vector<CellSummary> cells = summarise(g, results);
+  ASSERT_EQ(cells.size(), 4u);
+  EXPECT_NEAR(cells[0].best.mean, 0.6, 1e-12);
+  EXPECT_NEAR(cells[0].best.se, 0.1, 1e-12);
+  EXPECT_NEAR(cells[1].best.mean, 1.0, 1e-12);
+  EXPECT_NEAR(cells[1].best.se, 0.0, 1e-12);
+  EXPECT_NEAR(cells[2].best.mean, 0.3, 1e-12);
+  EXPECT_EQ(cells[2].finished, 1);
+  EXPECT_EQ(cells[3].best.n, 0);
+
+  EXPECT_EQ(results_table_markdown(g, cells),
+            "| method | block_in_bowl 1 | block_in_bowl 10 |\n"
+            "|---|---:|---:|\n"
+            "| seil | 60.0 ± 10.0 | 100.0 ± 0.0 |\n"
+            "| cnn_bc | 30.0 ± 10.0 (1/2 done) | pending |\n");
+
+  const std::string csv = results_csv(results);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "task,variant,method,demos,seed,status,steps_done,steps,best_success_rate,best_step,last_success_rate,"
+            "evaluations,train_seconds,eval_seconds");
+  EXPECT_NE(csv.find("\nblock_in_bowl,seil,seil,1,0,done,200,200,0.500000,100,0.400000,2,10.0,2.0\n"),
+            std::string::npos);
+  EXPECT_NE(csv.find("\nblock_in_bowl,cnn_bc,cnn_bc,10,1,pending,0,200,,-1,,0,0.0,0.0"), std::string::npos);
+
+  // Convergence: the mean over seeds at each step all of a cell's runs have reached.
+  const std::vector<Curve> curves = convergence_curves(g, results);
+  ASSERT_EQ(curves.size(), 4u);
+  ASSERT_EQ(curves[0].points.size(), 2u);
+  EXPECT_EQ(curves[0].points[1].step, 200);
+  EXPECT_NEAR(curves[0].points[1].success_rate, 0.55, 1e-12);
+  ASSERT_EQ(curves[2].points.size(), 1u);  // the partial run has only reached step 100
+  EXPECT_NEAR(curves[2].points[0].success_rate, 0.25, 1e-12);
+  EXPECT_TRUE(curves[3].points.empty());
+}
+
+}  // namespace
+}  // namespace seil
