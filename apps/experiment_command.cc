@@ -90,16 +90,6 @@ std::string read_text(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-void write_text(const std::string& path, const std::string& text) {
-  const std::string partial = path + ".partial";
-  {
-    std::ofstream out(partial);
-    out << text;
-    if (!out) throw Error(partial + ": cannot write");
-  }
-  std::filesystem::rename(partial, path);
-}
-
 }  // namespace
 
 nlohmann::json run_experiment(const ExperimentOptions& o) {
@@ -109,7 +99,7 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
   const int parallel = std::max(1, o.parallel > 0 ? o.parallel : grid.parallel);
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int threads = grid.threads_per_run > 0 ? grid.threads_per_run : std::max(1, cores / parallel);
-  write_text(o.out + "/grid.json", read_text(o.grid));  // the grid beside its results
+  write_text_file(o.out + "/grid.json", read_text(o.grid));  // the grid beside its results
 
   std::vector<std::string> failed;
   bool interrupted = false;
@@ -164,8 +154,8 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
   const std::vector<RunResult> results = read_results(grid, o.out);
   const std::vector<CellSummary> cells = summarise(grid, results);
   const std::string table = results_table_markdown(grid, cells);
-  write_text(o.out + "/results.csv", results_csv(results));
-  write_text(o.out + "/table.md", table);
+  write_text_file(o.out + "/results.csv", results_csv(results));
+  write_text_file(o.out + "/table.md", table);
   const std::vector<std::string> plots = write_experiment_plots(grid, cells, convergence_curves(grid, results),
                                                                 o.out + "/plots");
   int finished = 0;

@@ -1,5 +1,5 @@
 #pragma once
-// Writing a run's JSON files (config.json, summary.json, ...) atomically: PATH.partial,
+// Writing a run's JSON and text files (config.json, summary.json, results.csv, ...) atomically: PATH.partial,
 // then rename, so that a reader never sees half a file.
 #include <nlohmann/json.hpp>
 #include <string>
@@ -8,5 +8,7 @@ namespace seil {
 
 // Throws seil::Error naming the file when it cannot be written or moved into place.
 void write_json(const std::string& path, const nlohmann::json& value);
+// The same for any text (results.csv, table.md).
+void write_text_file(const std::string& path, const std::string& text);
 
 }  // namespace seil
