@@ -22,7 +22,8 @@ nlohmann::json checkpoint_meta_json(const CheckpointMeta& m) {
           {"evals", m.evals},
           {"best_success_rate", m.best_success_rate},
           {"best_step", m.best_step},
-          {"batch_rng_state", m.batch_rng_state}};
+          {"batch_rng_state", m.batch_rng_state},
+          {"train_seconds", m.train_seconds}};
 }
 
 torch::Tensor torch_rng_state() { return at::detail::getDefaultCPUGenerator().get_state(); }
@@ -93,6 +94,7 @@ LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) 
     m.best_success_rate = j.at("best_success_rate").get<double>();
     m.best_step = j.at("best_step").get<int>();
     m.batch_rng_state = j.value("batch_rng_state", std::string());
+    m.train_seconds = j.value("train_seconds", 0.0);
   } catch (const nlohmann::json::exception& e) {
     throw Error(path + ": field 'meta': incomplete or mistyped (" + e.what() + ")");
   }

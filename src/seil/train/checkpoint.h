@@ -28,6 +28,7 @@ struct CheckpointMeta {
   double best_success_rate = -1.0;
   int best_step = -1;
   std::string batch_rng_state;  // seil::Rng::state() of the batch stream
+  double train_seconds = 0.0;   // wall time of the run so far, evaluations included, over all resumes
 };
 
 void save_checkpoint(const std::string& path, const CheckpointMeta& meta, nn::PolicyImpl& policy,

@@ -142,8 +142,11 @@ nlohmann::json train(const TrainRequest& request) {
   eval_options.seed = config.eval_seed;
   eval_options.excluded_seeds = demo_seeds;
 
+  const auto train_start = Clock::now();
+  const double seconds_before = meta.train_seconds;  // of earlier processes of a resumed run
   auto checkpoint = [&](const std::string& path) {
     meta.batch_rng_state = batch_rng.state();
+    meta.train_seconds = seconds_before + seconds_since(train_start);
     save_checkpoint(path, meta, *policy, &optimizer);
   };
   auto run_evaluation = [&]() {
@@ -171,7 +174,6 @@ nlohmann::json train(const TrainRequest& request) {
 
   policy->train();
   Batch batch;
-  const auto train_start = Clock::now();
   double loss_sum = 0.0;
   int loss_count = 0;
   const int start_step = meta.step;
@@ -215,7 +217,7 @@ nlohmann::json train(const TrainRequest& request) {
       checkpoint(last_path);
     }
   }
-  const double train_seconds = seconds_since(train_start);
+  const double train_seconds = seconds_before + seconds_since(train_start);
   double eval_seconds = 0.0;
   nlohmann::json evals = nlohmann::json::array();
   for (const auto& e : meta.evals) {
