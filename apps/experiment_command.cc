@@ -1,5 +1,6 @@
 #include "experiment_command.h"
 
+#include <sched.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -53,12 +54,21 @@ PoolOutcome run_pool(std::deque<Job> jobs, int parallel) {
       Job job = std::move(jobs.front());
       jobs.pop_front();
       spdlog::info("experiment: start {} (log {})", job.label, job.log);
-      const pid_t pid = start_process(job.argv, job.log);
-      running.emplace(pid, std::move(job));
+      try {
+        const pid_t pid = start_process(job.argv, job.log);
+        running.emplace(pid, std::move(job));
+      } catch (const Error& e) {
+        outcome.failed.push_back(job.label + " (" + e.what() + ")");  // the others still run
+      }
     }
     int code = 0;
     const pid_t pid = poll_child(&code);
-    if (pid <= 0) {
+    if (pid < 0) {  // our children are gone without being reaped here: nothing left to wait for
+      for (const auto& [p, job] : running) outcome.failed.push_back(job.label + " (lost)");
+      running.clear();
+      continue;
+    }
+    if (pid == 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       continue;
     }
@@ -67,7 +77,7 @@ PoolOutcome run_pool(std::deque<Job> jobs, int parallel) {
     if (code == 0) {
       ++outcome.succeeded;
       spdlog::info("experiment: finished {}", it->second.label);
-    } else if (!outcome.interrupted) {
+    } else if (!outcome.interrupted || code != 1) {  // after an interrupt, 1 is the checkpointed stop
       outcome.failed.push_back(it->second.label + " (exit " + std::to_string(code) + ", see " + it->second.log + ")");
       spdlog::warn("experiment: {} failed with exit code {} (see {})", it->second.label, code, it->second.log);
     }
@@ -97,7 +107,10 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
   prepare_out_dir(o.out);
   const Stopwatch clock;
   const int parallel = std::max(1, o.parallel > 0 ? o.parallel : grid.parallel);
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  cpu_set_t allowed;
+  const int cores = sched_getaffinity(0, sizeof(allowed), &allowed) == 0
+                        ? std::max(1, CPU_COUNT(&allowed))
+                        : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int threads = grid.threads_per_run > 0 ? grid.threads_per_run : std::max(1, cores / parallel);
   write_text_file(o.out + "/grid.json", read_text(o.grid));  // the grid beside its results
 
@@ -122,6 +135,12 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
     interrupted = c.interrupted;
 
     const std::vector<RunResult> before = read_results(grid, o.out);
+    for (std::size_t i = 0; i < grid.runs.size(); ++i) {
+      if (!before[i].mismatch.empty()) {
+        throw Error(o.out + "/" + grid.runs[i].dir + " was run with other settings than the grid now gives it (field '" +
+                    before[i].mismatch.substr(1) + "'): remove that folder or use another --out");
+      }
+    }
     std::deque<Job> train;
     int done = 0;
     for (std::size_t i = 0; i < grid.runs.size() && !interrupted; ++i) {
@@ -139,7 +158,8 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
       write_json(dir + "/run_config.json", to_json(config));
       train.push_back({run.dir,
                        {exe, "train", "--data", o.out + "/" + run.data, "--method", run.variant.method, "--config",
-                        dir + "/run_config.json", "--out", dir, "--demos", std::to_string(run.demos)},
+                        dir + "/run_config.json", "--out", dir, "--demos", std::to_string(run.demos), "--device",
+                        config.device},
                        dir + "/train.log"});
       ++started;
     }
@@ -152,11 +172,11 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
 
   // Aggregate whatever exists, finished or not.
   const std::vector<RunResult> results = read_results(grid, o.out);
-  const std::vector<CellSummary> cells = summarise(grid, results);
+  const std::vector<CellSummary> cells = summarise(results);
   const std::string table = results_table_markdown(grid, cells);
   write_text_file(o.out + "/results.csv", results_csv(results));
   write_text_file(o.out + "/table.md", table);
-  const std::vector<std::string> plots = write_experiment_plots(grid, cells, convergence_curves(grid, results),
+  const std::vector<std::string> plots = write_experiment_plots(grid, cells, convergence_curves(results),
                                                                 o.out + "/plots");
   int finished = 0;
   for (const RunResult& r : results) finished += r.status == "done";

@@ -20,6 +20,9 @@ std::vector<std::string> write_experiment_plots(const Grid& grid, const std::vec
     by_demos.y_min = 0.0;
     by_demos.y_max = 100.0;
     std::set<int> counts;
+    for (const CellSummary& c : cells) {
+      if (c.task == task) counts.insert(c.demos);
+    }
     for (const std::string& variant : grid.variants) {
       PlotSeries s;
       s.name = variant;
@@ -28,9 +31,6 @@ std::vector<std::string> write_experiment_plots(const Grid& grid, const std::vec
         s.x.push_back(c.demos);
         s.y.push_back(100.0 * c.best.mean);
         s.y_error.push_back(100.0 * c.best.se);
-      }
-      for (const CellSummary& c : cells) {
-        if (c.task == task) counts.insert(c.demos);
       }
       if (!s.x.empty()) by_demos.series.push_back(std::move(s));
     }

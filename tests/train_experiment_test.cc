@@ -65,14 +65,15 @@ TEST(ExperimentGrid, SubGridsInheritTheTopLevelAndOverlapsRunOnce) {
   const Grid g = parse_grid(nlohmann::json::parse(R"({
     "seeds": [0], "config": {"steps": 100},
     "grids": [{"tasks": ["block_in_bowl", "block_stacking"], "methods": ["seil"], "demos": [1, 10]},
-              {"tasks": ["block_in_bowl"], "methods": ["seil", "equi_bc"], "demos": [1, 5],
-               "config": {"eval_episodes": 3}}]})"),
+              {"tasks": ["block_in_bowl"], "methods": ["seil", "equi_bc"], "demos": [1, 5]},
+              {"tasks": ["drawer_opening"], "methods": ["seil"], "demos": [1], "config": {"eval_episodes": 3}}]})"),
                             "grid.json");
   // 4 from the first; the second adds seil 5, equi_bc 1 and 5 (seil 1 is already there).
-  ASSERT_EQ(g.runs.size(), 7u);
+  ASSERT_EQ(g.runs.size(), 8u);
   for (const GridRun& r : g.runs) EXPECT_EQ(r.config.steps, 100);
   EXPECT_EQ(g.runs[4].dir, "runs/block_in_bowl/seil/demos5/seed0");
-  EXPECT_EQ(g.runs[4].config.eval_episodes, 3);
+  EXPECT_EQ(g.runs[7].dir, "runs/drawer_opening/seil/demos1/seed0");
+  EXPECT_EQ(g.runs[7].config.eval_episodes, 3);
   EXPECT_NE(g.runs[0].config.eval_episodes, 3);
 }
 
@@ -95,6 +96,25 @@ TEST(ExperimentGrid, MistakesNameTheFileAndTheField) {
   EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"demos", {1}},
                       {"variants", {{{"name", "a/b"}, {"method", "seil"}}}}})
                 .find("plain folder name"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"demos", {1}},
+                      {"variants", {{{"name", "a,b"}, {"method", "seil"}}}}})
+                .find("plain folder name"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1.5}}}).find("integers"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}},
+                      {"config", {{"precision", "bf61"}}}})
+                .find("precision"),
+            std::string::npos);
+  // The same folder from two sub-grids with different settings is ambiguous.
+  EXPECT_NE(error_of(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "demos": [1], "methods": ["seil"],
+      "grids": [{}, {"config": {"lr": 0.01}}]})"))
+                .find("defined twice with different settings (lr)"),
+            std::string::npos);
+  EXPECT_NE(error_of(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "demos": [1], "methods": ["seil"],
+      "grids": [{"parallel": 2}]})"))
+                .find("top level"),
             std::string::npos);
 }
 
@@ -136,15 +156,21 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
       << R"({"step":150,"lo)";
   // cnn_bc demos10: nothing yet.
 
+  // A finished run's own config.json is compared with the grid's settings for it.
+  write_json(base + "seil/demos1/seed0/config.json", {{"train", {{"lr", 0.01}}}});
+  EXPECT_EQ(read_results(g, out)[0].mismatch, "/lr");
+  write_json(base + "seil/demos1/seed0/config.json", {{"train", {{"threads", 1}, {"steps", 200}}}});
+
   const std::vector<RunResult> results = read_results(g, out);
   ASSERT_EQ(results.size(), 8u);
+  for (const RunResult& r : results) EXPECT_EQ(r.mismatch, "");
   EXPECT_EQ(results[0].status, "done");
   EXPECT_DOUBLE_EQ(results[0].best_success_rate(), 0.5);
   EXPECT_EQ(results[5].status, "partial");
   EXPECT_EQ(results[5].steps_done, 100);
   EXPECT_EQ(results[6].status, "pending");
 
-  const std::vector<CellSummary> cells = summarise(g, results);
+  const std::vector<CellSummary> cells = summarise(results);
   ASSERT_EQ(cells.size(), 4u);
   EXPECT_NEAR(cells[0].best.mean, 0.6, 1e-12);
   EXPECT_NEAR(cells[0].best.se, 0.1, 1e-12);
@@ -169,7 +195,7 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
   EXPECT_NE(csv.find("\nblock_in_bowl,cnn_bc,cnn_bc,10,1,pending,0,200,,-1,,0,0.0,0.0"), std::string::npos);
 
   // Convergence: the mean over seeds at each step all of a cell's runs have reached.
-  const std::vector<Curve> curves = convergence_curves(g, results);
+  const std::vector<Curve> curves = convergence_curves(results);
   ASSERT_EQ(curves.size(), 4u);
   ASSERT_EQ(curves[0].points.size(), 2u);
   EXPECT_EQ(curves[0].points[1].step, 200);

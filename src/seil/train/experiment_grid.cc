@@ -1,9 +1,11 @@
 #include "seil/train/experiment_grid.h"
 
 #include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <map>
 #include <set>
+#include <type_traits>
 
 #include "seil/core/error.h"
 #include "seil/tasks/registry.h"
@@ -27,6 +29,11 @@ std::vector<T> list_of(const nlohmann::json& j, const std::string& where) {
   if (!j.is_array() || j.empty()) throw Error(where + ": expected a non-empty list, got " + j.dump());
   std::vector<T> out;
   for (const auto& item : j) {
+    if constexpr (std::is_arithmetic_v<T>) {
+      if (!item.is_number_integer() || (item.is_number_integer() && item.get<long long>() < 0)) {
+        throw Error(where + ": expected non-negative integers, got " + item.dump());
+      }
+    }
     try {
       out.push_back(item.get<T>());
     } catch (const nlohmann::json::exception&) {
@@ -72,9 +79,12 @@ std::vector<GridVariant> variants_of(const nlohmann::json& sub, const nlohmann::
         }
       }
       const std::string name = v["name"];
-      if (name.empty() || name.find_first_of("/\\ ") != std::string::npos || name[0] == '.') {
-        throw Error(w + ": variant name '" + name + "' must be a plain folder name");
-      }
+      // A folder name, a CSV field and a markdown cell at once.
+      const bool plain = !name.empty() && name[0] != '.' &&
+                         std::all_of(name.begin(), name.end(), [](char ch) {
+                           return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.';
+                         });
+      if (!plain) throw Error(w + ": variant name '" + name + "' must be a plain folder name ([A-Za-z0-9_.-])");
       const nlohmann::json config = v.value("config", nlohmann::json::object());
       if (!config.is_object()) throw Error(w + ": 'config' of variant '" + name + "' must be an object");
       out.push_back({name, v["method"], config});
@@ -93,7 +103,9 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
     if (!top["grids"].is_array() || top["grids"].empty()) throw Error(w + ": expected a non-empty list");
     for (const auto& s : top["grids"]) {
       check_keys(s, w);
-      if (s.contains("grids")) throw Error(w + ": grids do not nest");
+      for (const char* key : {"grids", "parallel", "threads_per_run"}) {
+        if (s.contains(key)) throw Error(w + ": '" + key + "' belongs to the top level, not a sub-grid");
+      }
       subs.push_back(s);
     }
   } else {
@@ -111,7 +123,7 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
   grid.parallel = get_int("parallel", 1, 1);
   grid.threads_per_run = get_int("threads_per_run", 0, 0);
 
-  std::set<std::string> seen_dirs;
+  std::map<std::string, TrainConfig> seen_configs;
   std::map<std::pair<std::string, std::uint64_t>, std::size_t> data_index;
   for (std::size_t g = 0; g < subs.size(); ++g) {
     const nlohmann::json& sub = subs[g];
@@ -159,8 +171,20 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
             }
             run.config = train_config_from_json(run.overrides, base, what);
             run.config.seed = seed;
+            if (run.config.steps <= 0 || run.config.eval_every <= 0) {
+              throw Error(what + ": steps and eval_every must be positive");
+            }
             run.dir = "runs/" + task + "/" + variant.name + "/demos" + std::to_string(n) + "/seed" + std::to_string(seed);
-            if (!seen_dirs.insert(run.dir).second) continue;  // sub-grids may overlap
+            // Sub-grids may overlap; the same folder must then mean the same run.
+            const auto [seen, added] = seen_configs.emplace(run.dir, run.config);
+            if (!added) {
+              const std::string field = config_mismatch(seen->second, run.config);
+              if (!field.empty() || seen->second.steps != run.config.steps) {
+                throw Error(what + ": " + run.dir + " is defined twice with different settings (" +
+                            (field.empty() ? "steps" : field.substr(1)) + ")");
+              }
+              continue;
+            }
             auto key = std::make_pair(task, seed);
             auto it = data_index.find(key);
             if (it == data_index.end()) {
@@ -180,6 +204,7 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
       }
     }
   }
+  if (grid.runs.empty()) throw Error(source + ": the grid has no runs");
   // The table's column groups in the registry's order (the paper's: stacking, bowl, drawer, shoe).
   const std::vector<std::string> order = task_names();
   std::stable_sort(grid.tasks.begin(), grid.tasks.end(), [&order](const std::string& a, const std::string& b) {

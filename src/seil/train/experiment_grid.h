@@ -25,7 +25,7 @@ struct GridRun {
   int demos = 0;
   std::uint64_t seed = 0;
   TrainConfig config;      // the full config the run trains with (protocol, method, overrides, seed)
-  nlohmann::json overrides;  // what is written to the run's own config file for `seil train --config`
+  nlohmann::json overrides;  // the grid's and the variant's settings, as written in the file
   std::string dir;         // relative to the experiment folder: runs/TASK/VARIANT/demosN/seedS
   std::string data;        // relative: data/TASK/seedS/demos.h5
 };

@@ -32,7 +32,8 @@ std::vector<EvalPoint> evals_from_metrics(const std::string& path) {
       out.push_back({e["step"].get<int>(), e["success_rate"].get<double>()});
     }
   }
-  // A resumed run re-logs nothing twice, but be safe: keep the last entry per step.
+  // An evaluation logged just before a kill is logged again when the run resumes from the
+  // checkpoint before it: keep the last entry per step.
   std::map<int, double> by_step;
   for (const EvalPoint& p : out) by_step[p.step] = p.success_rate;
   out.clear();
@@ -67,6 +68,17 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
     r.status = "pending";
     const std::string dir = experiment_dir + "/" + run.dir;
     try {
+      std::ifstream config_in(dir + "/config.json");
+      if (config_in) {
+        const nlohmann::json c = nlohmann::json::parse(config_in);
+        if (c.contains("train")) {
+          r.mismatch = config_mismatch(train_config_from_json(c["train"], run.config, dir + "/config.json"), run.config);
+        }
+      }
+    } catch (const std::exception& e) {
+      r.mismatch = std::string("/(unreadable config.json: ") + e.what() + ")";
+    }
+    try {
       std::ifstream in(dir + "/summary.json");
       if (in) {
         const nlohmann::json s = nlohmann::json::parse(in);
@@ -83,7 +95,7 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
         }
       }
     } catch (const std::exception&) {
-      r = RunResult{r.task, r.variant, r.method, r.demos, r.seed, "pending", 0, r.steps, {}, 0.0, 0.0};
+      r = RunResult{r.task, r.variant, r.method, r.demos, r.seed, "pending", 0, r.steps, {}, 0.0, 0.0, r.mismatch};
     }
     out.push_back(std::move(r));
   }
@@ -105,7 +117,7 @@ MeanSe mean_and_se(const std::vector<double>& values) {
   return m;
 }
 
-std::vector<CellSummary> summarise(const Grid& grid, const std::vector<RunResult>& results) {
+std::vector<CellSummary> summarise(const std::vector<RunResult>& results) {
   std::vector<CellSummary> cells;
   std::map<std::tuple<std::string, std::string, int>, std::size_t> index;
   std::map<std::size_t, std::vector<double>> values;
@@ -122,7 +134,6 @@ std::vector<CellSummary> summarise(const Grid& grid, const std::vector<RunResult
     if (!r.evals.empty()) values[it->second].push_back(r.best_success_rate());
   }
   for (auto& [i, v] : values) cells[i].best = mean_and_se(v);
-  (void)grid;
   return cells;
 }
 
@@ -159,7 +170,7 @@ std::string results_table_markdown(const Grid& grid, const std::vector<CellSumma
       for (int n : counts) {
         const CellSummary* c = find(task, variant, n);
         if (!c || c->best.n == 0) {
-          md << (c ? " pending |" : " |");
+          md << (!c ? " |" : c->finished == c->runs ? " no evaluations |" : " pending |");
           continue;
         }
         md << " " << percent(c->best.mean);
@@ -196,9 +207,9 @@ std::string results_csv(const std::vector<RunResult>& results) {
   return csv.str();
 }
 
-std::vector<Curve> convergence_curves(const Grid& grid, const std::vector<RunResult>& results) {
+std::vector<Curve> convergence_curves(const std::vector<RunResult>& results) {
   std::vector<Curve> curves;
-  for (const CellSummary& cell : summarise(grid, results)) {
+  for (const CellSummary& cell : summarise(results)) {
     std::vector<const RunResult*> runs;
     for (const RunResult& r : results) {
       if (r.task == cell.task && r.variant == cell.variant && r.demos == cell.demos && !r.evals.empty()) {

@@ -25,13 +25,15 @@ struct RunResult {
   int steps_done = 0, steps = 0;
   std::vector<EvalPoint> evals;  // in step order
   double train_seconds = 0.0, eval_seconds = 0.0;
+  std::string mismatch;          // the first setting in which the folder's run differs from the grid's ("" if none)
 
   // The maximum over the run's evaluations (-1 when it has none).
   double best_success_rate() const;
 };
 
-// Reads each run's summary.json (finished) or metrics.jsonl (partial) under `experiment_dir`.
-// A damaged file makes its run "pending" rather than stopping the aggregation.
+// Reads each run's summary.json (finished) or metrics.jsonl (partial) under `experiment_dir`,
+// and compares the settings in its config.json with the grid's (RunResult::mismatch). A
+// damaged file makes its run "pending" rather than stopping the aggregation.
 std::vector<RunResult> read_results(const Grid& grid, const std::string& experiment_dir);
 
 struct MeanSe {
@@ -49,10 +51,11 @@ struct CellSummary {
   int finished = 0;
 };
 // One cell per (task, variant, demos) of the grid, in the grid's order.
-std::vector<CellSummary> summarise(const Grid& grid, const std::vector<RunResult>& results);
+std::vector<CellSummary> summarise(const std::vector<RunResult>& results);
 
 // Markdown: one row per variant, a column group per task with a column per demonstration
-// count; cells "mean ± se" in percent, with "(k/n)" when only k of n seeds have results.
+// count; cells "mean ± se" in percent over the runs with evaluations (an unfinished run
+// counts with its best so far), with "(k/n done)" when only k of its n runs have finished.
 std::string results_table_markdown(const Grid& grid, const std::vector<CellSummary>& cells);
 
 // results.csv: a header and one row per run.
@@ -66,6 +69,6 @@ struct Curve {
   std::vector<EvalPoint> points;
   std::vector<double> se;  // per point
 };
-std::vector<Curve> convergence_curves(const Grid& grid, const std::vector<RunResult>& results);
+std::vector<Curve> convergence_curves(const std::vector<RunResult>& results);
 
 }  // namespace seil

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "seil/core/error.h"
+#include "seil/nn/precision.h"
 
 namespace seil {
 namespace {
@@ -151,6 +152,19 @@ void leaf_paths(const nlohmann::json& j, const std::string& prefix, std::vector<
 
 }  // namespace
 
+std::string config_mismatch(const TrainConfig& saved, const TrainConfig& now) {
+  nlohmann::json a = to_json(saved), b = to_json(now);
+  for (auto* j : {&a, &b}) {
+    j->erase("steps");
+    j->erase("log_every");
+    j->erase("threads");
+    j->erase("device");
+  }
+  if (a == b) return "";
+  const nlohmann::json diff = nlohmann::json::diff(a, b);
+  return diff.empty() ? "" : diff[0].value("path", std::string("?"));
+}
+
 TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& base, const std::string& source) {
   if (!j.is_object()) throw Error(source + ": a training config must be a JSON object");
   TrainConfig c = base;
@@ -179,6 +193,11 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
       throw Error(source + ": field 'buffer/rotation/out_of_box': expected \"scale\" or \"clip\", got " + r);
     }
     c.buffer.rotation.out_of_box = r == "clip" ? OutOfBoxRule::kClip : OutOfBoxRule::kScale;
+  }
+  try {
+    nn::check_precision(c.precision);
+  } catch (const Error& e) {
+    throw Error(source + ": field 'precision': " + e.what());
   }
   return c;
 }

@@ -46,4 +46,9 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
 
 const std::vector<std::string>& method_names();
 
+// The JSON path of the first setting in which two configs differ that changes what a run
+// learns ("" if none): steps (a run may be extended), log_every, threads and device do not.
+// A resume, and an experiment's reuse of a finished run, need it empty.
+std::string config_mismatch(const TrainConfig& saved, const TrainConfig& now);
+
 }  // namespace seil

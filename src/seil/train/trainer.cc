@@ -37,20 +37,6 @@ void set_lr(torch::optim::Adam& optimizer, double lr) {
   for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
 }
 
-// Configs must agree on everything that shapes the run for a resume to be honest.
-std::string resume_mismatch(const TrainConfig& saved, const TrainConfig& now) {
-  nlohmann::json a = to_json(saved), b = to_json(now);
-  for (auto* j : {&a, &b}) {
-    j->erase("steps");  // a run may be extended
-    j->erase("log_every");
-    j->erase("threads");
-    j->erase("device");
-  }
-  if (a == b) return "";
-  const nlohmann::json diff = nlohmann::json::diff(a, b);
-  return diff.empty() ? "" : diff[0].value("path", std::string("?"));
-}
-
 }  // namespace
 
 nlohmann::json train(const TrainRequest& request) {
@@ -96,7 +82,7 @@ nlohmann::json train(const TrainRequest& request) {
   std::optional<LoadedCheckpoint> saved;
   if (std::filesystem::exists(last_path)) {
     saved = load_checkpoint(last_path, device);
-    const std::string field = resume_mismatch(saved->meta.config, config);
+    const std::string field = config_mismatch(saved->meta.config, config);
     if (!field.empty()) {
       throw Error(last_path + ": made with a different config (field '" + field.substr(1) +
                   "'): use another --out to start afresh");
