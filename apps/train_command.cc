@@ -2,7 +2,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <fstream>
 #include <memory>
 
 #include "command_common.h"
@@ -14,14 +13,7 @@ namespace seil::app {
 TrainConfig train_config_of(const TrainOptions& o) {
   TrainConfig config = make_train_config(o.method, o.protocol);
   if (!o.config_file.empty()) {
-    std::ifstream in(o.config_file);
-    if (!in) throw Error(o.config_file + ": cannot read the --config file");
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(o.config_file + ": not valid JSON (" + std::string(e.what()) + ")");
-    }
+    nlohmann::json j = read_json_file(o.config_file, "the --config file");
     if (j.contains("train")) j = j["train"];  // a run's own config.json works as it is
     // The file's method and protocol, if it names them, choose the defaults it then overrides
     // (so that an ablation file can switch a method's own settings off).

@@ -11,4 +11,7 @@ void write_json(const std::string& path, const nlohmann::json& value);
 // The same for any text (results.csv, table.md).
 void write_text_file(const std::string& path, const std::string& text);
 
+// Reads a JSON file; throws seil::Error "PATH: cannot read WHAT" or "PATH: not valid JSON (...)".
+nlohmann::json read_json_file(const std::string& path, const std::string& what);
+
 }  // namespace seil

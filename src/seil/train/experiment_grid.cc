@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cctype>
-#include <fstream>
 #include <map>
 #include <set>
 #include <type_traits>
 
 #include "seil/core/error.h"
+#include "seil/data/json_file.h"
 #include "seil/tasks/registry.h"
 
 namespace seil {
@@ -30,7 +30,7 @@ std::vector<T> list_of(const nlohmann::json& j, const std::string& where) {
   std::vector<T> out;
   for (const auto& item : j) {
     if constexpr (std::is_arithmetic_v<T>) {
-      if (!item.is_number_integer() || (item.is_number_integer() && item.get<long long>() < 0)) {
+      if (!item.is_number_integer() || item.get<long long>() < 0) {
         throw Error(where + ": expected non-negative integers, got " + item.dump());
       }
     }
@@ -214,15 +214,7 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
 }
 
 Grid read_grid(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot read the grid file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  return parse_grid(j, path);
+  return parse_grid(read_json_file(path, "the grid file"), path);
 }
 
 }  // namespace seil

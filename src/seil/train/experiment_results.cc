@@ -49,9 +49,11 @@ std::string percent(double rate) {
 
 }  // namespace
 
-double RunResult::best_success_rate() const {
-  double best = -1.0;
-  for (const EvalPoint& e : evals) best = std::max(best, e.success_rate);
+EvalPoint RunResult::best_eval() const {
+  EvalPoint best{-1, -1.0};
+  for (const EvalPoint& e : evals) {
+    if (e.success_rate > best.success_rate) best = e;
+  }
   return best;
 }
 
@@ -189,17 +191,10 @@ std::string results_csv(const std::vector<RunResult>& results) {
   csv << "task,variant,method,demos,seed,status,steps_done,steps,best_success_rate,best_step,last_success_rate,"
          "evaluations,train_seconds,eval_seconds\n";
   for (const RunResult& r : results) {
-    int best_step = -1;
-    double best = -1.0;
-    for (const EvalPoint& e : r.evals) {
-      if (e.success_rate > best) {
-        best = e.success_rate;
-        best_step = e.step;
-      }
-    }
+    const EvalPoint best = r.best_eval();
     char tail[160];
-    std::snprintf(tail, sizeof(tail), "%s,%d,%s,%zu,%.1f,%.1f", r.evals.empty() ? "" : std::to_string(best).c_str(),
-                  best_step, r.evals.empty() ? "" : std::to_string(r.evals.back().success_rate).c_str(),
+    std::snprintf(tail, sizeof(tail), "%s,%d,%s,%zu,%.1f,%.1f",
+                  r.evals.empty() ? "" : std::to_string(best.success_rate).c_str(), best.step, r.evals.empty() ? "" : std::to_string(r.evals.back().success_rate).c_str(),
                   r.evals.size(), r.train_seconds, r.eval_seconds);
     csv << r.task << "," << r.variant << "," << r.method << "," << r.demos << "," << r.seed << "," << r.status << ","
         << r.steps_done << "," << r.steps << "," << tail << "\n";

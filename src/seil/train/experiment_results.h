@@ -27,8 +27,9 @@ struct RunResult {
   double train_seconds = 0.0, eval_seconds = 0.0;
   std::string mismatch;          // the first setting in which the folder's run differs from the grid's ("" if none)
 
-  // The maximum over the run's evaluations (-1 when it has none).
-  double best_success_rate() const;
+  // The first evaluation with the highest success rate ({-1, -1} when it has none).
+  EvalPoint best_eval() const;
+  double best_success_rate() const { return best_eval().success_rate; }
 };
 
 // Reads each run's summary.json (finished) or metrics.jsonl (partial) under `experiment_dir`,
