@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 
@@ -10,6 +11,7 @@
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
 #include "seil/sim/config_json.h"
+#include "seil/tasks/episode_workers.h"
 #include "seil/tasks/registry.h"
 #include "seil/tasks/rollout.h"
 
@@ -20,6 +22,7 @@ nlohmann::json options_json(const CollectOptions& o, const SimulationConfig& sim
   return {{"command", "collect"},  {"task", o.task},           {"episodes", o.episodes},
           {"seed", o.seed},        {"out", o.out},             {"video", o.video},
           {"camera_resolution", o.camera_resolution},          {"max_attempts", max_attempts},
+          {"workers", o.workers},
           {"simulation", simulation_config_json(sim)}};
 }
 
@@ -27,6 +30,9 @@ nlohmann::json options_json(const CollectOptions& o, const SimulationConfig& sim
 
 nlohmann::json run_collect(const CollectOptions& options) {
   if (options.episodes <= 0) throw Error("--episodes must be positive, got " + std::to_string(options.episodes));
+  if (options.workers < 0) {
+    throw Error("--workers must be 0 (one per hardware thread) or positive, got " + std::to_string(options.workers));
+  }
   if (options.camera_resolution < 16 || options.camera_resolution > 2048) {
     throw Error("--camera-resolution must be in [16, 2048], got " + std::to_string(options.camera_resolution));
   }
@@ -53,24 +59,35 @@ nlohmann::json run_collect(const CollectOptions& options) {
   RolloutOptions rollout_options;
   if (video) rollout_options.on_step = [&video](const Simulation& sim) { video->add_frame(sim); };
 
+  // Attempts run in waves of one per worker and are kept in attempt order, so the file is
+  // the same for any number of workers (a wave may run a few episodes that are not needed).
+  const int workers = video ? 1 : worker_count(options.workers, max_attempts);
+  const EnvironmentPool envs(env, workers);
   Stopwatch clock;
   int attempts = 0, successes = 0;
   long stored_steps = 0, all_steps = 0;
   while (successes < options.episodes && attempts < max_attempts) {
     throw_if_interrupted();
-    const std::uint64_t episode_seed = derive_seed(options.seed, static_cast<std::uint64_t>(attempts));
-    Episode episode = expert_episode(env, episode_seed, rollout_options);
-    if (video) video->finish_episode(attempts, episode.success);
-    ++attempts;
-    all_steps += static_cast<long>(episode.num_steps());
-    if (episode.success) {
-      writer.add(episode);
-      ++successes;
-      stored_steps += static_cast<long>(episode.num_steps());
+    const int wave = std::min(workers, max_attempts - attempts);
+    std::vector<Episode> episodes(wave);
+    for_each_episode(envs.envs(), wave, [&](Environment& worker_env, int i) {
+      const std::uint64_t episode_seed = derive_seed(options.seed, static_cast<std::uint64_t>(attempts + i));
+      episodes[i] = expert_episode(worker_env, episode_seed, rollout_options);
+    });
+    for (Episode& episode : episodes) {
+      if (successes == options.episodes) break;
+      if (video) video->finish_episode(attempts, episode.success);
+      ++attempts;
+      all_steps += static_cast<long>(episode.num_steps());
+      if (episode.success) {
+        writer.add(episode);
+        ++successes;
+        stored_steps += static_cast<long>(episode.num_steps());
+      }
+      spdlog::info("collect {}: episode {} (seed {}) {} in {} steps; kept {}/{}, {:.1f} s", options.task, attempts,
+                   episode.seed, episode.success ? "succeeded" : "FAILED", episode.num_steps(), successes,
+                   options.episodes, clock.seconds());
     }
-    spdlog::info("collect {}: episode {} (seed {}) {} in {} steps; kept {}/{}, {:.1f} s", options.task, attempts,
-                 episode_seed, episode.success ? "succeeded" : "FAILED", episode.num_steps(), successes,
-                 options.episodes, clock.seconds());
   }
   throw_if_interrupted();
   if (successes < options.episodes) {
@@ -110,6 +127,8 @@ void add_collect_command(CLI::App& app) {
   cmd->add_option("--camera-resolution", options->camera_resolution, "pixels per side of each depth camera")
       ->capture_default_str();
   cmd->add_option("--max-attempts", options->max_attempts, "expert episodes to try at most (0: 2 N + 10)")
+      ->capture_default_str();
+  cmd->add_option("--workers", options->workers, "expert episodes run in parallel threads (0: one per hardware thread)")
       ->capture_default_str();
   cmd->callback([options] { run_collect(*options); });
 }

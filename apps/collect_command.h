@@ -16,6 +16,7 @@ struct CollectOptions {
   bool video = false;            // DIR/videos/episode_K_{success,failure}.gif
   int camera_resolution = 256;
   int max_attempts = 0;          // 0: 2 * episodes + 10
+  int workers = 0;               // expert episodes in parallel threads (0: one per hardware thread)
 };
 
 void add_collect_command(CLI::App& app);

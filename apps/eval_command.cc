@@ -11,6 +11,7 @@
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
 #include "seil/sim/config_json.h"
+#include "seil/tasks/episode_workers.h"
 #include "seil/tasks/registry.h"
 #include "seil/train/checkpoint.h"
 #include "seil/train/evaluator.h"
@@ -24,6 +25,8 @@ nlohmann::json run_eval(const EvalCommandOptions& o) {
   if (!o.policy.empty() && !random) throw Error("--policy must be 'random', got '" + o.policy + "'");
   if (random == !o.checkpoint.empty()) throw Error("eval needs exactly one of --checkpoint FILE or --policy random");
   if (random && o.task.empty()) throw Error("eval --policy random needs --task T");
+  if (o.workers < 0) throw Error("--workers must be 0 (one per hardware thread) or positive, got " +
+                                 std::to_string(o.workers));
 
   std::optional<LoadedCheckpoint> checkpoint;
   std::string task = o.task;
@@ -53,6 +56,7 @@ nlohmann::json run_eval(const EvalCommandOptions& o) {
                                       {"seed", o.seed},
                                       {"video", o.video},
                                       {"device", o.device},
+                                      {"workers", o.workers},
                                       {"simulation", simulation_config_json(sim_config)}});
 
   PolicyFn policy;
@@ -65,20 +69,27 @@ nlohmann::json run_eval(const EvalCommandOptions& o) {
     runner = std::make_unique<PolicyRunner>(checkpoint->policy, c.buffer.observation, c.buffer.fusion,
                                             checkpoint->meta.limits, torch::Device(o.device), c.precision);
     policy = [&runner](const Observation& obs) { return (*runner)(obs); };
+    options.on_episode_start = [&runner](std::uint64_t seed) { runner->begin_episode(seed); };
   }
+  // The random floor draws from one stream across episodes and a video follows one
+  // simulation: both need a single worker.
+  const int workers = random || o.video ? 1 : worker_count(o.workers, o.episodes);
+  const EnvironmentPool envs(env, workers);
   std::unique_ptr<EpisodeVideo> video;
   if (o.video) {
     video = std::make_unique<EpisodeVideo>(env.sim(), o.out + "/videos");
     options.on_step = [&video](const Simulation& sim) { video->add_frame(sim); };
   }
   Stopwatch clock;
+  int finished = 0;
   options.on_episode = [&](int index, const Episode& e) {
     if (video) video->finish_episode(index, e.success);
-    spdlog::info("eval {}: episode {}/{} {} in {} steps, {:.0f} s", task, index + 1, o.episodes,
+    ++finished;
+    spdlog::info("eval {}: episode {} ({}/{} done) {} in {} steps, {:.0f} s", task, index + 1, finished, o.episodes,
                  e.success ? "succeeded" : "failed", e.num_steps(), clock.seconds());
     throw_if_interrupted();
   };
-  const EvalResult r = evaluate(env, policy, options);
+  const EvalResult r = evaluate(envs.envs(), policy, options);
   nlohmann::json episodes = nlohmann::json::array();
   for (int i = 0; i < r.episodes; ++i) {
     episodes.push_back({{"seed", r.seeds[i]}, {"success", static_cast<bool>(r.success[i])}, {"steps", r.steps[i]}});
@@ -102,6 +113,8 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_flag("--video", o->video, "write an animated GIF per episode under OUT/videos");
   cmd->add_option("--device", o->device, "cpu or cuda")->capture_default_str();
+  cmd->add_option("--workers", o->workers, "episodes run in parallel threads (0: one per hardware thread)")
+      ->capture_default_str();
   cmd->callback([o] { run_eval(*o); });
 }
 

@@ -1,5 +1,6 @@
 #pragma once
-// `seil eval (--checkpoint FILE | --policy random --task T) --episodes N --seed S --out DIR [--video]`
+// `seil eval (--checkpoint FILE | --policy random --task T) --episodes N --seed S --out DIR [--video]
+//  [--workers W]`
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@ struct EvalCommandOptions {
   std::string out;
   bool video = false;
   std::string device = "cpu";
+  int workers = 0;  // episodes in parallel threads (0: one per hardware thread)
 };
 
 void add_eval_command(CLI::App& app);

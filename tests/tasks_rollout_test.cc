@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <thread>
+
 #include "seil/core/error.h"
+#include "seil/tasks/episode_workers.h"
 #include "seil/tasks/registry.h"
 #include "seil/tasks/rollout.h"
 #include "seil/tasks/waypoint_expert.h"
@@ -19,6 +23,59 @@ TEST(Registry, KnowsTheTasksAndRejectsUnknownNames) {
     EXPECT_NE(std::string(e.what()).find("block_juggling"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("block_stacking"), std::string::npos);
   }
+}
+
+TEST(EpisodeWorkers, EveryIndexRunsOnceOnItsWorkersEnvironment) {
+  Environment env(make_task("block_stacking"));
+  const EnvironmentPool pool(env, 3);
+  ASSERT_EQ(pool.envs().size(), 3u);
+  EXPECT_EQ(pool.envs()[0], &env);
+  EXPECT_EQ(pool.envs()[1]->task().name(), "block_stacking");
+  std::vector<std::atomic<int>> runs(11);
+  std::vector<const Environment*> ran_on(11);
+  std::atomic<int> inits{0};
+  std::vector<std::thread::id> threads(11);
+  for_each_episode(
+      pool.envs(), 11,
+      [&](Environment& e, int i) {
+        ++runs[i];
+        ran_on[i] = &e;
+        threads[i] = std::this_thread::get_id();
+      },
+      [&] { ++inits; });
+  EXPECT_EQ(inits, 3);
+  for (int i = 0; i < 11; ++i) {
+    EXPECT_EQ(runs[i], 1) << i;
+    EXPECT_NE(threads[i], std::this_thread::get_id()) << "several workers: none runs in the caller's thread";
+    EXPECT_NE(std::find(pool.envs().begin(), pool.envs().end(), ran_on[i]), pool.envs().end());
+  }
+  // One environment: the calling thread, no worker_init.
+  inits = 0;
+  const std::thread::id caller = std::this_thread::get_id();
+  int ran = 0;
+  for_each_episode({&env}, 2, [&](Environment&, int) { EXPECT_EQ(std::this_thread::get_id(), caller); ++ran; },
+                   [&] { ++inits; });
+  EXPECT_EQ(ran, 2);
+  EXPECT_EQ(inits, 0);
+}
+
+TEST(EpisodeWorkers, TheFirstErrorStopsTheWorkAndReachesTheCaller) {
+  Environment env(make_task("block_stacking"));
+  const EnvironmentPool pool(env, 2);
+  std::atomic<int> started{0};
+  try {
+    for_each_episode(pool.envs(), 1000, [&](Environment&, int i) {
+      ++started;
+      if (i == 3) throw Error("episode 3 failed");
+    });
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "episode 3 failed");
+  }
+  EXPECT_LT(started, 1000) << "work went on after the error";
+  EXPECT_EQ(worker_count(0, 1), 1);
+  EXPECT_EQ(worker_count(5, 3), 3);
+  EXPECT_EQ(worker_count(2, 50), 2);
 }
 
 TEST(Rollout, EpisodeHasOneMoreObservationThanActions) {

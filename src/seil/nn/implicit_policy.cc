@@ -1,5 +1,7 @@
 #include "seil/nn/implicit_policy.h"
 
+#include "seil/nn/sampling.h"
+
 namespace seil::nn {
 
 ImplicitPolicyImpl::ImplicitPolicyImpl(const PolicyConfig& config) : config_(config) {
@@ -37,13 +39,13 @@ torch::Tensor ImplicitPolicyImpl::loss(const torch::Tensor& images, const torch:
 torch::Tensor ImplicitPolicyImpl::optimise(const std::function<torch::Tensor(const torch::Tensor&)>& energy_of,
                                            int batch, const PolicyConfig& c, const torch::TensorOptions& options) {
   const int n = c.ibc_samples;
-  torch::Tensor samples = torch::rand({batch, n, 5}, options) * (2 * c.ibc_bound) - c.ibc_bound;
+  torch::Tensor samples = sampling_rand({batch, n, 5}, options) * (2 * c.ibc_bound) - c.ibc_bound;
   double noise = c.ibc_noise;
   for (int i = 0; i < c.ibc_iterations; ++i) {
     const torch::Tensor probs = torch::softmax(-energy_of(samples), 1);
-    const torch::Tensor idx = torch::multinomial(probs, n, /*replacement=*/true);
+    const torch::Tensor idx = sampling_multinomial(probs, n);
     samples = torch::gather(samples, 1, idx.unsqueeze(-1).expand({batch, n, 5}));
-    samples = (samples + noise * torch::randn_like(samples)).clamp(-c.ibc_bound, c.ibc_bound);
+    samples = (samples + noise * sampling_randn(samples.sizes(), samples.options())).clamp(-c.ibc_bound, c.ibc_bound);
     noise *= 0.5;
   }
   const torch::Tensor best = torch::softmax(-energy_of(samples), 1).argmax(1);

@@ -1,6 +1,7 @@
 #include "seil/train/policy_runner.h"
 
 #include "seil/nn/precision.h"
+#include "seil/nn/sampling.h"
 
 namespace seil {
 
@@ -32,6 +33,8 @@ Action PolicyRunner::act(const PointCloud& cloud, const RobotState& robot) const
   for (int i = 0; i < 5; ++i) u[i] = a[0][i].item<float>();
   return denormalize(u, limits_);
 }
+
+void PolicyRunner::begin_episode(std::uint64_t seed) const { nn::seed_sampling(seed); }
 
 Action PolicyRunner::operator()(const Observation& observation) const {
   return act(fuse_frames(observation.frames, fusion_), observation.robot);
