@@ -20,6 +20,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)
 find_package(GIF REQUIRED)
 find_package(Torch REQUIRED)
+find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TCMALLOC REQUIRED IMPORTED_TARGET libtcmalloc_minimal)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
@@ -64,6 +65,7 @@ add_library(seil_tasks
   src/seil/tasks/block_stacking/block_stacking.cc
   src/seil/tasks/drawer_opening/drawer_opening.cc
   src/seil/tasks/environment.cc
+  src/seil/tasks/episode_workers.cc
   src/seil/tasks/objects.cc
   src/seil/tasks/placement.cc
   src/seil/tasks/registry.cc
@@ -71,7 +73,7 @@ add_library(seil_tasks
   src/seil/tasks/shoe_packing/shoe_packing.cc
   src/seil/tasks/waypoint_expert.cc
 )
-target_link_libraries(seil_tasks PUBLIC seil_sim)
+target_link_libraries(seil_tasks PUBLIC seil_sim Threads::Threads)
 
 # obs: the projection Pi (cloud + robot state -> gripper-centred depth image).
 add_library(seil_obs
@@ -117,6 +119,8 @@ add_library(seil_nn
   src/seil/nn/implicit_policy.cc
   src/seil/nn/policy.cc
   src/seil/nn/precision.cc
+  src/seil/nn/sampling.cc
+  src/seil/nn/train_step.cc
 )
 target_link_libraries(seil_nn PUBLIC seil_core ${TORCH_LIBRARIES})
 target_compile_options(seil_nn PUBLIC ${TORCH_CXX_FLAGS})
@@ -127,6 +131,7 @@ add_library(seil_train
   src/seil/train/evaluator.cc
   src/seil/train/experiment_grid.cc
   src/seil/train/experiment_results.cc
+  src/seil/train/pipeline_bench.cc
   src/seil/train/policy_runner.cc
   src/seil/train/train_config.cc
   src/seil/train/trainer.cc
@@ -134,6 +139,7 @@ add_library(seil_train
 target_link_libraries(seil_train PUBLIC seil_nn seil_data seil_tasks nlohmann_json::nlohmann_json)
 
 add_library(seil_apps_lib
+  apps/bench_command.cc
   apps/child_process.cc
   apps/collect_command.cc
   apps/inspect_command.cc

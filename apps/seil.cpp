@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "bench_command.h"
 #include "collect_command.h"
 #include "command_common.h"
 #include "eval_command.h"
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
   seil::app::add_eval_command(app);
   seil::app::add_run_command(app);
   seil::app::add_experiment_command(app);
+  seil::app::add_bench_command(app);
   spdlog::set_pattern("[%H:%M:%S] %v");
   seil::app::install_interrupt_handler();
   try {

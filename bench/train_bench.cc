@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "seil/nn/precision.h"
+#include "seil/nn/train_step.h"
 #include "seil/train/train_config.h"
 
 namespace seil {
@@ -20,18 +21,9 @@ void BM_TrainStep(benchmark::State& state, const std::string& method, const std:
   policy->train();
   torch::optim::Adam adam(policy->parameters(), torch::optim::AdamOptions(c.lr).weight_decay(c.weight_decay));
   const int n = c.policy.input_size;
-  const torch::Tensor x = nn::to_input_layout(torch::rand({c.batch_size, 2, n, n}) * 0.2, c.precision);
+  const torch::Tensor x = torch::rand({c.batch_size, 2, n, n}) * 0.2;
   const torch::Tensor y = torch::rand({c.batch_size, 5}) * 2 - 1;
-  for (auto _ : state) {
-    adam.zero_grad();
-    torch::Tensor loss;
-    {
-      const nn::PrecisionScope scope(c.precision, torch::kCPU);
-      loss = policy->loss(x, y).to(torch::kFloat32);
-    }
-    loss.backward();
-    adam.step();
-  }
+  for (auto _ : state) nn::train_step(*policy, adam, x, y, c.precision);
   state.counters["images_per_s"] = benchmark::Counter(c.batch_size, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["batch"] = c.batch_size;
 }

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "collect_command.h"
@@ -80,6 +82,19 @@ TEST(Collect, SameSeedGivesByteIdenticalFileDifferentSeedDifferentStarts) {
   EXPECT_EQ(read_bytes(a + "/demos.h5"), read_bytes(b + "/demos.h5"));
   const Episode ea = read_demo(a + "/demos.h5", 0), ec = read_demo(c + "/demos.h5", 0);
   EXPECT_NE(ea.observations[0].sim_state, ec.observations[0].sim_state);
+}
+
+TEST(Collect, TwoWorkersWriteTheFileOneWorkerWrites) {
+  const std::string a = tmp_dir("workers_1"), b = tmp_dir("workers_2");
+  CollectOptions one = small_collect(a, 9), two = small_collect(b, 9);
+  one.episodes = two.episodes = 3;
+  one.workers = 1;
+  two.workers = 2;
+  const nlohmann::json sa = run_collect(one), sb = run_collect(two);
+  EXPECT_EQ(read_bytes(a + "/demos.h5"), read_bytes(b + "/demos.h5"));
+  EXPECT_EQ(sa["attempts"], sb["attempts"]) << "a wave's unneeded episodes are not counted";
+  one.workers = -1;
+  EXPECT_THROW(run_collect(one), Error);
 }
 
 TEST(Collect, BadOptionsFailBeforeWritingAnything) {
@@ -170,6 +185,46 @@ TEST(Cli, InterruptedCollectLeavesNoFilePosingAsComplete) {
   EXPECT_FALSE(fs::exists(out + "/demos.h5"));
   EXPECT_FALSE(fs::exists(out + "/demos.h5.partial"));
   EXPECT_FALSE(fs::exists(out + "/summary.json"));
+}
+
+// `seil bench --quick` writes every figure of docs/performance.md with a positive value (it
+// checks that each measurement runs; no timing is asserted).
+TEST(Bench, QuickWritesEveryFigure) {
+  const std::string out = tmp_dir("bench");
+  std::string err;
+  ASSERT_EQ(run_seil("bench --quick --out " + out, &err), 0) << err;
+  const nlohmann::json s = read_json(out + "/summary.json");
+  for (const char* key : {"env_steps_per_s", "observation_ms", "projection_ms", "simulated_observation_ms",
+                          "ts_transition_ms", "augment_ms", "batch_ms", "threads", "capture_ms"}) {
+    ASSERT_TRUE(s.contains(key)) << key;
+    EXPECT_GT(s[key].get<double>(), 0.0) << key;
+  }
+  const std::map<std::string, std::vector<std::string>> groups = {
+      {"train_step_ms", {"seil_paper_b128", "seil_paper_b32", "seil_cpu", "cnn_paper_b128", "cnn_cpu", "implicit_cpu"}},
+      {"train_step_ms_fp32", {"seil_paper_b128", "seil_cpu"}},
+      {"inference_ms", {"seil_paper", "seil_cpu", "cnn_paper"}},
+      {"inference_ms_fp32", {"seil_paper", "seil_cpu", "cnn_paper"}},
+      {"peak_rss_mb", {"cpu", "paper"}},
+  };
+  for (const auto& [group, keys] : groups) {
+    ASSERT_TRUE(s.contains(group)) << group;
+    EXPECT_EQ(s[group].size(), keys.size()) << group;
+    for (const std::string& key : keys) EXPECT_GT(s[group].value(key, 0.0), 0.0) << group << "/" << key;
+  }
+  EXPECT_EQ(s["device"], "cpu");
+  EXPECT_EQ(s["threads"], 2);
+  EXPECT_TRUE(s["quick"].get<bool>());
+  EXPECT_FALSE(s["libtorch"].get<std::string>().empty());
+  EXPECT_EQ(read_json(out + "/config.json")["command"], "bench");
+  std::ifstream md(out + "/comparison.md");
+  const std::string table((std::istreambuf_iterator<char>(md)), {});
+  EXPECT_NE(table.find("train_step_ms/seil_paper_b128"), std::string::npos) << table;
+
+  EXPECT_NE(run_seil("bench --quick --threads 0 --out " + out + "/bad", &err), 0);
+  EXPECT_NE(err.find("--threads"), std::string::npos) << err;
+  EXPECT_NE(run_seil("bench --quick --precision fp16 --out " + out + "/bad", &err), 0);
+  EXPECT_NE(err.find("fp16"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(out + "/bad"));
 }
 
 }  // namespace

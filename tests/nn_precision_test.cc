@@ -4,7 +4,9 @@
 
 #include "seil/core/error.h"
 #include "seil/nn/policy.h"
+#include "seil/nn/d4_layers.h"
 #include "seil/nn/precision.h"
+#include "seil/nn/train_step.h"
 
 namespace seil::nn {
 namespace {
@@ -45,18 +47,42 @@ TEST(Precision, Bf16ActsCloseToFp32AndRestoresTheAutocastState) {
   }
 }
 
+// Eval mode caches every filter in bf16 and channels-last (so no forward casts or copies
+// it); the actions are exactly those of train mode, which builds and casts them each time.
+TEST(Precision, Bf16EvalCacheGivesExactlyTheUncachedActions) {
+  torch::manual_seed(1);
+  auto policy = make_policy(small_equivariant());
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = to_input_layout(torch::rand({2, 2, 64, 64}) * 0.2, "bf16");
+  const PrecisionScope scope("bf16", torch::kCPU);
+  EXPECT_EQ(autocast_compute_dtype(torch::kCPU), at::kBFloat16);
+  policy->train();
+  const torch::Tensor uncached = policy->act(x);
+  policy->eval();
+  const torch::Tensor cached = policy->act(x);
+  EXPECT_TRUE(torch::equal(cached, uncached));
+  int convs = 0;
+  for (const auto& m : policy->modules()) {
+    if (auto* conv = dynamic_cast<detail::GatheredConvImpl*>(m.get())) {
+      const torch::Tensor filter = conv->dense_filter(torch::MemoryFormat::ChannelsLast);
+      EXPECT_EQ(filter.scalar_type(), at::kBFloat16);
+      EXPECT_TRUE(filter.is_contiguous(torch::MemoryFormat::ChannelsLast));
+      ++convs;
+    }
+  }
+  EXPECT_EQ(convs, 7);
+  EXPECT_TRUE(torch::equal(policy->act(x), cached));  // from the cache
+}
+
 TEST(Precision, Bf16TrainingStepGivesFp32GradientsOnFp32Weights) {
   torch::manual_seed(0);
   auto policy = make_policy(small_equivariant());
   policy->train();
+  torch::optim::SGD sgd(policy->parameters(), torch::optim::SGDOptions(0.0));
   const torch::Tensor x = torch::rand({4, 2, 64, 64}) * 0.2;
   const torch::Tensor y = torch::rand({4, 5}) * 2 - 1;
-  torch::Tensor loss;
-  {
-    const PrecisionScope scope("bf16", torch::kCPU);
-    loss = policy->loss(to_input_layout(x, "bf16"), y).to(torch::kFloat32);
-  }
-  loss.backward();
+  const torch::Tensor loss = train_step(*policy, sgd, x, y, "bf16");
+  EXPECT_FALSE(loss.requires_grad());
   EXPECT_TRUE(std::isfinite(loss.item<double>()));
   for (const auto& p : policy->parameters()) {
     EXPECT_EQ(p.scalar_type(), torch::kFloat32);
@@ -69,6 +95,7 @@ TEST(Precision, UnknownPrecisionIsAnError) {
   EXPECT_THROW(check_precision("fp16"), Error);
   EXPECT_THROW(PrecisionScope("int8", torch::kCPU), Error);
   EXPECT_NO_THROW(check_precision("fp32"));
+  EXPECT_FALSE(autocast_compute_dtype(torch::kCPU).has_value());
 }
 
 }  // namespace

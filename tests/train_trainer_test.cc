@@ -8,10 +8,14 @@
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
 #include "seil/nn/implicit_policy.h"
+#include "seil/nn/sampling.h"
 #include "seil/sim/config_json.h"
 #include "seil/tasks/registry.h"
 #include "seil/tasks/rollout.h"
+#include "seil/tasks/episode_workers.h"
 #include "seil/train/checkpoint.h"
+#include "seil/train/evaluator.h"
+#include "seil/train/policy_runner.h"
 #include "seil/train/trainer.h"
 
 namespace seil {
@@ -196,6 +200,51 @@ TEST(ImplicitPolicy, DerivativeFreeOptimiserFindsTheMinimumOfAKnownEnergy) {
   c.ibc_iterations = 8;
   const torch::Tensor finer = nn::ImplicitPolicyImpl::optimise(energy, 2, c, torch::TensorOptions());
   EXPECT_LT((finer - target).abs().max().item<float>(), 0.03f);
+}
+
+// The implicit policy samples its actions: with each episode's sampler seeded from the
+// episode, two workers give exactly the episodes of one worker, and a rerun repeats them.
+TEST(Evaluator, TwoWorkersGiveTheSameEpisodesAsOne) {
+  torch::set_num_threads(2);
+  torch::manual_seed(5);
+  nn::PolicyConfig c;
+  c.architecture = "implicit";
+  c.input_size = 32;
+  c.n_hidden = 8;
+  c.ibc_samples = 64;
+  auto policy = nn::make_policy(c);
+  policy->eval();
+  ObservationConfig observation;
+  observation.size_px = 32;
+  SimulationConfig sim;
+  sim.rig = CameraRigConfig::reference(64);
+  const PolicyRunner runner(policy, observation, FusionOptions{}, sim.limits, torch::kCPU);
+  Environment env(make_task("block_stacking"), sim);
+  EvalOptions options;
+  options.episodes = 4;
+  options.seed = 77;
+  options.on_episode_start = [&runner](std::uint64_t seed) { runner.begin_episode(seed); };
+  const PolicyFn act = [&runner](const Observation& o) { return runner(o); };
+  auto evaluate_with = [&](int workers) {
+    const EnvironmentPool pool(env, workers);
+    std::vector<std::vector<double>> actions(options.episodes);
+    EvalOptions o = options;
+    o.on_episode = [&](int index, const Episode& e) {
+      for (const Action& a : e.actions) actions[index].push_back(a.dx + 10 * a.dy + 100 * a.dz + 1000 * a.dyaw);
+    };
+    const EvalResult r = evaluate(pool.envs(), act, o);
+    return std::make_pair(r, actions);
+  };
+  const auto [one, one_actions] = evaluate_with(1);
+  const auto [two, two_actions] = evaluate_with(2);
+  const auto [again, again_actions] = evaluate_with(2);
+  EXPECT_EQ(one.seeds, two.seeds);
+  EXPECT_EQ(one.steps, two.steps);
+  EXPECT_EQ(one.success, two.success);
+  EXPECT_EQ(one_actions, two_actions);
+  EXPECT_EQ(two_actions, again_actions);
+  ASSERT_FALSE(one_actions[0].empty());
+  nn::clear_sampling_seed();
 }
 
 TEST(Policies, TinyPoliciesOverfitAHandfulOfRealSteps) {

@@ -6,6 +6,8 @@
 #include <string>
 #include <utility>
 
+#include "seil/nn/precision.h"
+
 namespace seil::nn {
 namespace {
 
@@ -152,21 +154,27 @@ void GatheredConvImpl::setup(std::vector<int64_t> weight_shape, int64_t in_chann
   scatter_ = register_buffer("scatter", long_tensor(scatter));
 }
 
-torch::Tensor GatheredConvImpl::build_filter() {
+torch::Tensor GatheredConvImpl::build_filter(torch::MemoryFormat format) {
   const torch::Tensor flat = weight.view({out_fields_, -1});
   const torch::Tensor dense = torch::GradMode::is_enabled() && weight.requires_grad()
                                   ? OrientedGather::apply(flat, gather_, scatter_, group_.order())
                                   : flat.index_select(1, gather_);
-  return dense.view({out_fields_ * group_.order(), in_channels_, kernel_size_, kernel_size_});
+  return dense.view({out_fields_ * group_.order(), in_channels_, kernel_size_, kernel_size_}).contiguous(format);
 }
 
-torch::Tensor GatheredConvImpl::dense_filter() {
-  if (is_training()) return build_filter();
+torch::Tensor GatheredConvImpl::dense_filter(torch::MemoryFormat format) {
+  if (is_training()) return build_filter(format);
+  // Cached in the dtype and layout the convolution will run in. Autocast does not cache
+  // casts of tensors that are not trainable leaves, and the convolution copies a filter
+  // whose layout differs from a channels-last input's: either would redo a pass over every
+  // filter on each forward (2-5 ms of a 12 ms batch-1 action of the paper network).
+  const torch::Dtype dtype = autocast_compute_dtype(weight.device()).value_or(weight.scalar_type());
   std::lock_guard<std::mutex> lock(cache_mutex_);
   const auto key = contents_key(weight);
-  if (!cached_filter_.defined() || key.first != cached_ptr_ || key.second != cached_version_) {
+  if (!cached_filter_.defined() || key.first != cached_ptr_ || key.second != cached_version_ ||
+      cached_filter_.scalar_type() != dtype || !cached_filter_.is_contiguous(format)) {
     torch::NoGradGuard no_grad;
-    cached_filter_ = build_filter();
+    cached_filter_ = build_filter(format).to(dtype);
     std::tie(cached_ptr_, cached_version_) = key;
   }
   return cached_filter_;
@@ -176,11 +184,13 @@ torch::Tensor GatheredConvImpl::dense_bias() {
   if (!bias.defined()) return {};
   auto expand = [&] { return bias.unsqueeze(1).expand({out_fields_, group_.order()}).reshape({-1}); };
   if (is_training()) return expand();
+  const torch::Dtype dtype = autocast_compute_dtype(bias.device()).value_or(bias.scalar_type());
   std::lock_guard<std::mutex> lock(cache_mutex_);
   const auto key = contents_key(bias);
-  if (!cached_bias_.defined() || key.first != cached_bias_ptr_ || key.second != cached_bias_version_) {
+  if (!cached_bias_.defined() || key.first != cached_bias_ptr_ || key.second != cached_bias_version_ ||
+      cached_bias_.scalar_type() != dtype) {
     torch::NoGradGuard no_grad;
-    cached_bias_ = expand().contiguous();
+    cached_bias_ = expand().to(dtype).contiguous();
     std::tie(cached_bias_ptr_, cached_bias_version_) = key;
   }
   return cached_bias_;
@@ -189,7 +199,9 @@ torch::Tensor GatheredConvImpl::dense_bias() {
 torch::Tensor GatheredConvImpl::forward(const torch::Tensor& x) {
   TORCH_CHECK(x.dim() == 4 && x.size(1) == in_channels_, "group conv expects B x ", in_channels_,
               " x H x W input, got ", x.sizes());
-  return F::conv2d(x, dense_filter(), F::Conv2dFuncOptions().bias(dense_bias()).padding(padding_));
+  // A channels-last input gets a channels-last filter (the convolution would copy it so).
+  const torch::Tensor filter = dense_filter(x.suggest_memory_format());
+  return F::conv2d(x, filter, F::Conv2dFuncOptions().bias(dense_bias()).padding(padding_));
 }
 
 void GatheredConvImpl::invalidate_cache() {

@@ -76,8 +76,9 @@ namespace detail {
 class GatheredConvImpl : public torch::nn::Module {
  public:
   torch::Tensor forward(const torch::Tensor& x);
-  // The dense filter and the expanded bias (undefined if bias is off), built or cached.
-  torch::Tensor dense_filter();
+  // The dense filter (in `format`) and the expanded bias (undefined if bias is off), built
+  // or cached.
+  torch::Tensor dense_filter(torch::MemoryFormat format = torch::MemoryFormat::Contiguous);
   torch::Tensor dense_bias();
   const GroupSpec& group() const { return group_; }
   int64_t out_fields() const { return out_fields_; }
@@ -102,7 +103,7 @@ class GatheredConvImpl : public torch::nn::Module {
              bool with_bias);
 
  private:
-  torch::Tensor build_filter();
+  torch::Tensor build_filter(torch::MemoryFormat format);
   void invalidate_cache();
 
   GroupSpec group_;

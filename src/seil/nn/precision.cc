@@ -53,6 +53,11 @@ PrecisionScope::~PrecisionScope() {
   at::autocast::clear_cache();
 }
 
+std::optional<at::ScalarType> autocast_compute_dtype(const torch::Device& device) {
+  if (!autocast_enabled(device.is_cuda())) return std::nullopt;
+  return autocast_dtype(device.is_cuda());
+}
+
 torch::Tensor to_input_layout(const torch::Tensor& images, const std::string& precision) {
   return precision == "bf16" ? images.contiguous(torch::MemoryFormat::ChannelsLast) : images;
 }

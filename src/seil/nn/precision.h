@@ -6,6 +6,7 @@
 // loss stay fp32. On CUDA, "bf16" uses CUDA autocast the same way.
 #include <torch/torch.h>
 
+#include <optional>
 #include <string>
 
 namespace seil::nn {
@@ -27,6 +28,11 @@ class PrecisionScope {
   bool was_enabled_ = false;
   at::ScalarType was_dtype_ = at::kFloat;
 };
+
+// The dtype autocast computes `device`'s convolutions in while it is on there (nullopt
+// while it is off): eval-mode filter caches store their filters in it, so no forward casts
+// them again.
+std::optional<at::ScalarType> autocast_compute_dtype(const torch::Device& device);
 
 // The input layout `precision` wants: channels-last for bf16 (oneDNN's preferred layout).
 torch::Tensor to_input_layout(const torch::Tensor& images, const std::string& precision);

@@ -13,8 +13,10 @@
 #include "seil/sim/config_json.h"
 #include "seil/tasks/registry.h"
 #include "seil/nn/precision.h"
+#include "seil/nn/train_step.h"
 #include "seil/train/checkpoint.h"
 #include "seil/train/evaluator.h"
+#include "seil/tasks/episode_workers.h"
 #include "seil/train/policy_runner.h"
 
 namespace seil {
@@ -121,12 +123,15 @@ nlohmann::json train(const TrainRequest& request) {
   }
 
   Environment env(make_task(task), sim_config);
+  // Evaluation episodes on one worker per training thread (each inference then on one).
+  const EnvironmentPool eval_envs(env, worker_count(config.threads, config.eval_episodes));
   const PolicyRunner runner(policy, config.buffer.observation, config.buffer.fusion, limits, device,
                            config.precision);
   EvalOptions eval_options;
   eval_options.episodes = config.eval_episodes;
   eval_options.seed = config.eval_seed;
   eval_options.excluded_seeds = demo_seeds;
+  eval_options.on_episode_start = [&runner](std::uint64_t seed) { runner.begin_episode(seed); };
 
   const auto train_start = Clock::now();
   const double seconds_before = meta.train_seconds;  // of earlier processes of a resumed run
@@ -139,7 +144,7 @@ nlohmann::json train(const TrainRequest& request) {
     // Evaluation must not disturb the training streams: the implicit policy samples.
     const torch::Tensor rng_state = torch_rng_state();
     policy->eval();
-    const EvalResult r = evaluate(env, [&runner](const Observation& o) { return runner(o); }, eval_options);
+    const EvalResult r = evaluate(eval_envs.envs(), [&runner](const Observation& o) { return runner(o); }, eval_options);
     policy->train();
     set_torch_rng_state(rng_state);
     const nlohmann::json e = {{"step", meta.step},          {"success_rate", r.success_rate},
@@ -173,17 +178,9 @@ nlohmann::json train(const TrainRequest& request) {
       set_lr(optimizer, config.lr * std::pow(config.lr_gamma, meta.step / config.lr_step_every));
     }
     buffer.fill_batch(&batch, config.batch_size, batch_rng);
-    const torch::Tensor images = nn::to_input_layout(
-        to_tensor(batch.images, {batch.size, 2, batch.height, batch.width}, device), config.precision);
+    const torch::Tensor images = to_tensor(batch.images, {batch.size, 2, batch.height, batch.width}, device);
     const torch::Tensor actions = to_tensor(batch.actions, {batch.size, 5}, device);
-    optimizer.zero_grad();
-    torch::Tensor loss;
-    {
-      const nn::PrecisionScope scope(config.precision, device);
-      loss = policy->loss(images, actions).to(torch::kFloat32);
-    }
-    loss.backward();
-    optimizer.step();
+    const torch::Tensor loss = nn::train_step(*policy, optimizer, images, actions, config.precision);
     ++meta.step;
     loss_sum += loss.item<double>();
     ++loss_count;

@@ -1,0 +1,17 @@
+#pragma once
+// One gradient step of a policy, as the trainer and the benchmarks run it: the input in the
+// layout `precision` wants, forward and loss at that precision (the loss itself in fp32),
+// backward, optimiser step.
+#include <torch/torch.h>
+
+#include <string>
+
+#include "seil/nn/policy.h"
+
+namespace seil::nn {
+
+// Returns the batch's loss (fp32, detached from the graph).
+torch::Tensor train_step(PolicyImpl& policy, torch::optim::Optimizer& optimizer, const torch::Tensor& images,
+                         const torch::Tensor& actions, const std::string& precision);
+
+}  // namespace seil::nn
