@@ -33,6 +33,7 @@ add_library(seil_core
   src/seil/core/action.cc
   src/seil/core/camera_frame.cc
   src/seil/core/error.cc
+  src/seil/core/peak_memory.cc
   src/seil/core/pose.cc
 )
 target_include_directories(seil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

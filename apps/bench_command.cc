@@ -66,11 +66,11 @@ double training_peak_rss_mb(const BenchOptions& o, const std::string& demos, con
                                    protocol, "--config", dir + "/bench_config.json", "--out", dir + "/run",
                                    "--device", o.device},
                                   log);
-  long kb = 0;
-  const int code = wait_child(pid, &kb);
+  const int code = wait_child(pid);
   if (code != 0) throw Error("bench: the " + protocol + "-protocol training run failed (exit " +
                              std::to_string(code) + "); see " + log);
-  return kb / 1024.0;
+  // The run's own figure: a forked child's ru_maxrss would include this (larger) process.
+  return read_json_file(dir + "/run/summary.json", "the training run's summary").at("peak_rss_mb").get<double>();
 }
 
 }  // namespace

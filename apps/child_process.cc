@@ -1,7 +1,6 @@
 #include "child_process.h"
 
 #include <fcntl.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -41,15 +40,13 @@ pid_t start_process(const std::vector<std::string>& argv, const std::string& log
   return pid;
 }
 
-int wait_child(pid_t pid, long* max_rss_kb) {
+int wait_child(pid_t pid) {
   int status = 0;
-  rusage usage{};
   pid_t done;
   do {
-    done = wait4(pid, &status, 0, &usage);
+    done = waitpid(pid, &status, 0);
   } while (done < 0 && errno == EINTR);
   if (done < 0) throw Error(std::string("cannot wait for process ") + std::to_string(pid) + ": " + std::strerror(errno));
-  if (max_rss_kb) *max_rss_kb = usage.ru_maxrss;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 

@@ -14,9 +14,8 @@ std::string self_executable();
 // throws seil::Error if it cannot.
 pid_t start_process(const std::vector<std::string>& argv, const std::string& log_path);
 
-// Waits for child `pid` to end: its exit code (128 + signal when killed), with its peak
-// resident memory in *max_rss_kb (if not null).
-int wait_child(pid_t pid, long* max_rss_kb);
+// Waits for child `pid` to end: its exit code (128 + signal when killed).
+int wait_child(pid_t pid);
 
 // A child that has ended: its pid, with *exit_code set (128 + signal when killed); 0 when
 // none has ended yet, -1 when there are no children. Does not block.

@@ -141,6 +141,8 @@ TEST(Trainer, EvaluatesWritesCheckpointsAndSummary) {
   EXPECT_EQ(s["method"], "seil");
   EXPECT_GE(s["best_success_rate"].get<double>(), 0.0);
   EXPECT_GT(s["buffer"]["simulated"].get<int>(), 0);
+  // This test process holds at least the buffer and the network (VmHWM, megabytes).
+  EXPECT_GT(s["peak_rss_mb"].get<double>(), s["buffer"]["bytes"].get<double>() / (1 << 20));
   for (const char* f : {"best.ckpt", "last.ckpt", "config.json", "summary.json", "metrics.jsonl"}) {
     EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
   }

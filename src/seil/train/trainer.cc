@@ -8,6 +8,7 @@
 #include <set>
 
 #include "seil/core/error.h"
+#include "seil/core/peak_memory.h"
 #include "seil/data/demo_file.h"
 #include "seil/data/json_file.h"
 #include "seil/sim/config_json.h"
@@ -220,6 +221,7 @@ nlohmann::json train(const TrainRequest& request) {
       {"last_success_rate", meta.evals.empty() ? nlohmann::json() : meta.evals.back()["success_rate"]},
       {"train_seconds", train_seconds},
       {"eval_seconds", eval_seconds},
+      {"peak_rss_mb", peak_resident_mb()},  // of this process (a resumed run: of its last process)
       {"buffer", {{"samples", buffer.size()},
                   {"expert", c.expert},
                   {"simulated", c.simulated},
