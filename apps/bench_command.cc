@@ -4,6 +4,7 @@
 #include <torch/cuda.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 #include "child_process.h"
@@ -55,6 +56,7 @@ std::string comparison_markdown(const nlohmann::json& s) {
 // Peak resident memory of a short `seil train` at `protocol`, in its own process.
 double training_peak_rss_mb(const BenchOptions& o, const std::string& demos, const std::string& protocol) {
   const std::string dir = o.out + "/work/train_" + protocol;
+  std::filesystem::remove_all(dir + "/run");  // a run left by an earlier bench would resume, not train
   prepare_out_dir(dir);
   nlohmann::json config = {{"protocol", protocol}, {"steps", o.quick ? 2 : 10}, {"eval_episodes", 0},
                            {"log_every", 1}};
