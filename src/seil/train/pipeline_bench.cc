@@ -115,12 +115,18 @@ TrainConfig config_of(const Shape& s, const PipelineBenchOptions& o) {
   return c;
 }
 
-double train_step_ms(const Shape& s, const PipelineBenchOptions& o) {
-  const torch::Device device = device_of(o);
+// The policy of `c`, freshly initialised from seed 0, on `device`.
+std::shared_ptr<nn::PolicyImpl> fresh_policy(const TrainConfig& c, const torch::Device& device) {
   torch::manual_seed(0);
-  const TrainConfig c = config_of(s, o);
   auto policy = nn::make_policy(c.policy);
   policy->to(device);
+  return policy;
+}
+
+double train_step_ms(const Shape& s, const PipelineBenchOptions& o) {
+  const torch::Device device = device_of(o);
+  const TrainConfig c = config_of(s, o);
+  auto policy = fresh_policy(c, device);
   policy->train();
   torch::optim::Adam adam(policy->parameters(), torch::optim::AdamOptions(c.lr).weight_decay(c.weight_decay));
   const int n = c.policy.input_size;
@@ -138,10 +144,8 @@ double train_step_ms(const Shape& s, const PipelineBenchOptions& o) {
 // Batch-1 action in eval mode (cached filters), as the evaluator's PolicyRunner runs it.
 double inference_ms(const Shape& s, const PipelineBenchOptions& o) {
   const torch::Device device = device_of(o);
-  torch::manual_seed(0);
   const TrainConfig c = config_of(s, o);
-  auto policy = nn::make_policy(c.policy);
-  policy->to(device);
+  auto policy = fresh_policy(c, device);
   policy->eval();
   const int n = c.policy.input_size;
   const torch::Tensor x = nn::to_input_layout((torch::rand({1, 2, n, n}) * 0.2).to(device), c.precision);
