@@ -256,6 +256,31 @@ TEST(GatheredFilterTest, EvalCacheEqualsTrainAndFollowsTheWeights) {
   EXPECT_TRUE(conv->dense_filter().requires_grad());
 }
 
+// Batch-1 unpadded layers run in eval mode as one matrix product over the image's patches:
+// the same outputs as the convolution, for plain and channels-last inputs, any output size.
+TEST(GatheredFilterTest, BatchOneUnpaddedEvalProductEqualsTheConvolution) {
+  torch::manual_seed(6);
+  for (const int64_t side : {3, 6, 9}) {
+    GroupConv conv(GroupConvOptions(3, 4).padding(0));
+    randomize_biases(*conv);
+    conv->to(torch::kFloat64);
+    const torch::Tensor x = torch::randn({1, 24, side, side}, torch::kFloat64);
+    const torch::Tensor train_out = conv->forward(x);
+    conv->eval();
+    const torch::Tensor product = conv->forward(x);
+    ASSERT_EQ(product.sizes(), train_out.sizes()) << side;
+    EXPECT_LT(max_abs_diff(product, train_out), 1e-12) << side;
+    const torch::Tensor cl = conv->forward(x.contiguous(torch::MemoryFormat::ChannelsLast));
+    EXPECT_TRUE(cl.is_contiguous(torch::MemoryFormat::ChannelsLast) || side == 3) << side;
+    EXPECT_LT(max_abs_diff(cl, train_out), 1e-12) << side;
+  }
+  LiftingConv lift(LiftingConvOptions(2, 3).padding(0));
+  const torch::Tensor image = torch::randn({1, 2, 7, 7});
+  const torch::Tensor train_out = lift->forward(image);
+  lift->eval();
+  EXPECT_LT(max_abs_diff(lift->forward(image), train_out), 1e-5);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Equivariance of every layer, for every group element
 

@@ -199,9 +199,24 @@ torch::Tensor GatheredConvImpl::dense_bias() {
 torch::Tensor GatheredConvImpl::forward(const torch::Tensor& x) {
   TORCH_CHECK(x.dim() == 4 && x.size(1) == in_channels_, "group conv expects B x ", in_channels_,
               " x H x W input, got ", x.sizes());
+  if (!is_training() && x.size(0) == 1 && padding_ == 0) return forward_as_product(x);
   // A channels-last input gets a channels-last filter (the convolution would copy it so).
   const torch::Tensor filter = dense_filter(x.suggest_memory_format());
   return F::conv2d(x, filter, F::Conv2dFuncOptions().bias(dense_bias()).padding(padding_));
+}
+
+// One image through an unpadded layer (the reference layout's last two: 6 x 6 and 1 x 1
+// outputs of 1024- and 512-channel filters) is faster as one matrix product over its
+// patches than through oneDNN's batch-1 convolution: 1.58 against 2.13 ms and 0.17 against
+// 0.60 ms in bf16 on 2 threads (docs/performance.md). The padded layers are faster as
+// convolutions (1.7 against 2.8 ms for the 8 x 8 one).
+torch::Tensor GatheredConvImpl::forward_as_product(const torch::Tensor& x) {
+  const int64_t k = kernel_size_, h = x.size(2) - k + 1, w = x.size(3) - k + 1;
+  const torch::Tensor filter = dense_filter();
+  const torch::Tensor patches = F::unfold(x.contiguous(), F::UnfoldFuncOptions({k, k}))[0];  // C k k x h w
+  torch::Tensor y = torch::matmul(filter.view({filter.size(0), -1}), patches);
+  if (bias.defined()) y = y + dense_bias().unsqueeze(1);
+  return y.view({1, filter.size(0), h, w}).contiguous(x.suggest_memory_format());
 }
 
 void GatheredConvImpl::invalidate_cache() {

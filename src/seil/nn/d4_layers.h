@@ -104,6 +104,7 @@ class GatheredConvImpl : public torch::nn::Module {
 
  private:
   torch::Tensor build_filter(torch::MemoryFormat format);
+  torch::Tensor forward_as_product(const torch::Tensor& x);
   void invalidate_cache();
 
   GroupSpec group_;
