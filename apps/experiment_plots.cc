@@ -35,6 +35,7 @@ std::vector<std::string> write_experiment_plots(const Grid& grid, const std::vec
       if (!s.x.empty()) by_demos.series.push_back(std::move(s));
     }
     by_demos.x_log = counts.size() > 2 && *counts.rbegin() >= 10 * *counts.begin();  // 1, 5, 10, 100 spread out
+    by_demos.x_tick_values.assign(counts.begin(), counts.end());
     written.push_back(dir + "/" + task + "_success_vs_demos.png");
     write_plot_png(written.back(), by_demos);
 

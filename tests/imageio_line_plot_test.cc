@@ -127,6 +127,21 @@ TEST(LinePlotTest, LogAxisPlacesDecadesEvenly) {
   EXPECT_EQ(layout.x_ticks.back(), 100);
 }
 
+// Demonstration counts as ticks: the labels are the counts themselves, not 1.5 or 2.5; when
+// they would crowd the axis the plot falls back to nice ticks.
+TEST(LinePlotTest, GivenXTicksAreUsedWhenTheyFit) {
+  LinePlot plot = success_plot();
+  plot.x_tick_values = {1, 5, 10, 20};
+  const PlotLayout layout = layout_plot(plot);
+  EXPECT_EQ(layout.x_ticks, (std::vector<double>{1, 5, 10, 20}));
+  EXPECT_EQ(layout.x_tick_labels, (std::vector<std::string>{"1", "5", "10", "20"}));
+  LinePlot narrow = success_plot();
+  narrow.width = 200;
+  for (int v = 1; v <= 20; ++v) narrow.x_tick_values.push_back(v);
+  const PlotLayout crowded = layout_plot(narrow);
+  EXPECT_LT(crowded.x_ticks.size(), 20u);
+}
+
 TEST(LinePlotTest, ErrorBarsExtendAboveAndBelowThePoint) {
   LinePlot plot;
   plot.y_min = 0;

@@ -126,8 +126,17 @@ bool labels_crowded(const PlotLayout& layout) {
   return false;
 }
 
-// Fewer ticks until neighbouring labels leave a gap between them.
-void choose_x_ticks(PlotLayout* layout) {
+// The plot's own x ticks if they fit, else fewer nice ticks until neighbouring labels leave
+// a gap between them.
+void choose_x_ticks(const LinePlot& plot, PlotLayout* layout) {
+  if (!plot.x_tick_values.empty()) {
+    layout->x_ticks.clear();
+    for (const double v : plot.x_tick_values) {
+      if (v >= layout->x_lo && v <= layout->x_hi && (!layout->x_log || v > 0)) layout->x_ticks.push_back(v);
+    }
+    layout->x_tick_labels = tick_labels(layout->x_ticks, /*log_scale=*/true);  // each label its own digits
+    if (!layout->x_ticks.empty() && !labels_crowded(*layout)) return;
+  }
   for (int target = std::clamp((layout->right - layout->left) / 110, 2, 10); target >= 1; --target) {
     layout->x_ticks = layout->x_log ? log_ticks(layout->x_lo, layout->x_hi, target)
                                     : nice_ticks(layout->x_lo, layout->x_hi, target);
@@ -519,7 +528,7 @@ PlotLayout layout_plot(const LinePlot& plot) {
   // The last x label may hang past the box; pull the box in until it fits the picture.
   layout.right = plot.width - 1 - 2 * kPad;
   for (int pass = 0; pass < 2; ++pass) {
-    choose_x_ticks(&layout);
+    choose_x_ticks(plot, &layout);
     if (layout.x_ticks.empty()) break;
     const double last_end = layout.col(layout.x_ticks.back()) + text_width(layout.x_tick_labels.back(), kTextScale) / 2.0;
     const int overhang = static_cast<int>(std::ceil(last_end)) - (plot.width - 1 - kPad / 2);

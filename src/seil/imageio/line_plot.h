@@ -22,6 +22,9 @@ struct LinePlot {
   std::vector<PlotSeries> series;
   std::optional<double> y_min, y_max;  // fixed y range (e.g. 0..100); otherwise from the data
   bool x_log = false;                  // logarithmic x axis; points with x <= 0 are skipped
+  // x ticks at exactly these values (e.g. the demonstration counts of a grid) when their
+  // labels do not crowd; otherwise, or when empty, nice ticks.
+  std::vector<double> x_tick_values;
   int width = 960, height = 600;
 };
 
