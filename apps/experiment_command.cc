@@ -100,10 +100,49 @@ std::string read_text(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+// Another experiment folder whose finished runs this grid may copy.
+struct ReuseSource {
+  std::string dir;
+  Grid grid;
+  std::vector<RunResult> results;
+};
+
+ReuseSource read_reuse_source(const std::string& dir) {
+  const std::string grid_file = dir + "/grid.json";
+  if (!std::filesystem::exists(grid_file)) {
+    throw Error("--reuse " + dir + ": not an experiment folder (it has no grid.json)");
+  }
+  Grid grid = read_grid(grid_file);
+  std::vector<RunResult> results = read_results(grid, dir);
+  return {dir, std::move(grid), std::move(results)};
+}
+
+// The seeds of the first `count` demonstrations of `path`, in order.
+std::vector<std::uint64_t> demo_seeds(const std::string& path, int count) {
+  std::vector<std::uint64_t> seeds;
+  for (int i = 0; i < count; ++i) seeds.push_back(read_demo(path, i).seed);
+  return seeds;
+}
+
+// Copies a finished run's folder (the text files and whatever checkpoints it kept) over
+// `dir`, which is emptied first so no half-run of this grid is left mixed with it.
+void copy_run(const std::string& from, const std::string& dir) {
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (const char* name : {"config.json", "run_config.json", "metrics.jsonl", "train.log", "best.ckpt",
+                           "last.ckpt", "summary.json"}) {  // summary.json last: it marks the run done
+    const std::string source = from + "/" + name;
+    if (std::filesystem::exists(source)) std::filesystem::copy_file(source, dir + "/" + name);
+  }
+  write_json(dir + "/reused.json", {{"from", from}});
+}
+
 }  // namespace
 
 nlohmann::json run_experiment(const ExperimentOptions& o) {
   const Grid grid = read_grid(o.grid);  // every run's settings are checked before anything runs
+  std::vector<ReuseSource> sources;
+  for (const std::string& dir : o.reuse) sources.push_back(read_reuse_source(dir));
   prepare_out_dir(o.out);
   const Stopwatch clock;
   const int parallel = std::max(1, o.parallel > 0 ? o.parallel : grid.parallel);
@@ -142,7 +181,7 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
       }
     }
     std::deque<Job> train;
-    int done = 0;
+    int done = 0, reused = 0;
     for (std::size_t i = 0; i < grid.runs.size() && !interrupted; ++i) {
       const GridRun& run = grid.runs[i];
       if (before[i].status == "done") {
@@ -150,6 +189,23 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
         continue;
       }
       if (!has_demos(o.out + "/" + run.data, run.demos)) continue;  // its collection failed
+      if (!sources.empty()) {
+        const std::vector<std::uint64_t> seeds = demo_seeds(o.out + "/" + run.data, run.demos);
+        bool copied = false;
+        for (const ReuseSource& source : sources) {
+          const int k = find_reusable_run(run, seeds, source.grid, source.results);
+          if (k < 0) continue;
+          const std::string from = source.dir + "/" + source.grid.runs[k].dir;
+          copy_run(from, o.out + "/" + run.dir);
+          spdlog::info("experiment: {} reused from {}", run.dir, from);
+          copied = true;
+          break;
+        }
+        if (copied) {
+          ++reused;
+          continue;
+        }
+      }
       if (o.limit > 0 && started >= o.limit) break;
       const std::string dir = o.out + "/" + run.dir;
       prepare_out_dir(dir);
@@ -163,8 +219,10 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
                        dir + "/train.log"});
       ++started;
     }
-    spdlog::info("experiment: {} runs in the grid, {} finished before, {} to run now ({} at once, {} threads each)",
-                 grid.runs.size(), done, train.size(), parallel, threads);
+    spdlog::info(
+        "experiment: {} runs in the grid, {} finished before, {} reused from other experiments, {} to run now "
+        "({} at once, {} threads each)",
+        grid.runs.size(), done, reused, train.size(), parallel, threads);
     PoolOutcome t = run_pool(std::move(train), parallel);
     failed.insert(failed.end(), t.failed.begin(), t.failed.end());
     interrupted = interrupted || t.interrupted;
@@ -205,6 +263,9 @@ void add_experiment_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "experiment folder")->required();
   cmd->add_option("--parallel", o->parallel, "runs at once (default: the grid's, else 1)");
   cmd->add_option("--limit", o->limit, "start at most N runs now (the rest stay pending)");
+  cmd->add_option("--reuse", o->reuse,
+                  "another experiment folder: its finished runs with the same task, demonstrations and settings "
+                  "are copied, not trained again (repeatable)");
   cmd->add_flag("--aggregate-only", o->aggregate_only, "only rebuild results.csv, table.md and the plots");
   cmd->callback([o] { run_experiment(*o); });
 }

@@ -89,7 +89,7 @@ TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
 
   ASSERT_EQ(run_experiment(grid, out), 0) << read_text(out + ".log");
   EXPECT_EQ(fs::last_write_time(first), first_time);  // not run again
-  EXPECT_NE(read_text(out + ".log").find("1 finished before, 1 to run now"), std::string::npos);
+  EXPECT_NE(read_text(out + ".log").find("1 finished before, 0 reused from other experiments, 1 to run now"), std::string::npos);
   const std::string csv = read_text(out + "/results.csv");
   EXPECT_EQ(csv.find(",pending,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("block_in_bowl,cnn_bc,cnn_bc,1,1,done,4,4,"), std::string::npos) << csv;
@@ -108,7 +108,7 @@ TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
 
   // Nothing left: a third invocation runs nothing.
   ASSERT_EQ(run_experiment(grid, out), 0);
-  EXPECT_NE(read_text(out + ".log").find("2 finished before, 0 to run now"), std::string::npos);
+  EXPECT_NE(read_text(out + ".log").find("2 finished before, 0 reused from other experiments, 0 to run now"), std::string::npos);
 }
 
 TEST(Experiment, AnInterruptedRunResumesFromItsCheckpoint) {
@@ -138,6 +138,45 @@ TEST(Experiment, AnInterruptedRunResumesFromItsCheckpoint) {
   EXPECT_NE(read_text(run + "/train.log").find("resuming from"), std::string::npos) << read_text(run + "/train.log");
   const nlohmann::json s = nlohmann::json::parse(read_text(run + "/summary.json"));
   EXPECT_EQ(s["steps"], 400);
+}
+
+TEST(Experiment, AnotherFoldersFinishedRunIsCopiedNotTrainedAgain) {
+  const std::string dir = tmp_dir("reuse");
+  const std::string first = dir + "/first";
+  ASSERT_EQ(run_experiment(write_grid(dir, 4, 2, 1), first), 0) << read_text(first + ".log");
+
+  // The same CNN BC run under another name, and one with other settings.
+  const std::string grid = dir + "/second.json";
+  std::ofstream(grid) << nlohmann::json{
+      {"tasks", {"block_in_bowl"}},
+      {"variants",
+       {{{"name", "baseline"}, {"method", "cnn_bc"}},
+        {{"name", "slower"}, {"method", "cnn_bc"}, {"config", {{"lr", 1e-4}}}}}},
+      {"demos", {1}},
+      {"seeds", {0}},
+      {"threads_per_run", 1},
+      {"config",
+       {{"steps", 4}, {"batch_size", 4}, {"eval_every", 2}, {"eval_episodes", 1}, {"precision", "fp32"},
+        {"policy", {{"n_hidden", 4}}}}}};
+  const std::string second = dir + "/second";
+  ASSERT_EQ(run_experiment(grid, second, {"--reuse", first}), 0) << read_text(second + ".log");
+  EXPECT_NE(read_text(second + ".log").find("0 finished before, 1 reused from other experiments, 1 to run now"),
+            std::string::npos)
+      << read_text(second + ".log");
+  const std::string copied = second + "/runs/block_in_bowl/baseline/demos1/seed0";
+  EXPECT_EQ(read_text(copied + "/summary.json"),
+            read_text(first + "/runs/block_in_bowl/cnn_bc/demos1/seed0/summary.json"));
+  EXPECT_TRUE(fs::exists(copied + "/reused.json"));
+  EXPECT_FALSE(fs::exists(second + "/runs/block_in_bowl/slower/demos1/seed0/reused.json"));
+  EXPECT_TRUE(fs::exists(second + "/runs/block_in_bowl/slower/demos1/seed0/summary.json"));
+  EXPECT_NE(read_text(second + "/results.csv").find("block_in_bowl,baseline,cnn_bc,1,0,done,4,4,"),
+            std::string::npos)
+      << read_text(second + "/results.csv");
+
+  // A folder that is no experiment is named, and nothing is written.
+  EXPECT_EQ(run_experiment(grid, dir + "/third", {"--reuse", dir + "/nowhere"}), 1);
+  EXPECT_NE(read_text(dir + "/third.log").find(dir + "/nowhere"), std::string::npos) << read_text(dir + "/third.log");
+  EXPECT_FALSE(fs::exists(dir + "/third"));
 }
 
 TEST(Experiment, ABadGridFailsBeforeAnythingIsWritten) {

@@ -205,5 +205,47 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
   EXPECT_TRUE(curves[3].points.empty());
 }
 
+TEST(ExperimentResults, ARunIsReusableOnlyWithTheSameTaskDemonstrationsSettingsAndSteps) {
+  const Grid source = parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"],
+      "variants": [{"name": "seil_without_ts", "method": "equi_bc"}, {"name": "seil", "method": "seil"}],
+      "demos": [1, 5], "seeds": [0], "config": {"steps": 200}})"),
+                                 "source.json");
+  ASSERT_EQ(source.runs.size(), 4u);  // equi_bc 1, equi_bc 5, seil 1, seil 5
+  std::vector<RunResult> done(source.runs.size());
+  for (RunResult& r : done) {
+    r.status = "done";
+    r.demo_seeds = {11, 12, 13, 14, 15};
+  }
+  done[0].demo_seeds = {11};
+  done[2].demo_seeds = {11};
+  // Another name for the same method and settings: found, whatever the variant is called.
+  const Grid same = parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["equi_bc"],
+      "demos": [5], "seeds": [0], "config": {"steps": 200}})"),
+                               "same.json");
+  EXPECT_EQ(find_reusable_run(same.runs[0], {11, 12, 13, 14, 15}, source, done), 1);
+  // Other demonstrations, other steps, other settings, another seed: not the same run.
+  EXPECT_EQ(find_reusable_run(same.runs[0], {11, 12, 13, 14, 16}, source, done), -1);
+  const Grid longer = parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["equi_bc"],
+      "demos": [5], "seeds": [0], "config": {"steps": 300}})"),
+                                 "longer.json");
+  EXPECT_EQ(find_reusable_run(longer.runs[0], {11, 12, 13, 14, 15}, source, done), -1);
+  const Grid other = parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["equi_bc"],
+      "demos": [5], "seeds": [0], "config": {"steps": 200, "lr": 0.01}})"),
+                                "other.json");
+  EXPECT_EQ(find_reusable_run(other.runs[0], {11, 12, 13, 14, 15}, source, done), -1);
+  const Grid seed1 = parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["equi_bc"],
+      "demos": [5], "seeds": [1], "config": {"steps": 200}})"),
+                                "seed1.json");
+  EXPECT_EQ(find_reusable_run(seed1.runs[0], {11, 12, 13, 14, 15}, source, done), -1);
+  // A source run that is unfinished, differs from its own grid, or never recorded its
+  // demonstrations is not reused.
+  for (auto spoil : {+[](RunResult& r) { r.status = "partial"; }, +[](RunResult& r) { r.mismatch = "/lr"; },
+                     +[](RunResult& r) { r.demo_seeds.clear(); }}) {
+    std::vector<RunResult> spoiled = done;
+    spoil(spoiled[1]);
+    EXPECT_EQ(find_reusable_run(same.runs[0], {11, 12, 13, 14, 15}, source, spoiled), -1);
+  }
+}
+
 }  // namespace
 }  // namespace seil

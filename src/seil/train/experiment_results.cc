@@ -89,6 +89,7 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
         r.train_seconds = s.value("train_seconds", 0.0);
         r.eval_seconds = s.value("eval_seconds", 0.0);
         r.status = r.steps_done >= r.steps ? "done" : "partial";
+        if (s.contains("demo_seeds")) r.demo_seeds = s["demo_seeds"].get<std::vector<std::uint64_t>>();
       } else {
         r.evals = evals_from_metrics(dir + "/metrics.jsonl");
         if (!r.evals.empty()) {
@@ -97,11 +98,26 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
         }
       }
     } catch (const std::exception&) {
-      r = RunResult{r.task, r.variant, r.method, r.demos, r.seed, "pending", 0, r.steps, {}, 0.0, 0.0, r.mismatch};
+      r = RunResult{r.task, r.variant, r.method, r.demos, r.seed, "pending", 0, r.steps, {}, 0.0, 0.0, r.mismatch, {}};
     }
     out.push_back(std::move(r));
   }
   return out;
+}
+
+int find_reusable_run(const GridRun& run, const std::vector<std::uint64_t>& demo_seeds, const Grid& source,
+                      const std::vector<RunResult>& source_results) {
+  for (std::size_t i = 0; i < source.runs.size() && i < source_results.size(); ++i) {
+    const GridRun& s = source.runs[i];
+    const RunResult& r = source_results[i];
+    // The source run's folder must hold what its own grid asked for, and have recorded
+    // which demonstrations it used: without that, sameness cannot be checked.
+    if (r.status != "done" || !r.mismatch.empty() || r.demo_seeds.empty()) continue;
+    if (s.task != run.task || s.demos != run.demos || s.config.steps != run.config.steps) continue;
+    if (!config_mismatch(s.config, run.config).empty() || r.demo_seeds != demo_seeds) continue;
+    return static_cast<int>(i);
+  }
+  return -1;
 }
 
 MeanSe mean_and_se(const std::vector<double>& values) {

@@ -26,6 +26,7 @@ struct RunResult {
   std::vector<EvalPoint> evals;  // in step order
   double train_seconds = 0.0, eval_seconds = 0.0;
   std::string mismatch;          // the first setting in which the folder's run differs from the grid's ("" if none)
+  std::vector<std::uint64_t> demo_seeds;  // of the demonstrations it trained on (a finished run's summary)
 
   // The first evaluation with the highest success rate ({-1, -1} when it has none).
   EvalPoint best_eval() const;
@@ -36,6 +37,13 @@ struct RunResult {
 // and compares the settings in its config.json with the grid's (RunResult::mismatch). A
 // damaged file makes its run "pending" rather than stopping the aggregation.
 std::vector<RunResult> read_results(const Grid& grid, const std::string& experiment_dir);
+
+// The index of a finished run of another grid (`source`, its results `source_results`) that
+// trained exactly what `run` would: the same task, the same demonstrations (`demo_seeds`, in
+// order), the same settings and as many steps. -1 if there is none. Lets grids that share
+// cells (Table I and the ablation share SEIL and CNN BC on Block in Bowl) train them once.
+int find_reusable_run(const GridRun& run, const std::vector<std::uint64_t>& demo_seeds, const Grid& source,
+                      const std::vector<RunResult>& source_results);
 
 struct MeanSe {
   double mean = 0.0, se = 0.0;

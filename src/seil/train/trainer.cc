@@ -209,11 +209,14 @@ nlohmann::json train(const TrainRequest& request) {
     eval_seconds += e["seconds"].get<double>();
   }
   const SimulationCounts& c = buffer.counts();
+  nlohmann::json seeds_in_order = nlohmann::json::array();  // which demonstrations: lets a grid reuse the run
+  for (const Episode& e : demos) seeds_in_order.push_back(e.seed);
   const nlohmann::json summary = {
       {"method", config.method},
       {"protocol", config.protocol},
       {"task", task},
       {"demos", demos.size()},
+      {"demo_seeds", seeds_in_order},
       {"steps", meta.step},
       {"evals", evals},
       {"best_success_rate", meta.best_success_rate},
