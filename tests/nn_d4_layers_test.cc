@@ -256,6 +256,32 @@ TEST(GatheredFilterTest, EvalCacheEqualsTrainAndFollowsTheWeights) {
   EXPECT_TRUE(conv->dense_filter().requires_grad());
 }
 
+// An unpadded layer called in turn on one image (plain filter, matrix product) and on a
+// channels-last batch (channels-last filter, convolution) keeps both filters: neither is
+// rebuilt while the weights stay the same, and a weight change refreshes both.
+TEST(GatheredFilterTest, EvalCacheKeepsOneFilterPerMemoryFormat) {
+  torch::manual_seed(6);
+  GroupConv conv(GroupConvOptions(3, 4));
+  conv->eval();
+  const auto plain = torch::MemoryFormat::Contiguous, last = torch::MemoryFormat::ChannelsLast;
+  // Held, so a rebuilt filter could not land at the same address.
+  const torch::Tensor first_plain = conv->dense_filter(plain), first_last = conv->dense_filter(last);
+  EXPECT_TRUE(first_last.is_contiguous(last));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(conv->dense_filter(plain).data_ptr(), first_plain.data_ptr());
+    EXPECT_EQ(conv->dense_filter(last).data_ptr(), first_last.data_ptr());
+  }
+  EXPECT_TRUE(torch::equal(conv->dense_filter(plain), conv->dense_filter(last)));
+  {
+    torch::NoGradGuard no_grad;
+    conv->weight.mul_(0.5);
+  }
+  const torch::Tensor changed_plain = conv->dense_filter(plain), changed_last = conv->dense_filter(last);
+  EXPECT_TRUE(torch::equal(changed_plain, changed_last));
+  conv->train();
+  EXPECT_TRUE(torch::equal(changed_plain, conv->dense_filter(plain).detach()));
+}
+
 // Batch-1 unpadded layers run in eval mode as one matrix product over the image's patches:
 // the same outputs as the convolution, for plain and channels-last inputs, any output size.
 TEST(GatheredFilterTest, BatchOneUnpaddedEvalProductEqualsTheConvolution) {

@@ -171,13 +171,14 @@ torch::Tensor GatheredConvImpl::dense_filter(torch::MemoryFormat format) {
   const torch::Dtype dtype = autocast_compute_dtype(weight.device()).value_or(weight.scalar_type());
   std::lock_guard<std::mutex> lock(cache_mutex_);
   const auto key = contents_key(weight);
-  if (!cached_filter_.defined() || key.first != cached_ptr_ || key.second != cached_version_ ||
-      cached_filter_.scalar_type() != dtype || !cached_filter_.is_contiguous(format)) {
+  CachedTensor& slot = cached_filter_[format == torch::MemoryFormat::ChannelsLast ? 1 : 0];
+  if (!slot.value.defined() || key.first != slot.ptr || key.second != slot.version ||
+      slot.value.scalar_type() != dtype || !slot.value.is_contiguous(format)) {
     torch::NoGradGuard no_grad;
-    cached_filter_ = build_filter(format).to(dtype);
-    std::tie(cached_ptr_, cached_version_) = key;
+    slot.value = build_filter(format).to(dtype);
+    std::tie(slot.ptr, slot.version) = key;
   }
-  return cached_filter_;
+  return slot.value;
 }
 
 torch::Tensor GatheredConvImpl::dense_bias() {
@@ -187,13 +188,13 @@ torch::Tensor GatheredConvImpl::dense_bias() {
   const torch::Dtype dtype = autocast_compute_dtype(bias.device()).value_or(bias.scalar_type());
   std::lock_guard<std::mutex> lock(cache_mutex_);
   const auto key = contents_key(bias);
-  if (!cached_bias_.defined() || key.first != cached_bias_ptr_ || key.second != cached_bias_version_ ||
-      cached_bias_.scalar_type() != dtype) {
+  if (!cached_bias_.value.defined() || key.first != cached_bias_.ptr || key.second != cached_bias_.version ||
+      cached_bias_.value.scalar_type() != dtype) {
     torch::NoGradGuard no_grad;
-    cached_bias_ = expand().to(dtype).contiguous();
-    std::tie(cached_bias_ptr_, cached_bias_version_) = key;
+    cached_bias_.value = expand().to(dtype).contiguous();
+    std::tie(cached_bias_.ptr, cached_bias_.version) = key;
   }
-  return cached_bias_;
+  return cached_bias_.value;
 }
 
 torch::Tensor GatheredConvImpl::forward(const torch::Tensor& x) {
@@ -221,9 +222,7 @@ torch::Tensor GatheredConvImpl::forward_as_product(const torch::Tensor& x) {
 
 void GatheredConvImpl::invalidate_cache() {
   std::lock_guard<std::mutex> lock(cache_mutex_);
-  cached_filter_ = torch::Tensor();
-  cached_bias_ = torch::Tensor();
-  cached_ptr_ = cached_bias_ptr_ = nullptr;
+  for (CachedTensor* c : {&cached_filter_[0], &cached_filter_[1], &cached_bias_}) *c = CachedTensor{};
 }
 
 void GatheredConvImpl::train(bool on) {

@@ -118,12 +118,17 @@ class GatheredConvImpl : public torch::nn::Module {
   // Eval-mode cache, keyed on the weight storage and version so optimizer steps, loads and
   // dtype/device moves all invalidate it. Writes through weight.data() bypass the version
   // counter: call train() or eval() after those.
+  struct CachedTensor {
+    torch::Tensor value;
+    const void* ptr = nullptr;
+    int64_t version = 0;
+  };
   std::mutex cache_mutex_;
-  torch::Tensor cached_filter_, cached_bias_;
-  const void* cached_ptr_ = nullptr;
-  int64_t cached_version_ = 0;
-  const void* cached_bias_ptr_ = nullptr;
-  int64_t cached_bias_version_ = 0;
+  // One filter per memory format: an unpadded layer wants the plain one for a single image
+  // (forward_as_product) and a channels-last one for a batch, and one slot would rebuild
+  // the filter on every call when the two alternate.
+  CachedTensor cached_filter_[2];  // [0]: contiguous, [1]: channels-last
+  CachedTensor cached_bias_;
 };
 
 }  // namespace detail
