@@ -1,6 +1,8 @@
 #include "child_process.h"
 
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -8,6 +10,7 @@
 #include <climits>
 #include <cstring>
 
+#include "command_common.h"
 #include "seil/core/error.h"
 
 namespace seil::app {
@@ -25,18 +28,26 @@ pid_t start_process(const std::vector<std::string>& argv, const std::string& log
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
     close(fd);
     throw Error(std::string("cannot start a process: ") + std::strerror(errno));
   }
   if (pid == 0) {
+    // Its own process group, so a Ctrl-C at the terminal reaches only this process, which
+    // passes exactly one SIGTERM on (two would force the child to stop at once); and a
+    // SIGTERM should this process die, so no run trains on orphaned.
+    setpgid(0, 0);
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(127);  // died before prctl took effect
     dup2(fd, STDOUT_FILENO);
     dup2(fd, STDERR_FILENO);
     execv(args[0], args.data());
     _exit(127);
   }
   close(fd);
+  track_child(pid);
   return pid;
 }
 
@@ -47,6 +58,7 @@ int wait_child(pid_t pid) {
     done = waitpid(pid, &status, 0);
   } while (done < 0 && errno == EINTR);
   if (done < 0) throw Error(std::string("cannot wait for process ") + std::to_string(pid) + ": " + std::strerror(errno));
+  untrack_child(pid);
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
@@ -56,6 +68,7 @@ pid_t poll_child(int* exit_code) {
   do {
     pid = waitpid(-1, &status, WNOHANG);
   } while (pid < 0 && errno == EINTR);
+  if (pid > 0) untrack_child(pid);
   if (pid > 0) *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return pid;
 }

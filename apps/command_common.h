@@ -4,6 +4,7 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <sys/types.h>
 
 #include "seil/data/json_file.h"  // write_json, for every command's config.json and summary.json
 
@@ -15,10 +16,16 @@ void prepare_out_dir(const std::string& dir);
 
 
 // SIGINT / SIGTERM set a flag instead of killing the process; long loops call
-// throw_if_interrupted() between units of work, so destructors clean partial files up.
+// throw_if_interrupted() between units of work, so destructors clean partial files up. A
+// second signal stops the process at once, killing the children it tracks (files are
+// written under temporary names and renamed, so none is left half-written as complete).
 void install_interrupt_handler();
 bool interrupt_requested();
 void throw_if_interrupted();
+// The child processes a forced stop kills (start_process and poll_child / wait_child keep
+// this list).
+void track_child(pid_t pid);
+void untrack_child(pid_t pid);
 
 class Stopwatch {
  public:

@@ -5,9 +5,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -177,6 +179,58 @@ TEST(Experiment, AnotherFoldersFinishedRunIsCopiedNotTrainedAgain) {
   EXPECT_EQ(run_experiment(grid, dir + "/third", {"--reuse", dir + "/nowhere"}), 1);
   EXPECT_NE(read_text(dir + "/third.log").find(dir + "/nowhere"), std::string::npos) << read_text(dir + "/third.log");
   EXPECT_FALSE(fs::exists(dir + "/third"));
+}
+
+// Whether any live process has `text` in its command line (a zombie has none).
+bool process_running_with(const std::string& text) {
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmdline = read_text(entry.path().string() + "/cmdline");
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    if (cmdline.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
+bool wait_for(const std::function<bool()>& condition, std::chrono::seconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+// The first interrupt asks for a clean stop, which waits for the evaluation a run is in; a
+// second stops the experiment at once and kills its run.
+TEST(Experiment, ASecondInterruptStopsAtOnceAndKillsTheRun) {
+  const std::string dir = tmp_dir("force");
+  const std::string grid = dir + "/grid.json";
+  // One step, then an evaluation of 20 episodes of a policy that fails them all (seconds).
+  std::ofstream(grid) << nlohmann::json{
+      {"tasks", {"block_in_bowl"}},
+      {"methods", {"cnn_bc"}},
+      {"demos", {1}},
+      {"threads_per_run", 1},
+      {"config",
+       {{"steps", 2}, {"log_every", 1}, {"batch_size", 4}, {"eval_every", 1}, {"eval_episodes", 20},
+        {"precision", "fp32"}, {"policy", {{"n_hidden", 4}}}}}};
+  const std::string out = dir + "/exp";
+  const std::string run = out + "/runs/block_in_bowl/cnn_bc/demos1/seed0";
+  const pid_t pid = start_experiment(grid, out, {});
+  ASSERT_TRUE(wait_for([&] { return read_text(run + "/train.log").find("step 1/2") != std::string::npos; },
+                       std::chrono::minutes(3)))
+      << read_text(out + ".log");
+  kill(pid, SIGTERM);
+  ASSERT_TRUE(wait_for([&] { return read_text(out + ".log").find("stopping at the next safe point") != std::string::npos; },
+                       std::chrono::seconds(30)));
+  kill(pid, SIGTERM);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGTERM) << read_text(out + ".log");
+  EXPECT_NE(read_text(out + ".log").find("second interrupt: stopped at once"), std::string::npos)
+      << read_text(out + ".log");
+  EXPECT_TRUE(wait_for([&] { return !process_running_with(run); }, std::chrono::seconds(10)));
+  EXPECT_FALSE(fs::exists(run + "/summary.json"));
 }
 
 TEST(Experiment, ABadGridFailsBeforeAnythingIsWritten) {
