@@ -32,6 +32,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 add_library(seil_core
   src/seil/core/action.cc
   src/seil/core/camera_frame.cc
+  src/seil/core/cpu_info.cc
   src/seil/core/error.cc
   src/seil/core/peak_memory.cc
   src/seil/core/pose.cc

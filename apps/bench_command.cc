@@ -49,7 +49,8 @@ std::string comparison_markdown(const nlohmann::json& s) {
   }
   md << "\nthreads " << s["threads"] << ", device " << s["device"].get<std::string>() << ", precision "
      << s["precision"].get<std::string>() << ", libtorch " << s["libtorch"].get<std::string>()
-     << (s["quick"].get<bool>() ? " (--quick: reduced sizes, not comparable)" : "") << "\n";
+     << (s["quick"].get<bool>() ? " (--quick: reduced sizes, not comparable)" : "") << "\n"
+     << "\ncpu: " << s["cpu"].get<std::string>() << "\n";
   return md.str();
 }
 

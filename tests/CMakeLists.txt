@@ -11,6 +11,7 @@ endfunction()
 
 seil_add_test(core_action_test seil_core)
 seil_add_test(core_camera_frame_test seil_core)
+seil_add_test(core_cpu_info_test seil_core)
 seil_add_test(sim_depth_camera_test seil_tasks)
 seil_add_test(sim_gripper_test seil_tasks)
 seil_add_test(tasks_block_stacking_test seil_tasks)

@@ -215,6 +215,10 @@ TEST(Bench, QuickWritesEveryFigure) {
   EXPECT_EQ(s["threads"], 2);
   EXPECT_TRUE(s["quick"].get<bool>());
   EXPECT_FALSE(s["libtorch"].get<std::string>().empty());
+  // The processor is named, since figures compare only on the same one.
+  EXPECT_NE(s["cpu"].get<std::string>().find("logical CPUs"), std::string::npos) << s["cpu"];
+  EXPECT_TRUE(s["cpu_extensions"].is_array());
+  EXPECT_NE(read_bytes(out + "/comparison.md").find("cpu: "), std::string::npos);
   EXPECT_EQ(read_json(out + "/config.json")["command"], "bench");
   std::ifstream md(out + "/comparison.md");
   const std::string table((std::istreambuf_iterator<char>(md)), {});

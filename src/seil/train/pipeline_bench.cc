@@ -1,3 +1,4 @@
+#include "seil/core/cpu_info.h"
 #include "seil/train/pipeline_bench.h"
 
 #include <torch/cuda.h>
@@ -262,6 +263,9 @@ nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
   out["precision"] = o.precision;
   out["quick"] = o.quick;
   out["libtorch"] = TORCH_VERSION;
+  const CpuInfo cpu = read_cpu_info();
+  out["cpu"] = describe(cpu);
+  out["cpu_extensions"] = cpu.extensions;
   return out;
 }
 

@@ -7,6 +7,7 @@
 #include <optional>
 #include <set>
 
+#include "seil/core/cpu_info.h"
 #include "seil/core/error.h"
 #include "seil/core/peak_memory.h"
 #include "seil/data/demo_file.h"
@@ -224,7 +225,8 @@ nlohmann::json train(const TrainRequest& request) {
       {"last_success_rate", meta.evals.empty() ? nlohmann::json() : meta.evals.back()["success_rate"]},
       {"train_seconds", train_seconds},
       {"eval_seconds", eval_seconds},
-      {"peak_rss_mb", peak_resident_mb()},  // of this process (a resumed run: of its last process)
+      {"peak_rss_mb", peak_resident_mb()},
+      {"cpu", describe(read_cpu_info())},  // timings compare only on the same processor  // of this process (a resumed run: of its last process)
       {"buffer", {{"samples", buffer.size()},
                   {"expert", c.expert},
                   {"simulated", c.simulated},
