@@ -40,6 +40,9 @@ struct PoolOutcome {
 PoolOutcome run_pool(std::deque<Job> jobs, int parallel) {
   PoolOutcome outcome;
   std::map<pid_t, Job> running;
+  std::map<pid_t, Stopwatch> started;
+  const std::size_t total = jobs.size();
+  const Stopwatch pool_clock;
   bool forwarded = false;
   while (!jobs.empty() || !running.empty()) {
     if (interrupt_requested()) {
@@ -57,6 +60,7 @@ PoolOutcome run_pool(std::deque<Job> jobs, int parallel) {
       try {
         const pid_t pid = start_process(job.argv, job.log);
         running.emplace(pid, std::move(job));
+        started[pid] = Stopwatch();
       } catch (const Error& e) {
         outcome.failed.push_back(job.label + " (" + e.what() + ")");  // the others still run
       }
@@ -76,12 +80,19 @@ PoolOutcome run_pool(std::deque<Job> jobs, int parallel) {
     if (it == running.end()) continue;
     if (code == 0) {
       ++outcome.succeeded;
-      spdlog::info("experiment: finished {}", it->second.label);
+      // The pace so far (wall time per finished job, the parallel ones overlapping) times
+      // what is left: a rough guide, since runs that fail their evaluations cost more.
+      const std::size_t left = total - outcome.succeeded - outcome.failed.size();
+      const double per_job = pool_clock.seconds() / outcome.succeeded;
+      spdlog::info("experiment: finished {} in {:.1f} min ({}/{} of this invocation's jobs; about {:.1f} h left)",
+                   it->second.label, started[pid].seconds() / 60.0, outcome.succeeded, total,
+                   per_job * static_cast<double>(left) / 3600.0);
     } else if (!outcome.interrupted || code != 1) {  // after an interrupt, 1 is the checkpointed stop
       outcome.failed.push_back(it->second.label + " (exit " + std::to_string(code) + ", see " + it->second.log + ")");
       spdlog::warn("experiment: {} failed with exit code {} (see {})", it->second.label, code, it->second.log);
     }
     running.erase(it);
+    started.erase(pid);
   }
   return outcome;
 }

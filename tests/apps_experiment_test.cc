@@ -92,6 +92,10 @@ TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
   ASSERT_EQ(run_experiment(grid, out), 0) << read_text(out + ".log");
   EXPECT_EQ(fs::last_write_time(first), first_time);  // not run again
   EXPECT_NE(read_text(out + ".log").find("1 finished before, 0 reused from other experiments, 1 to run now"), std::string::npos);
+  // Progress: each finished run with its time, the count and an estimate of what is left.
+  EXPECT_NE(read_text(out + ".log").find("finished runs/block_in_bowl/cnn_bc/demos1/seed1 in "), std::string::npos);
+  EXPECT_NE(read_text(out + ".log").find("(1/1 of this invocation's jobs; about 0.0 h left)"), std::string::npos)
+      << read_text(out + ".log");
   const std::string csv = read_text(out + "/results.csv");
   EXPECT_EQ(csv.find(",pending,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("block_in_bowl,cnn_bc,cnn_bc,1,1,done,4,4,"), std::string::npos) << csv;
