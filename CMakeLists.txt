@@ -133,6 +133,7 @@ add_library(seil_train
   src/seil/train/evaluator.cc
   src/seil/train/experiment_grid.cc
   src/seil/train/experiment_results.cc
+  src/seil/train/paper_results.cc
   src/seil/train/pipeline_bench.cc
   src/seil/train/policy_runner.cc
   src/seil/train/train_config.cc

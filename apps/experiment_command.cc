@@ -243,8 +243,13 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
   const std::vector<RunResult> results = read_results(grid, o.out);
   const std::vector<CellSummary> cells = summarise(results);
   const std::string table = results_table_markdown(grid, cells);
+  const std::string paper = paper_table_markdown(grid, cells);
   write_text_file(o.out + "/results.csv", results_csv(results));
-  write_text_file(o.out + "/table.md", table);
+  write_text_file(o.out + "/table.md",
+                  "Best success rate (%), mean ± standard error over seeds:\n\n" + table +
+                      (paper.empty() ? ""
+                                     : "\nThe paper's Table I for the same cells (paper protocol, mean of four "
+                                       "runs; \"-\": not in the paper):\n\n" + paper));
   const std::vector<std::string> plots = write_experiment_plots(grid, cells, convergence_curves(results),
                                                                 o.out + "/plots");
   int finished = 0;

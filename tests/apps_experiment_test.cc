@@ -103,6 +103,8 @@ TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
   const std::string table = read_text(out + "/table.md");
   EXPECT_NE(table.find("| method | block_in_bowl 1 |"), std::string::npos) << table;
   EXPECT_NE(table.find("| cnn_bc | "), std::string::npos) << table;
+  EXPECT_NE(table.find("The paper's Table I for the same cells"), std::string::npos) << table;
+  EXPECT_NE(table.find("| cnn_bc | 19.0 |"), std::string::npos) << table;
   int pngs = 0;
   for (const auto& f : fs::directory_iterator(out + "/plots")) {
     if (f.path().extension() == ".png" && read_text(f.path().string()).substr(1, 3) == "PNG") ++pngs;

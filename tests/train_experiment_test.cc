@@ -185,6 +185,23 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
             "|---|---:|---:|\n"
             "| seil | 60.0 ± 10.0 | 100.0 ± 0.0 |\n"
             "| cnn_bc | 30.0 ± 10.0 (1/2 done) | pending |\n");
+  // The paper's figures for the same cells, same layout (Table I: SEIL 75.0 / 100, CNN BC
+  // 19.0 / 99.0 on Block in Bowl at 1 / 10 demonstrations).
+  EXPECT_EQ(paper_table_markdown(g, cells),
+            "| method | block_in_bowl 1 | block_in_bowl 10 |\n"
+            "|---|---:|---:|\n"
+            "| seil | 75.0 | 100.0 |\n"
+            "| cnn_bc | 19.0 | 99.0 |\n");
+  // A variant with settings of its own has no paper figure; one renamed keeps its method's,
+  // and a cell the paper did not run reads "-".
+  const Grid ablation = parse_grid(nlohmann::json::parse(R"({"tasks": ["shoe_packing"], "demos": [5, 20],
+      "variants": [{"name": "seil_without_ts", "method": "equi_bc"},
+                   {"name": "seil_fp32", "method": "seil", "config": {"precision": "fp32"}}]})"),
+                                   "ablation.json");
+  EXPECT_EQ(paper_table_markdown(ablation, summarise(read_results(ablation, out))),
+            "| method | shoe_packing 5 | shoe_packing 20 |\n"
+            "|---|---:|---:|\n"
+            "| seil_without_ts (Equi BC) | 22.5 | - |\n");
 
   const std::string csv = results_csv(results);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),

@@ -5,9 +5,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
+
+#include "seil/train/paper_results.h"
 
 namespace seil {
 namespace {
@@ -155,8 +159,13 @@ std::vector<CellSummary> summarise(const std::vector<RunResult>& results) {
   return cells;
 }
 
-std::string results_table_markdown(const Grid& grid, const std::vector<CellSummary>& cells) {
-  // Column groups: each task with the demonstration counts any of its cells has, ascending.
+namespace {
+
+// The Table I layout: a row per labelled variant, a column group per task with a column per
+// demonstration count any of its cells has (ascending); `cell` gives each cell's text.
+std::string grid_table_markdown(
+    const Grid& grid, const std::vector<CellSummary>& cells, const std::vector<std::pair<std::string, std::string>>& rows,
+    const std::function<std::string(const std::string& variant, const std::string& task, int demos)>& cell) {
   std::vector<std::pair<std::string, std::vector<int>>> columns;
   for (const std::string& task : grid.tasks) {
     std::vector<int> counts;
@@ -166,12 +175,6 @@ std::string results_table_markdown(const Grid& grid, const std::vector<CellSumma
     std::sort(counts.begin(), counts.end());
     columns.emplace_back(task, counts);
   }
-  auto find = [&cells](const std::string& task, const std::string& variant, int demos) -> const CellSummary* {
-    for (const CellSummary& c : cells) {
-      if (c.task == task && c.variant == variant && c.demos == demos) return &c;
-    }
-    return nullptr;
-  };
   std::ostringstream md;
   md << "| method |";
   for (const auto& [task, counts] : columns) {
@@ -182,24 +185,53 @@ std::string results_table_markdown(const Grid& grid, const std::vector<CellSumma
     for (std::size_t i = 0; i < col.second.size(); ++i) md << "---:|";
   }
   md << "\n";
-  for (const std::string& variant : grid.variants) {
-    md << "| " << variant << " |";
+  for (const auto& [variant, label] : rows) {
+    md << "| " << label << " |";
     for (const auto& [task, counts] : columns) {
-      for (int n : counts) {
-        const CellSummary* c = find(task, variant, n);
-        if (!c || c->best.n == 0) {
-          md << (!c ? " |" : c->finished == c->runs ? " no evaluations |" : " pending |");
-          continue;
-        }
-        md << " " << percent(c->best.mean);
-        if (c->best.n > 1) md << " ± " << percent(c->best.se);
-        if (c->finished < c->runs) md << " (" << c->finished << "/" << c->runs << " done)";
-        md << " |";
-      }
+      for (int n : counts) md << " " << cell(variant, task, n) << " |";
     }
     md << "\n";
   }
   return md.str();
+}
+
+}  // namespace
+
+std::string results_table_markdown(const Grid& grid, const std::vector<CellSummary>& cells) {
+  std::vector<std::pair<std::string, std::string>> rows;
+  for (const std::string& variant : grid.variants) rows.emplace_back(variant, variant);
+  return grid_table_markdown(grid, cells, rows, [&cells](const std::string& variant, const std::string& task, int demos) {
+    const auto c = std::find_if(cells.begin(), cells.end(), [&](const CellSummary& c) {
+      return c.task == task && c.variant == variant && c.demos == demos;
+    });
+    if (c == cells.end()) return std::string();
+    if (c->best.n == 0) return std::string(c->finished == c->runs ? "no evaluations" : "pending");
+    std::string text = percent(c->best.mean);
+    if (c->best.n > 1) text += " ± " + percent(c->best.se);
+    if (c->finished < c->runs) text += " (" + std::to_string(c->finished) + "/" + std::to_string(c->runs) + " done)";
+    return text;
+  });
+}
+
+std::string paper_table_markdown(const Grid& grid, const std::vector<CellSummary>& cells) {
+  // A variant with settings of its own (an ablation the paper did not run, fp32, ...) has
+  // no paper figure; one that is a method as it stands has that method's.
+  std::vector<std::pair<std::string, std::string>> rows;
+  std::map<std::string, std::string> method_of;
+  for (const std::string& variant : grid.variants) {
+    const auto run = std::find_if(grid.runs.begin(), grid.runs.end(),
+                                  [&](const GridRun& r) { return r.variant.name == variant; });
+    if (run == grid.runs.end() || !run->variant.config.empty()) continue;
+    const std::string name = paper_method_name(run->variant.method);
+    if (name.empty()) continue;
+    method_of[variant] = run->variant.method;
+    rows.emplace_back(variant, variant == run->variant.method ? variant : variant + " (" + name + ")");
+  }
+  if (rows.empty()) return "";
+  return grid_table_markdown(grid, cells, rows, [&](const std::string& variant, const std::string& task, int demos) {
+    const std::optional<double> rate = paper_success_percent(task, method_of[variant], demos);
+    return rate ? percent(*rate / 100.0) : std::string("-");
+  });
 }
 
 std::string results_csv(const std::vector<RunResult>& results) {

@@ -67,6 +67,11 @@ std::vector<CellSummary> summarise(const std::vector<RunResult>& results);
 // counts with its best so far), with "(k/n done)" when only k of its n runs have finished.
 std::string results_table_markdown(const Grid& grid, const std::vector<CellSummary>& cells);
 
+// The paper's Table I figures for the same cells (the same layout), for every variant that
+// is one of the paper's methods without settings of its own; "-" where the paper has no
+// figure, "" if no variant is one of its methods.
+std::string paper_table_markdown(const Grid& grid, const std::vector<CellSummary>& cells);
+
 // results.csv: a header and one row per run.
 std::string results_csv(const std::vector<RunResult>& results);
 

@@ -1,0 +1,18 @@
+#pragma once
+// The paper's Table I (simulation success rates in %, each the mean of four runs, trained
+// with the paper protocol), so an experiment's table can be read beside it. Jia et al.,
+// ../shared/paper/seil-paper.tex, table "sim_result".
+#include <optional>
+#include <string>
+
+namespace seil {
+
+// The paper's success rate for `method` (seil, equi_bc, cnn_bc_ts, cnn_bc, implicit_bc) on
+// `task` with `demos` demonstrations (1, 5, 10 or 100), in %; nullopt where the paper has none.
+std::optional<double> paper_success_percent(const std::string& task, const std::string& method, int demos);
+
+// The paper's name of a method ("SEIL", "Equi BC", "CNN BC + TS", "CNN BC", "Implicit BC"),
+// "" for one it does not report.
+std::string paper_method_name(const std::string& method);
+
+}  // namespace seil
