@@ -98,5 +98,19 @@ TEST(Precision, UnknownPrecisionIsAnError) {
   EXPECT_FALSE(autocast_compute_dtype(torch::kCPU).has_value());
 }
 
+// The flags reach every thread of the pool: an elementwise product large enough to be split
+// over all of them gives exact zeros where its results would be denormal, and denormals
+// again once the flags are cleared.
+TEST(Precision, FlushDenormalReachesEveryPoolThread) {
+  torch::set_num_threads(2);
+  const torch::Tensor tiny = torch::full({1 << 20}, 1e-30f);
+  ASSERT_GT((tiny * 1e-10f).abs().min().item<float>(), 0.0f);  // denormal, not zero
+  if (!set_flush_denormal_on_all_threads(true)) GTEST_SKIP() << "this CPU cannot flush denormals";
+  EXPECT_EQ((tiny * 1e-10f).abs().max().item<float>(), 0.0f);
+  EXPECT_FLOAT_EQ((tiny * 1e-5f).abs().min().item<float>(), 1e-30f * 1e-5f);  // normal floats are untouched
+  set_flush_denormal_on_all_threads(false);
+  EXPECT_GT((tiny * 1e-10f).abs().min().item<float>(), 0.0f);
+}
+
 }  // namespace
 }  // namespace seil::nn

@@ -1,7 +1,10 @@
 #include "seil/nn/precision.h"
 
+#include <ATen/Parallel.h>
 #include <ATen/autocast_mode.h>
 #include <torch/version.h>
+
+#include <atomic>
 
 #include "seil/core/error.h"
 
@@ -60,6 +63,15 @@ std::optional<at::ScalarType> autocast_compute_dtype(const torch::Device& device
 
 torch::Tensor to_input_layout(const torch::Tensor& images, const std::string& precision) {
   return precision == "bf16" ? images.contiguous(torch::MemoryFormat::ChannelsLast) : images;
+}
+
+bool set_flush_denormal_on_all_threads(bool on) {
+  // One index per pool thread, grain 1: each thread of the team sets its own flags.
+  std::atomic<bool> all{true};
+  at::parallel_for(0, at::get_num_threads(), 1, [on, &all](int64_t, int64_t) {
+    if (!at::globalContext().setFlushDenormal(on)) all = false;
+  });
+  return at::globalContext().setFlushDenormal(on) && all;
 }
 
 }  // namespace seil::nn

@@ -37,4 +37,12 @@ std::optional<at::ScalarType> autocast_compute_dtype(const torch::Device& device
 // The input layout `precision` wants: channels-last for bf16 (oneDNN's preferred layout).
 torch::Tensor to_input_layout(const torch::Tensor& images, const std::string& precision);
 
+// Flush-to-zero and denormals-are-zero on the calling thread and on every thread of
+// libtorch's intra-op pool (the x86 flags are per thread: at::set_flush_denormal alone
+// reaches only the caller). Weights and Adam moments drift into denormal floats during a
+// run, and arithmetic on them is slow on x86: a trained cpu-protocol fp32 step took 508 ms
+// against 200 ms with the flags set (docs/performance.md). Call
+// after torch::set_num_threads. Returns false where the CPU cannot flush.
+bool set_flush_denormal_on_all_threads(bool on);
+
 }  // namespace seil::nn

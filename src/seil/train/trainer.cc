@@ -53,6 +53,7 @@ nlohmann::json train(const TrainRequest& request) {
   }
   nn::check_precision(config.precision);
   torch::set_num_threads(config.threads);
+  nn::set_flush_denormal_on_all_threads(true);
   const torch::Device device(config.device);
   if (device.is_cuda() && !torch::cuda::is_available()) throw Error("train: --device cuda but no CUDA device here");
 
