@@ -68,8 +68,10 @@ pid_t poll_child(int* exit_code) {
   do {
     pid = waitpid(-1, &status, WNOHANG);
   } while (pid < 0 && errno == EINTR);
-  if (pid > 0) untrack_child(pid);
-  if (pid > 0) *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  if (pid > 0) {
+    untrack_child(pid);
+    *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
   return pid;
 }
 
