@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <filesystem>
 #include <fstream>
 
@@ -103,6 +104,23 @@ TEST(TrainConfig, JsonRoundTripAndBadFields) {
   }
   EXPECT_FALSE(make_train_config("equi_bc", "cpu").buffer.transition_simulation);
   EXPECT_EQ(make_train_config("implicit_bc", "cpu").weight_decay, 0.0);
+  try {
+    train_config_from_json({{"policy", {{"output", "sigmoid"}}}}, c, "f.json");
+    ADD_FAILURE() << "no error for an unknown output";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("f.json: field 'policy/output'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sigmoid"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TrainConfig, ASavedConfigWithoutTheOutputFieldWasATanhRun) {
+  TrainConfig linear = make_train_config("seil", "cpu");
+  linear.policy.output = "linear";
+  nlohmann::json old = to_json(linear);
+  old["policy"].erase("output");  // as every config.json written before the field existed
+  EXPECT_EQ(saved_train_config_from_json(old, linear, "config.json").policy.output, "tanh");
+  EXPECT_EQ(train_config_from_json(old, linear, "override.json").policy.output, "linear");  // an override keeps the base
+  EXPECT_EQ(saved_train_config_from_json(to_json(linear), TrainConfig{}, "config.json").policy.output, "linear");
 }
 
 TEST(Trainer, InterruptedAndResumedRunEndsWithTheSameWeights) {
@@ -255,37 +273,74 @@ TEST(Evaluator, TwoWorkersGiveTheSameEpisodesAsOne) {
 // network at Adam 1e-3 often collapses on so small a batch (its invariant outputs, p and
 // dz, saturate the tanh for every sample at once and stop learning; docs/results.md), and
 // whether it does within 300 steps differs between processors.
-TEST(Policies, TinyPoliciesFitAHandfulOfRealSteps) {
+// A fixed batch of 8 real steps, fitted by Adam at the protocols' lr 1e-3 for 300 steps;
+// returns {first loss, best loss, last loss}.
+std::array<double, 3> fit_real_steps(const std::string& arch, const std::string& output) {
   const std::vector<Episode> demos = {read_demo(demo_file(), 0)};
+  BufferConfig b;
+  b.observation.size_px = 64;  // the smallest input the equivariant layout takes
+  b.transition_simulation = false;
+  b.rotation.enabled = false;
+  const TrainingBuffer buffer(demos, b, ActionLimits{});
+  Rng rng(1);
+  Batch batch = buffer.batch(8, rng);
+  const torch::Tensor x = torch::from_blob(batch.images.data(), {8, 2, 64, 64}).clone();
+  const torch::Tensor y = torch::from_blob(batch.actions.data(), {8, 5}).clone();
+  torch::manual_seed(3);
+  nn::PolicyConfig c;
+  c.architecture = arch;
+  c.input_size = 64;
+  c.first_pool = false;
+  c.n_hidden = 16;
+  c.output = output;
+  auto policy = nn::make_policy(c);
+  torch::optim::Adam adam(policy->parameters(), torch::optim::AdamOptions(1e-3));
+  const double first = policy->loss(x, y).item<double>();
+  double best = first, last = first;
+  for (int i = 0; i < 300; ++i) {
+    adam.zero_grad();
+    const torch::Tensor loss = policy->loss(x, y);
+    loss.backward();
+    adam.step();
+    last = loss.item<double>();
+    best = std::min(best, last);
+  }
+  return {first, best, last};
+}
+
+TEST(Policies, TinyPoliciesFitAHandfulOfRealSteps) {
+  // With the reference's tanh head only the best loss is checked: at lr 1e-3 the equivariant
+  // net fits and then collapses on some processors (the invariant outputs saturate the tanh on
+  // the wrong side for every sample and MSE through the flat tanh has no gradient left).
   for (const std::string arch : {"cnn", "equivariant"}) {
-    BufferConfig b;
-    b.observation.size_px = 64;  // the smallest input the equivariant layout takes
-    b.transition_simulation = false;
-    b.rotation.enabled = false;
-    const TrainingBuffer buffer(demos, b, ActionLimits{});
-    Rng rng(1);
-    Batch batch = buffer.batch(8, rng);
-    const torch::Tensor x = torch::from_blob(batch.images.data(), {8, 2, 64, 64}).clone();
-    const torch::Tensor y = torch::from_blob(batch.actions.data(), {8, 5}).clone();
-    torch::manual_seed(3);
-    nn::PolicyConfig c;
-    c.architecture = arch;
-    c.input_size = 64;
-    c.first_pool = false;
-    c.n_hidden = 16;
-    auto policy = nn::make_policy(c);
-    torch::optim::Adam adam(policy->parameters(), torch::optim::AdamOptions(1e-3));
-    const double first = policy->loss(x, y).item<double>();
-    double best = first;
-    for (int i = 0; i < 300; ++i) {
-      adam.zero_grad();
-      const torch::Tensor loss = policy->loss(x, y);
-      loss.backward();
-      adam.step();
-      best = std::min(best, loss.item<double>());
-    }
+    const auto [first, best, last] = fit_real_steps(arch, "tanh");
     EXPECT_LT(best, 0.5 * first) << arch << ": loss " << first << ", best " << best;
   }
+}
+
+TEST(Policies, ALinearHeadFitsAHandfulOfRealStepsAndStaysFitted) {
+  // The linear head's MSE keeps a gradient wherever the output is: no collapse, so the last
+  // loss must be low too.
+  for (const std::string arch : {"cnn", "equivariant"}) {
+    const auto [first, best, last] = fit_real_steps(arch, "linear");
+    EXPECT_LT(best, 0.5 * first) << arch << ": loss " << first << ", best " << best;
+    EXPECT_LT(last, 0.5 * first) << arch << ": loss " << first << ", last " << last;
+  }
+}
+
+TEST(Policies, ALinearHeadActsWithinTheActionBoxAndRegressesTheRawOutput) {
+  const torch::Tensor z = torch::tensor({{-3.0, -0.5, 0.0, 0.5, 3.0}});
+  const torch::Tensor y = torch::tensor({{-1.0, -1.0, 0.0, 1.0, 1.0}});
+  EXPECT_TRUE(torch::equal(nn::action_from_head(z, "linear"), torch::tensor({{-1.0, -0.5, 0.0, 0.5, 1.0}})));
+  EXPECT_TRUE(torch::allclose(nn::action_from_head(z, "tanh"), torch::tanh(z)));
+  // (4 + 0.25 + 0 + 0.25 + 4) / 5
+  EXPECT_NEAR(nn::regression_loss(z, y, "linear").item<double>(), 1.7, 1e-6);
+  // A wrong-side output z = +3 for a label -1 keeps the gradient 2 (z - y) = 8 through the
+  // linear head; through tanh it would be 2 (tanh 3 + 1)(1 - tanh^2 3) = 0.04.
+  const torch::Tensor w = torch::tensor({3.0}, torch::requires_grad());
+  nn::regression_loss(w, torch::tensor({-1.0}), "linear").backward();
+  EXPECT_NEAR(w.grad().item<double>(), 8.0, 1e-6);
+  EXPECT_THROW(nn::check_output("relu"), std::invalid_argument);
 }
 
 }  // namespace

@@ -33,18 +33,21 @@ std::vector<int> scaled(const std::vector<int>& channels, int n_hidden) {
 
 }  // namespace
 
-CnnPolicyImpl::CnnPolicyImpl(const PolicyConfig& config) {
+CnnPolicyImpl::CnnPolicyImpl(const PolicyConfig& config) : output_(config.output) {
+  check_output(output_);
   const std::vector<int> channels = scaled({32, 64, 128, 256, 512}, config.n_hidden);
   trunk_ = register_module("trunk", ConvTrunk(2, channels, 4));
   head_ = register_module("head", torch::nn::Linear(2 * channels.back(), 5));
 }
 
-torch::Tensor CnnPolicyImpl::forward(const torch::Tensor& images) {
-  return torch::tanh(head_->forward(spatial_soft_argmax(trunk_->forward(images))));
+torch::Tensor CnnPolicyImpl::head_output(const torch::Tensor& images) {
+  return head_->forward(spatial_soft_argmax(trunk_->forward(images)));
 }
 
+torch::Tensor CnnPolicyImpl::act(const torch::Tensor& images) { return action_from_head(head_output(images), output_); }
+
 torch::Tensor CnnPolicyImpl::loss(const torch::Tensor& images, const torch::Tensor& actions) {
-  return torch::mse_loss(forward(images), actions);
+  return regression_loss(head_output(images), actions, output_);
 }
 
 }  // namespace seil::nn

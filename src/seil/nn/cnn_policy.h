@@ -1,7 +1,8 @@
 #pragma once
 // CNN BC (the reference's `Actor`, reference-implementation.md 5b): 3x3 convolutions
 // 32-64-128-256-512 (scaled by n_hidden / 64) with ReLU and 2x2 max pools after the first
-// four, a spatial soft-argmax, Linear(2C, 5), tanh. Trained with MSE.
+// four, a spatial soft-argmax, Linear(2C, 5), then PolicyConfig::output (tanh in the
+// reference). Trained with MSE.
 #include "seil/nn/policy.h"
 
 namespace seil::nn {
@@ -19,11 +20,13 @@ TORCH_MODULE(ConvTrunk);
 class CnnPolicyImpl : public PolicyImpl {
  public:
   explicit CnnPolicyImpl(const PolicyConfig& config);
-  torch::Tensor forward(const torch::Tensor& images);
-  torch::Tensor act(const torch::Tensor& images) override { return forward(images); }
+  // The head's output before PolicyConfig::output.
+  torch::Tensor head_output(const torch::Tensor& images);
+  torch::Tensor act(const torch::Tensor& images) override;
   torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& actions) override;
 
  private:
+  std::string output_;
   ConvTrunk trunk_{nullptr};
   torch::nn::Linear head_{nullptr};
 };

@@ -79,6 +79,8 @@ torch::Tensor EquivariantPolicyImpl::features(const torch::Tensor& x) {
   return h;
 }
 
-torch::Tensor EquivariantPolicyImpl::forward(const torch::Tensor& x) { return torch::tanh(head->forward(features(x))); }
+torch::Tensor EquivariantPolicyImpl::head_output(const torch::Tensor& x) { return head->forward(features(x)); }
+
+torch::Tensor EquivariantPolicyImpl::forward(const torch::Tensor& x) { return torch::tanh(head_output(x)); }
 
 }  // namespace seil::nn

@@ -55,6 +55,8 @@ class EquivariantPolicyImpl : public torch::nn::Module {
 
   // x: B x in_channels x input_size x input_size -> B x 5 = tanh([p_open, dx, dy, dz, dyaw]).
   torch::Tensor forward(const torch::Tensor& x);
+  // The same before the tanh.
+  torch::Tensor head_output(const torch::Tensor& x);
   // The regular fields before the head: B x n_hidden*|G| x 1 x 1.
   torch::Tensor features(const torch::Tensor& x);
 

@@ -17,12 +17,27 @@ torch::Tensor spatial_soft_argmax(const torch::Tensor& features) {
   return torch::stack({row, col}, 2).reshape({b, 2 * c});
 }
 
+void check_output(const std::string& output) {
+  if (output != "tanh" && output != "linear")
+    throw std::invalid_argument("unknown output '" + output + "' (known: tanh, linear)");
+}
+
+torch::Tensor action_from_head(const torch::Tensor& z, const std::string& output) {
+  return output == "linear" ? z.clamp(-1.0, 1.0) : torch::tanh(z);
+}
+
+torch::Tensor regression_loss(const torch::Tensor& z, const torch::Tensor& actions, const std::string& output) {
+  return torch::mse_loss(output == "linear" ? z : torch::tanh(z), actions);
+}
+
 namespace {
 
-// The equivariant network as a policy: MSE on its tanh outputs.
+// The equivariant network as a policy, regressing the action with MSE. tanh and the clip are
+// odd and elementwise, so they commute with D4's permutations and sign flips of the outputs.
 class EquivariantMsePolicy : public PolicyImpl {
  public:
-  explicit EquivariantMsePolicy(const PolicyConfig& c) {
+  explicit EquivariantMsePolicy(const PolicyConfig& c) : output_(c.output) {
+    check_output(output_);
     EquivariantPolicyOptions o;
     o.input_size = c.input_size;
     o.n_hidden = c.n_hidden;
@@ -30,12 +45,13 @@ class EquivariantMsePolicy : public PolicyImpl {
     o.first_pool = c.first_pool;
     net_ = register_module("net", EquivariantPolicy(o));
   }
-  torch::Tensor act(const torch::Tensor& images) override { return net_->forward(images); }
+  torch::Tensor act(const torch::Tensor& images) override { return action_from_head(net_->head_output(images), output_); }
   torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& actions) override {
-    return torch::mse_loss(net_->forward(images), actions);
+    return regression_loss(net_->head_output(images), actions, output_);
   }
 
  private:
+  std::string output_;
   EquivariantPolicy net_{nullptr};
 };
 

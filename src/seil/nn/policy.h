@@ -16,6 +16,12 @@ struct PolicyConfig {
   int n_hidden = 64;        // width: the equivariant net's fields scale with it, the CNNs' channels too
   bool dihedral = true;     // D4 (true) or C4 (false), equivariant only
   bool first_pool = true;   // equivariant only: drop the first pool for 64 x 64 inputs
+  // Explicit policies: how the head's output becomes the action. "tanh" (the reference): MSE on
+  // tanh(z). "linear": MSE on z itself, clipped to [-1, 1] only when acting. The gripper and
+  // the full-speed moves are labelled exactly +-1, the asymptote of tanh, so the tanh head
+  // pushes z without bound, and once a step throws a sample to the wrong side, MSE through the
+  // flat tanh has no gradient to bring it back (docs/results.md, "the training collapse").
+  std::string output = "tanh";
   // Implicit BC (reference-implementation.md section 5c).
   int ibc_negatives = 2048;      // uniform counter-examples per sample for InfoNCE
   int ibc_samples = 2048;        // derivative-free optimiser population
@@ -35,6 +41,13 @@ class PolicyImpl : public torch::nn::Module {
 // Builds the policy of `config`; throws seil::Error on an unknown architecture or a shape
 // the architecture cannot take.
 std::shared_ptr<PolicyImpl> make_policy(const PolicyConfig& config);
+
+// The explicit policies' action from the head's output z, and their regression loss on it,
+// for `output` "tanh" or "linear" (PolicyConfig::output).
+torch::Tensor action_from_head(const torch::Tensor& z, const std::string& output);
+torch::Tensor regression_loss(const torch::Tensor& z, const torch::Tensor& actions, const std::string& output);
+// Throws std::invalid_argument naming the known outputs unless `output` is one.
+void check_output(const std::string& output);
 
 // SpatialSoftArgmax: per channel, the softmax-weighted mean (row, col) position in [-1, 1],
 // interleaved (row_c, col_c): B x C x H x W -> B x 2C.

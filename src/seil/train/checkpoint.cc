@@ -83,7 +83,7 @@ LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) 
   LoadedCheckpoint out;
   CheckpointMeta& m = out.meta;
   try {
-    m.config = train_config_from_json(j.at("config"), TrainConfig{}, path + " (meta/config)");
+    m.config = saved_train_config_from_json(j.at("config"), TrainConfig{}, path + " (meta/config)");
     m.limits.dpos_m = j.at("action_limits").at("dpos_m").get<double>();
     m.limits.drot_rad = j.at("action_limits").at("drot_rad").get<double>();
     m.task = j.at("task").get<std::string>();

@@ -78,7 +78,7 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
       if (config_in) {
         const nlohmann::json c = nlohmann::json::parse(config_in);
         if (c.contains("train")) {
-          r.mismatch = config_mismatch(train_config_from_json(c["train"], run.config, dir + "/config.json"), run.config);
+          r.mismatch = config_mismatch(saved_train_config_from_json(c["train"], run.config, dir + "/config.json"), run.config);
         }
       }
     } catch (const std::exception& e) {

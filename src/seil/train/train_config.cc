@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "seil/core/error.h"
+#include "seil/nn/policy.h"
 #include "seil/nn/precision.h"
 
 namespace seil {
@@ -33,6 +34,7 @@ void visit_fields(TrainConfig& c, Visit&& v) {
   v("/policy/n_hidden", p.n_hidden);
   v("/policy/dihedral", p.dihedral);
   v("/policy/first_pool", p.first_pool);
+  v("/policy/output", p.output);
   v("/policy/ibc_negatives", p.ibc_negatives);
   v("/policy/ibc_samples", p.ibc_samples);
   v("/policy/ibc_iterations", p.ibc_iterations);
@@ -199,7 +201,19 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
   } catch (const Error& e) {
     throw Error(source + ": field 'precision': " + e.what());
   }
+  try {
+    nn::check_output(c.policy.output);
+  } catch (const std::invalid_argument& e) {
+    throw Error(source + ": field 'policy/output': " + e.what());
+  }
   return c;
+}
+
+TrainConfig saved_train_config_from_json(const nlohmann::json& j, const TrainConfig& base, const std::string& source) {
+  nlohmann::json full = j;
+  const nlohmann::json::json_pointer output("/policy/output");
+  if (full.is_object() && !full.contains(output)) full[output] = "tanh";  // before the field existed
+  return train_config_from_json(full, base, source);
 }
 
 }  // namespace seil
