@@ -19,6 +19,16 @@ TEST(CpuInfo, DescribeNamesTheModelNumbersAndExtensions) {
   EXPECT_EQ(describe(info), "Example CPU (family 6 model 143, 2 logical CPUs; none of avx2/avx512/amx)");
 }
 
+TEST(CpuInfo, Bf16UnitsAreAvx512Bf16OrAmxBf16) {
+  CpuInfo info;
+  info.extensions = {"avx2", "avx512f", "avx512_vnni"};
+  EXPECT_FALSE(has_bf16_units(info));
+  info.extensions = {"avx512f", "avx512_bf16"};
+  EXPECT_TRUE(has_bf16_units(info));
+  info.extensions = {"amx_tile", "amx_bf16"};
+  EXPECT_TRUE(has_bf16_units(info));
+}
+
 TEST(CpuInfo, ReadsThisMachinesProcessor) {
   const CpuInfo info = read_cpu_info();
   EXPECT_NE(info.model, "unknown");

@@ -30,6 +30,12 @@ CpuInfo read_cpu_info() {
   return info;
 }
 
+bool has_bf16_units(const CpuInfo& info) {
+  for (const std::string& e : info.extensions)
+    if (e == "avx512_bf16" || e == "amx_bf16") return true;
+  return false;
+}
+
 std::string describe(const CpuInfo& info) {
   std::ostringstream line;
   line << info.model << " (family " << info.family << " model " << info.model_number << ", " << info.logical_cpus

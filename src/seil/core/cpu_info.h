@@ -17,6 +17,11 @@ struct CpuInfo {
 
 CpuInfo read_cpu_info();
 
+// Whether bfloat16 products run on hardware units (AVX512_BF16 or AMX-BF16). Without them
+// oneDNN emulates bf16 and the cpu protocol's bf16 step was 2.1x slower than fp32 (Skylake-SP,
+// docs/performance.md).
+bool has_bf16_units(const CpuInfo& info);
+
 // One line: "MODEL (family F model M, N logical CPUs; EXTENSIONS)".
 std::string describe(const CpuInfo& info);
 

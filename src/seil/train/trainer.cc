@@ -55,6 +55,10 @@ nlohmann::json train(const TrainRequest& request) {
   torch::set_num_threads(config.threads);
   nn::set_flush_denormal_on_all_threads(true);
   const torch::Device device(config.device);
+  if (config.precision == "bf16" && device.is_cpu() && !has_bf16_units(read_cpu_info())) {
+    log("warning: precision bf16 on a processor without AVX512_BF16 or AMX units (" + describe(read_cpu_info()) +
+        "): bf16 is emulated there, about 2x slower than fp32; \"precision\": \"fp32\" in a --config trains faster");
+  }
   if (device.is_cuda() && !torch::cuda::is_available()) throw Error("train: --device cuda but no CUDA device here");
 
   // Demonstrations and the environment they came from.
