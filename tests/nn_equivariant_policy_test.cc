@@ -12,6 +12,7 @@
 
 #include "seil/core/d4.h"
 #include "seil/nn/equivariant_policy.h"
+#include "seil/nn/policy.h"
 
 namespace seil::nn {
 namespace {
@@ -222,6 +223,38 @@ TEST(EquivariantPolicyTest, EvalModeIsEquivariantToo) {
   policy->eval();
   torch::NoGradGuard no_grad;
   expect_equivariant(policy, torch::randn({1, 2, 64, 64}), 1e-4);
+}
+
+TEST(EquivariantPolicyTest, TheLinearHeadsActionIsD4EquivariantWithItsClip) {
+  PolicyConfig c;
+  c.input_size = 64;
+  c.n_hidden = 8;
+  c.first_pool = false;
+  c.output = "linear";
+  torch::manual_seed(1);
+  auto policy = make_policy(c);
+  {
+    // A head at 30x its init: the raw outputs pass +-1, so the clip is part of what is checked.
+    torch::NoGradGuard no_grad;
+    for (auto& p : policy->named_parameters()) {
+      if (p.key().find("bias") != std::string::npos) p.value().normal_(0.0, 0.1);
+      if (p.key().find("head.") != std::string::npos && p.key().find("weight") != std::string::npos) p.value().mul_(30.0);
+    }
+  }
+  policy->to(torch::kFloat64);
+  const torch::Tensor x = torch::randn({3, 2, 64, 64}, torch::kFloat64);
+  const torch::Tensor a = policy->act(x);
+  ASSERT_EQ(a.sizes(), (std::vector<int64_t>{3, 5}));
+  EXPECT_GT((a.abs() == 1.0).sum().item<int>(), 0) << "no output reached the clip";
+  EXPECT_GT((a.abs() < 1.0).sum().item<int>(), 0) << "every output is clipped";
+  double moved = 0.0;
+  for (const D4Element& g : D4Element::all()) {
+    const torch::Tensor expected = transform_action(g, a, true);
+    EXPECT_LT(max_abs_diff(policy->act(apply_image(g, x)), expected), 1e-10)
+        << "rotations " << g.rotations << " reflect " << g.reflect;
+    moved = std::max(moved, max_abs_diff(expected, a));
+  }
+  EXPECT_GT(moved, 0.01);
 }
 
 // ---------------------------------------------------------------------------------------------
