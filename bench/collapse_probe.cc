@@ -46,16 +46,13 @@ struct Fit {
                        // when the trunk's features have died and only the bias answers
 };
 
-Fit fit(const TrainConfig& c, const torch::Tensor& x, const torch::Tensor& y, int steps, int warmup) {
+Fit fit(const TrainConfig& c, const torch::Tensor& x, const torch::Tensor& y, int steps) {
   auto policy = nn::make_policy(c.policy);
   policy->train();
   torch::optim::Adam adam(policy->parameters(), torch::optim::AdamOptions(c.lr).weight_decay(c.weight_decay));
   Fit f;
   for (int i = 0; i < steps; ++i) {
-    // Adam's first steps move every weight by about lr whatever its gradient's size.
-    const double scale = warmup > 0 ? std::min(1.0, (i + 1.0) / warmup) : 1.0;
-    for (auto& group : adam.param_groups())
-      static_cast<torch::optim::AdamOptions&>(group.options()).lr(c.lr * scale);
+    nn::set_lr(adam, learning_rate_at(c, i));  // the trainer's schedule
     const double loss = nn::train_step(*policy, adam, x, y, c.precision).item<double>();
     if (i == 0) f.first = f.best = loss;
     f.best = std::min(f.best, loss);
@@ -82,13 +79,10 @@ std::vector<int> live_fields_at_init(const TrainConfig& c, const torch::Tensor& 
   torch::NoGradGuard no_grad;
   std::vector<int> live;
   const int64_t n = net->group().order();
-  torch::Tensor h = x;
-  for (std::size_t i = 0; i < net->stages().size(); ++i) {
-    h = (i == 0 ? net->lift->forward(h) : net->convs[i - 1]->forward(h)).relu();
+  net->features(x, [&live, n](std::size_t, const torch::Tensor& h) {
     const torch::Tensor per_field = h.view({h.size(0), h.size(1) / n, n, h.size(2), h.size(3)}).amax({0, 2, 3, 4});
     live.push_back((per_field > 0).sum().item<int>());
-    if (net->stages()[i].pool) h = torch::max_pool2d(h, 2);
-  }
+  });
   return live;
 }
 
@@ -98,12 +92,10 @@ int run(const Options& o) {
   TrainConfig c = make_train_config(o.method, "cpu");
   c.precision = o.precision;
   if (o.lr > 0) c.lr = o.lr;
+  c.lr_warmup = o.warmup;
   ActionLimits limits;
   read_demo(o.data, 0, &limits);
-  // The workspace the demonstrations were recorded in, as the trainer reads it.
-  const nlohmann::json& kwargs = read_demo_header(o.data).env_args.at("env_kwargs");
-  const SimulationConfig sim =
-      kwargs.contains("simulation") ? simulation_config_from_json(kwargs.at("simulation"), o.data) : SimulationConfig{};
+  const SimulationConfig sim = simulation_config_of_env_args(read_demo_header(o.data).env_args, o.data);
   const TrainingBuffer buffer(read_demos(o.data), c.buffer, limits, sim.workspace);
   std::printf("%s: %zu buffer samples, batch %d, %d steps, %s %s, lr %g, warm-up %d\n", o.data.c_str(),
               buffer.size(), o.batch, o.steps, o.method.c_str(), o.precision.c_str(), c.lr, o.warmup);
@@ -113,7 +105,7 @@ int run(const Options& o) {
     const int64_t s = c.policy.input_size;
     const torch::Tensor x = torch::from_blob(batch.images.data(), {o.batch, 2, s, s}).clone();
     std::printf("seed  live fields per stage (of");
-    for (const auto& st : nn::equivariant_layout({s, 2, c.policy.n_hidden, c.policy.dihedral, c.policy.first_pool}))
+    for (const auto& st : nn::equivariant_layout({c.policy.input_size, 2, c.policy.n_hidden, c.policy.dihedral, c.policy.first_pool}))
       std::printf(" %lld", static_cast<long long>(st.out_fields));
     std::printf(")\n");
     int dead = 0;
@@ -140,7 +132,7 @@ int run(const Options& o) {
     for (int k = 0; k < 2; ++k) {
       c.policy.output = outputs[k];
       torch::manual_seed(seed);
-      const Fit f = fit(c, x, y, o.steps, o.warmup);
+      const Fit f = fit(c, x, y, o.steps);
       const bool lost = f.best < 0.5 * f.first && f.last > 0.5 * f.first;
       collapsed[k] += lost;
       std::printf("%4d  %-6s  %.4f   %.4f   %.4f   %10d  %.4f  %s\n", seed, outputs[k], f.first, f.best, f.last,

@@ -123,6 +123,41 @@ TEST(TrainConfig, ASavedConfigWithoutTheOutputFieldWasATanhRun) {
   EXPECT_EQ(saved_train_config_from_json(to_json(linear), TrainConfig{}, "config.json").policy.output, "linear");
 }
 
+TEST(TrainConfig, ASavedConfigWithoutTheWarmUpFieldHadNone) {
+  TrainConfig warm = make_train_config("seil", "cpu");
+  warm.lr_warmup = 100;
+  nlohmann::json old = to_json(warm);
+  old.erase("lr_warmup");
+  EXPECT_EQ(saved_train_config_from_json(old, warm, "config.json").lr_warmup, 0);
+  EXPECT_EQ(saved_train_config_from_json(to_json(warm), TrainConfig{}, "config.json").lr_warmup, 100);
+  try {
+    train_config_from_json({{"lr_warmup", -5}}, warm, "f.json");
+    ADD_FAILURE() << "no error for a negative warm-up";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("f.json: field 'lr_warmup'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("-5"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TrainConfig, LearningRateWarmsUpLinearlyThenDecaysStepwise) {
+  TrainConfig c;
+  c.lr = 1e-3;
+  EXPECT_EQ(learning_rate_at(c, 0), 1e-3);  // no schedule: constant
+  EXPECT_EQ(learning_rate_at(c, 5000), 1e-3);
+  c.lr_warmup = 4;
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, 0), 0.25e-3);  // the first update already moves
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, 1), 0.5e-3);
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, 3), 1e-3);
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, 4), 1e-3);
+  c.lr_step_every = 2;
+  c.lr_gamma = 0.5;
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, 1), 0.5e-3 * 1.0);
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, 2), 0.75e-3 * 0.5);
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, 5), 1e-3 * 0.25);
+  c.lr_warmup = 0;
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, 4), 1e-3 * 0.25);  // StepLR as before the warm-up existed
+}
+
 TEST(Trainer, InterruptedAndResumedRunEndsWithTheSameWeights) {
   const std::string whole = tmp_dir("whole"), parts = tmp_dir("parts");
   for (const std::string method : {"cnn_bc", "implicit_bc"}) {
@@ -136,6 +171,21 @@ TEST(Trainer, InterruptedAndResumedRunEndsWithTheSameWeights) {
     EXPECT_EQ(summary["steps"], 6);
     EXPECT_TRUE(torch::equal(flat_weights(whole + "/last.ckpt"), flat_weights(parts + "/last.ckpt"))) << method;
   }
+}
+
+TEST(Trainer, TheWarmUpChangesTheUpdatesAndResumesWhereItStopped) {
+  const std::string cold = tmp_dir("cold"), whole = tmp_dir("warm_whole"), parts = tmp_dir("warm_parts");
+  TrainConfig c = tiny("cnn_bc");
+  run(c, cold);
+  c.lr_warmup = 5;  // the interruption at step 3 falls inside it
+  run(c, whole);
+  TrainConfig first = c;
+  first.steps = 3;
+  run(first, parts);
+  run(c, parts);
+  const torch::Tensor w = flat_weights(whole + "/last.ckpt");
+  EXPECT_TRUE(torch::equal(w, flat_weights(parts + "/last.ckpt")));
+  EXPECT_FALSE(torch::equal(w, flat_weights(cold + "/last.ckpt")));
 }
 
 TEST(Trainer, AResumeWithAnotherConfigIsRefused) {

@@ -66,7 +66,7 @@ EquivariantPolicyImpl::EquivariantPolicyImpl(const EquivariantPolicyOptions& opt
   head = register_module("head", ActionHead(ActionHeadOptions(stages_.back().out_fields).dihedral(d)));
 }
 
-torch::Tensor EquivariantPolicyImpl::features(const torch::Tensor& x) {
+torch::Tensor EquivariantPolicyImpl::features(const torch::Tensor& x, const StageObserver& each_stage) {
   const int64_t s = options_.input_size;
   TORCH_CHECK(x.dim() == 4 && x.size(1) == options_.in_channels && x.size(2) == s && x.size(3) == s,
               "EquivariantPolicy expects B x ", options_.in_channels, " x ", s, " x ", s, " input, got ", x.sizes());
@@ -74,6 +74,7 @@ torch::Tensor EquivariantPolicyImpl::features(const torch::Tensor& x) {
   for (std::size_t i = 0; i < stages_.size(); ++i) {
     h = i == 0 ? lift->forward(h) : convs[i - 1]->forward(h);
     h.relu_();  // the conv output is not needed by its backward
+    if (each_stage) each_stage(i, h);
     if (stages_[i].pool) h = F::max_pool2d(h, F::MaxPool2dFuncOptions(2));
   }
   return h;

@@ -21,6 +21,8 @@
 // outputs saturated, and a fixed-batch fit then stalled (measured: 16/16 seeds fit with this init).
 #include <torch/torch.h>
 
+#include <functional>
+
 #include <cstdint>
 #include <vector>
 
@@ -57,8 +59,10 @@ class EquivariantPolicyImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x);
   // The same before the tanh.
   torch::Tensor head_output(const torch::Tensor& x);
-  // The regular fields before the head: B x n_hidden*|G| x 1 x 1.
-  torch::Tensor features(const torch::Tensor& x);
+  // The regular fields before the head: B x n_hidden*|G| x 1 x 1. `each_stage`, if given, sees
+  // every stage's output after its ReLU, before its pooling (the collapse probe counts live fields).
+  using StageObserver = std::function<void(std::size_t stage, const torch::Tensor& fields)>;
+  torch::Tensor features(const torch::Tensor& x, const StageObserver& each_stage = {});
 
   const EquivariantPolicyOptions& options() const { return options_; }
   const GroupSpec& group() const { return group_; }

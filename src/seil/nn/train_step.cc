@@ -18,4 +18,8 @@ torch::Tensor train_step(PolicyImpl& policy, torch::optim::Optimizer& optimizer,
   return loss.detach();
 }
 
+void set_lr(torch::optim::Optimizer& optimizer, double lr) {
+  for (auto& group : optimizer.param_groups()) group.options().set_lr(lr);
+}
+
 }  // namespace seil::nn

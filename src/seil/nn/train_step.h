@@ -14,4 +14,7 @@ namespace seil::nn {
 torch::Tensor train_step(PolicyImpl& policy, torch::optim::Optimizer& optimizer, const torch::Tensor& images,
                          const torch::Tensor& actions, const std::string& precision);
 
+// Sets the learning rate of every parameter group (a schedule's step).
+void set_lr(torch::optim::Optimizer& optimizer, double lr);
+
 }  // namespace seil::nn

@@ -85,4 +85,10 @@ SimulationConfig simulation_config_from_json(const nlohmann::json& j, const std:
   return config;
 }
 
+SimulationConfig simulation_config_of_env_args(const nlohmann::json& env_args, const std::string& source) {
+  const nlohmann::json::json_pointer at("/env_kwargs/simulation");
+  return env_args.is_object() && env_args.contains(at) ? simulation_config_from_json(env_args.at(at), source)
+                                                       : SimulationConfig{};
+}
+
 }  // namespace seil

@@ -11,5 +11,8 @@ namespace seil {
 nlohmann::json simulation_config_json(const SimulationConfig& config);
 // Missing keys keep the defaults; a mistyped one is a seil::Error naming `source`.
 SimulationConfig simulation_config_from_json(const nlohmann::json& j, const std::string& source);
+// The simulation a dataset's env_args record (collect writes it under env_kwargs/simulation);
+// the defaults for a file that records none.
+SimulationConfig simulation_config_of_env_args(const nlohmann::json& env_args, const std::string& source);
 
 }  // namespace seil

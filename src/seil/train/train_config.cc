@@ -1,6 +1,7 @@
 #include "seil/train/train_config.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "seil/core/error.h"
 #include "seil/nn/policy.h"
@@ -20,6 +21,7 @@ void visit_fields(TrainConfig& c, Visit&& v) {
   v("/weight_decay", c.weight_decay);
   v("/lr_step_every", c.lr_step_every);
   v("/lr_gamma", c.lr_gamma);
+  v("/lr_warmup", c.lr_warmup);
   v("/eval_every", c.eval_every);
   v("/eval_episodes", c.eval_episodes);
   v("/seed", c.seed);
@@ -201,6 +203,10 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
   } catch (const Error& e) {
     throw Error(source + ": field 'precision': " + e.what());
   }
+  if (c.lr_warmup < 0) {
+    throw Error(source + ": field 'lr_warmup': must be 0 (none) or a number of steps, got " +
+                std::to_string(c.lr_warmup));
+  }
   try {
     nn::check_output(c.policy.output);
   } catch (const std::invalid_argument& e) {
@@ -210,10 +216,24 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
 }
 
 TrainConfig saved_train_config_from_json(const nlohmann::json& j, const TrainConfig& base, const std::string& source) {
+  // Each field added since the first saved configs, with what the program did before it.
+  static const std::vector<std::pair<std::string, nlohmann::json>> kBefore = {
+      {"/policy/output", "tanh"},
+      {"/lr_warmup", 0},
+  };
   nlohmann::json full = j;
-  const nlohmann::json::json_pointer output("/policy/output");
-  if (full.is_object() && !full.contains(output)) full[output] = "tanh";  // before the field existed
+  for (const auto& [path, value] : kBefore) {
+    const nlohmann::json::json_pointer ptr(path);
+    if (full.is_object() && !full.contains(ptr)) full[ptr] = value;
+  }
   return train_config_from_json(full, base, source);
+}
+
+double learning_rate_at(const TrainConfig& config, int step) {
+  double lr = config.lr;
+  if (config.lr_warmup > 0 && step < config.lr_warmup) lr *= (step + 1.0) / config.lr_warmup;
+  if (config.lr_step_every > 0) lr *= std::pow(config.lr_gamma, step / config.lr_step_every);
+  return lr;
 }
 
 }  // namespace seil

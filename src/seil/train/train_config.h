@@ -19,6 +19,10 @@ struct TrainConfig {
   double weight_decay = 1e-5;
   int lr_step_every = 0;          // StepLR period in steps (0: constant); the implicit policy uses 100
   double lr_gamma = 0.99;
+  // Steps of linear learning-rate warm-up, from lr / lr_warmup to lr (0: none). Adam's first
+  // steps move every weight by about lr whatever its gradient: the collapse probe's
+  // early-dying seed (docs/results.md) is one such start.
+  int lr_warmup = 0;
   int eval_every = 500;
   int eval_episodes = 20;
   std::uint64_t seed = 0;
@@ -38,6 +42,9 @@ void apply_method(const std::string& method, TrainConfig* config);
 void apply_protocol(const std::string& protocol, TrainConfig* config);
 // method + protocol from scratch: what `seil train --method M --protocol P` starts from.
 TrainConfig make_train_config(const std::string& method, const std::string& protocol);
+
+// The learning rate of update number `step` (0-based): the warm-up, then StepLR's decay.
+double learning_rate_at(const TrainConfig& config, int step);
 
 nlohmann::json to_json(const TrainConfig& config);
 // Reads a config written by to_json (or a partial one: missing keys keep `base`'s values);

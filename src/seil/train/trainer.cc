@@ -37,10 +37,6 @@ torch::Tensor to_tensor(std::vector<float>& data, std::vector<int64_t> shape, co
   return torch::from_blob(data.data(), shape, torch::kFloat32).to(device, /*non_blocking=*/false, /*copy=*/true);
 }
 
-void set_lr(torch::optim::Adam& optimizer, double lr) {
-  for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-}
-
 }  // namespace
 
 nlohmann::json train(const TrainRequest& request) {
@@ -55,8 +51,8 @@ nlohmann::json train(const TrainRequest& request) {
   torch::set_num_threads(config.threads);
   nn::set_flush_denormal_on_all_threads(true);
   const torch::Device device(config.device);
-  if (config.precision == "bf16" && device.is_cpu() && !has_bf16_units(read_cpu_info())) {
-    log("warning: precision bf16 on a processor without AVX512_BF16 or AMX units (" + describe(read_cpu_info()) +
+  if (const CpuInfo cpu = read_cpu_info(); config.precision == "bf16" && device.is_cpu() && !has_bf16_units(cpu)) {
+    log("warning: precision bf16 on a processor without AVX512_BF16 or AMX units (" + describe(cpu) +
         "): bf16 is emulated there, about 2x slower than fp32; \"precision\": \"fp32\" in a --config trains faster");
   }
   if (device.is_cuda() && !torch::cuda::is_available()) throw Error("train: --device cuda but no CUDA device here");
@@ -68,10 +64,7 @@ nlohmann::json train(const TrainRequest& request) {
   ActionLimits limits;
   read_demo(request.data, 0, &limits);
   const std::string task = header.env_args.at("env_name").get<std::string>();
-  const nlohmann::json& kwargs = header.env_args.at("env_kwargs");
-  const SimulationConfig sim_config = kwargs.contains("simulation")
-                                          ? simulation_config_from_json(kwargs.at("simulation"), request.data)
-                                          : SimulationConfig{};
+  const SimulationConfig sim_config = simulation_config_of_env_args(header.env_args, request.data);
   std::set<std::uint64_t> demo_seeds;
   for (const Episode& e : demos) demo_seeds.insert(e.seed);
 
@@ -181,9 +174,7 @@ nlohmann::json train(const TrainRequest& request) {
       throw Error("interrupted at step " + std::to_string(meta.step) + ": " + last_path +
                   " saved; run the same command again to resume");
     }
-    if (config.lr_step_every > 0) {
-      set_lr(optimizer, config.lr * std::pow(config.lr_gamma, meta.step / config.lr_step_every));
-    }
+    if (config.lr_step_every > 0 || config.lr_warmup > 0) nn::set_lr(optimizer, learning_rate_at(config, meta.step));
     buffer.fill_batch(&batch, config.batch_size, batch_rng);
     const torch::Tensor images = to_tensor(batch.images, {batch.size, 2, batch.height, batch.width}, device);
     const torch::Tensor actions = to_tensor(batch.actions, {batch.size, 5}, device);
