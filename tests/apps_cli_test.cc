@@ -10,6 +10,7 @@
 
 #include "collect_command.h"
 #include "inspect_command.h"
+#include "seil/core/cpu_info.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
 
@@ -219,6 +220,10 @@ TEST(Bench, QuickWritesEveryFigure) {
   EXPECT_NE(s["cpu"].get<std::string>().find("logical CPUs"), std::string::npos) << s["cpu"];
   EXPECT_TRUE(s["cpu_extensions"].is_array());
   EXPECT_NE(read_bytes(out + "/comparison.md").find("cpu: "), std::string::npos);
+  // Whether bf16 ran on its units or was emulated, said where the figures are read.
+  const bool units = has_bf16_units(read_cpu_info());
+  EXPECT_EQ(s["bf16_units"].get<bool>(), units);
+  EXPECT_EQ(read_bytes(out + "/comparison.md").find("oneDNN emulates bf16") != std::string::npos, !units);
   EXPECT_EQ(read_json(out + "/config.json")["command"], "bench");
   std::ifstream md(out + "/comparison.md");
   const std::string table((std::istreambuf_iterator<char>(md)), {});

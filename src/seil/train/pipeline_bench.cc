@@ -266,6 +266,7 @@ nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
   const CpuInfo cpu = read_cpu_info();
   out["cpu"] = describe(cpu);
   out["cpu_extensions"] = cpu.extensions;
+  out["bf16_units"] = has_bf16_units(cpu);  // without them oneDNN emulates bf16 (docs/performance.md)
   return out;
 }
 
