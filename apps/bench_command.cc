@@ -51,9 +51,10 @@ std::string comparison_markdown(const nlohmann::json& s) {
      << s["precision"].get<std::string>() << ", libtorch " << s["libtorch"].get<std::string>()
      << (s["quick"].get<bool>() ? " (--quick: reduced sizes, not comparable)" : "") << "\n"
      << "\ncpu: " << s["cpu"].get<std::string>() << "\n";
-  if (s["precision"] == "bf16" && s["device"] == "cpu" && !s["bf16_units"].get<bool>()) {
-    md << "\nThis processor has no AVX512_BF16 or AMX units: oneDNN emulates bf16, so the bf16 figures are slower "
-          "than fp32 here (summary.json: train_step_ms_fp32, inference_ms_fp32).\n";
+  // The cpu protocol's figures are bf16 whatever --precision says.
+  if (s["device"] == "cpu" && !s["bf16_units"].get<bool>()) {
+    md << "\nThis processor has no AVX512_BF16 or AMX units: oneDNN emulates bf16, and the bf16 figures are "
+          "mostly slower than fp32 here (compare train_step_ms_fp32 and inference_ms_fp32 in summary.json).\n";
   }
   return md.str();
 }

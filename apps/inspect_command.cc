@@ -12,6 +12,7 @@
 #include "seil/data/training_buffer.h"
 #include "seil/imageio/observation_picture.h"
 #include "seil/imageio/png_writer.h"
+#include "seil/sim/config_json.h"
 
 namespace seil::app {
 
@@ -85,7 +86,9 @@ nlohmann::json inspect_step(const InspectStepOptions& o) {
                                       {"ts", {{"n", config.ts.breadth_n}, {"m", config.ts.depth_m},
                                               {"sigma", config.ts.sigma}}},
                                       {"angles_per_sample", config.rotation.angles_per_sample}});
-  const TrainingBuffer buffer({episode}, config, limits);
+  // The workspace the file was recorded in, as the trainer builds its buffer (TS stays inside it).
+  const TrainingBuffer buffer({episode}, config, limits,
+                              simulation_config_of_env_args(read_demo_header(o.data).env_args, o.data).workspace);
 
   const int scale = 3;
   const float max_depth = static_cast<float>(episode.observations[o.step].robot.pose.z + 0.02);

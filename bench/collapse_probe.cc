@@ -7,6 +7,8 @@
 // loss is above half its first although its best was below: it had fitted, then lost it.
 // Also counted at the end: outputs on the wrong side of a +-1 label in the flat part
 // (|action| > 0.99 with the opposite sign), which no MSE gradient through tanh brings back.
+// The learning rate follows the trainer's schedule (learning_rate_at: --warmup, and StepLR
+// for a method that has one, such as implicit_bc).
 //
 // Run: ./build/bench/seil_collapse_probe --data DEMOS.h5 [--seeds 8] [--batch 8] [--steps 400]
 //      [--method seil] [--precision fp32] [--threads 2] [--lr 0.001] [--warmup 0]
@@ -105,7 +107,9 @@ int run(const Options& o) {
     const int64_t s = c.policy.input_size;
     const torch::Tensor x = torch::from_blob(batch.images.data(), {o.batch, 2, s, s}).clone();
     std::printf("seed  live fields per stage (of");
-    for (const auto& st : nn::equivariant_layout({c.policy.input_size, 2, c.policy.n_hidden, c.policy.dihedral, c.policy.first_pool}))
+    const nn::EquivariantPolicyOptions layout{static_cast<int>(s), 2, c.policy.n_hidden, c.policy.dihedral,
+                                              c.policy.first_pool};
+    for (const auto& st : nn::equivariant_layout(layout))
       std::printf(" %lld", static_cast<long long>(st.out_fields));
     std::printf(")\n");
     int dead = 0;
@@ -172,7 +176,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (o.data.empty() || o.seeds < 1 || o.batch < 1 || o.steps < 1) {
+  if (o.data.empty() || o.seeds < 1 || o.batch < 1 || o.steps < 1 || o.warmup < 0) {
     std::fprintf(stderr, "usage: seil_collapse_probe --data DEMOS.h5 [--seeds N] [--batch N] [--steps N] "
                          "[--method seil|equi_bc|cnn_bc|cnn_bc_ts] [--precision fp32|bf16] [--threads N] [--lr X] "
                          "[--warmup N] [--init-only]\n");

@@ -21,9 +21,9 @@
 // outputs saturated, and a fixed-batch fit then stalled (measured: 16/16 seeds fit with this init).
 #include <torch/torch.h>
 
-#include <functional>
-
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "seil/nn/d4_layers.h"

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "seil/core/error.h"
 #include "seil/nn/policy.h"

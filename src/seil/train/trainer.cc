@@ -44,8 +44,9 @@ nlohmann::json train(const TrainRequest& request) {
   auto log = [&request](const std::string& line) {
     if (request.log) request.log(line);
   };
-  if (config.steps <= 0 || config.batch_size <= 0 || config.eval_every <= 0 || config.eval_episodes < 0) {
-    throw Error("train: steps, batch_size and eval_every must be positive, eval_episodes non-negative");
+  if (config.steps <= 0 || config.batch_size <= 0 || config.eval_every <= 0 || config.eval_episodes < 0 ||
+      config.lr_warmup < 0) {
+    throw Error("train: steps, batch_size and eval_every must be positive, eval_episodes and lr_warmup non-negative");
   }
   nn::check_precision(config.precision);
   torch::set_num_threads(config.threads);
