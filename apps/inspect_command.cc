@@ -88,7 +88,7 @@ nlohmann::json inspect_step(const InspectStepOptions& o) {
                                       {"angles_per_sample", config.rotation.angles_per_sample}});
   // The workspace the file was recorded in, as the trainer builds its buffer (TS stays inside it).
   const TrainingBuffer buffer({episode}, config, limits,
-                              simulation_config_of_env_args(read_demo_header(o.data).env_args, o.data).workspace);
+                              simulation_config_of_env_args(header.env_args, o.data).workspace);
 
   const int scale = 3;
   const float max_depth = static_cast<float>(episode.observations[o.step].robot.pose.z + 0.02);

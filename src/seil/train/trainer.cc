@@ -52,7 +52,8 @@ nlohmann::json train(const TrainRequest& request) {
   torch::set_num_threads(config.threads);
   nn::set_flush_denormal_on_all_threads(true);
   const torch::Device device(config.device);
-  if (const CpuInfo cpu = read_cpu_info(); config.precision == "bf16" && device.is_cpu() && !has_bf16_units(cpu)) {
+  const CpuInfo cpu = read_cpu_info();  // for the warning and the summary
+  if (config.precision == "bf16" && device.is_cpu() && !has_bf16_units(cpu)) {
     log("warning: precision bf16 on a processor without AVX512_BF16 or AMX units (" + describe(cpu) +
         "): bf16 is emulated there, about 2x slower than fp32; \"precision\": \"fp32\" in a --config trains faster");
   }
@@ -175,7 +176,7 @@ nlohmann::json train(const TrainRequest& request) {
       throw Error("interrupted at step " + std::to_string(meta.step) + ": " + last_path +
                   " saved; run the same command again to resume");
     }
-    if (config.lr_step_every > 0 || config.lr_warmup > 0) nn::set_lr(optimizer, learning_rate_at(config, meta.step));
+    nn::set_lr(optimizer, learning_rate_at(config, meta.step));  // config.lr itself without a schedule
     buffer.fill_batch(&batch, config.batch_size, batch_rng);
     const torch::Tensor images = to_tensor(batch.images, {batch.size, 2, batch.height, batch.width}, device);
     const torch::Tensor actions = to_tensor(batch.actions, {batch.size, 5}, device);
@@ -223,7 +224,7 @@ nlohmann::json train(const TrainRequest& request) {
       {"train_seconds", train_seconds},
       {"eval_seconds", eval_seconds},
       {"peak_rss_mb", peak_resident_mb()},
-      {"cpu", describe(read_cpu_info())},  // timings compare only on the same processor  // of this process (a resumed run: of its last process)
+      {"cpu", describe(cpu)},  // this process's (a resumed run: its last one): timings compare only on one processor
       {"buffer", {{"samples", buffer.size()},
                   {"expert", c.expert},
                   {"simulated", c.simulated},
