@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <thread>
 
 #include "seil/core/error.h"
@@ -67,6 +68,9 @@ TEST(EpisodeWorkers, TheFirstErrorStopsTheWorkAndReachesTheCaller) {
     for_each_episode(pool.envs(), 1000, [&](Environment&, int i) {
       ++started;
       if (i == 3) throw Error("episode 3 failed");
+      // Episodes take milliseconds; empty ones let the other worker run all 1000 while the
+      // process's first throw unwinds (seen on a fast processor: started == 1000).
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     });
     FAIL() << "no error";
   } catch (const Error& e) {

@@ -159,7 +159,11 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
   // A finished run's own config.json is compared with the grid's settings for it.
   write_json(base + "seil/demos1/seed0/config.json", {{"train", {{"lr", 0.01}}}});
   EXPECT_EQ(read_results(g, out)[0].mismatch, "/lr");
+  // Written before the head output was a setting: a tanh run, which the cpu protocol no longer is.
   write_json(base + "seil/demos1/seed0/config.json", {{"train", {{"threads", 1}, {"steps", 200}}}});
+  EXPECT_EQ(read_results(g, out)[0].mismatch, "/policy/output");
+  write_json(base + "seil/demos1/seed0/config.json",
+             {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"output", "linear"}}}}}});
 
   const std::vector<RunResult> results = read_results(g, out);
   ASSERT_EQ(results.size(), 8u);

@@ -113,6 +113,13 @@ TEST(TrainConfig, JsonRoundTripAndBadFields) {
   }
 }
 
+TEST(TrainConfig, TheCpuProtocolRegressesTheRawOutputAndThePaperProtocolKeepsTheReferenceTanh) {
+  for (const std::string method : {"seil", "equi_bc", "cnn_bc", "cnn_bc_ts"}) {
+    EXPECT_EQ(make_train_config(method, "cpu").policy.output, "linear") << method;
+    EXPECT_EQ(make_train_config(method, "paper").policy.output, "tanh") << method;
+  }
+}
+
 TEST(TrainConfig, ASavedConfigWithoutTheOutputFieldWasATanhRun) {
   TrainConfig linear = make_train_config("seil", "cpu");
   linear.policy.output = "linear";

@@ -118,6 +118,9 @@ void apply_protocol(const std::string& protocol, TrainConfig* c) {
     c->eval_every = 500;
     c->eval_episodes = 20;
     c->precision = "bf16";
+    // Not the reference's tanh: on the +-1 labels tanh saturates and some runs never recover
+    // (the head-output grid and the collapse probe, docs/results.md).
+    c->policy.output = "linear";
     c->policy.input_size = 64;
     c->policy.n_hidden = 16;
     c->policy.first_pool = false;
