@@ -14,14 +14,19 @@ TrainConfig train_config_of(const TrainOptions& o) {
   TrainConfig config = make_train_config(o.method, o.protocol);
   if (!o.config_file.empty()) {
     nlohmann::json j = read_json_file(o.config_file, "the --config file");
-    if (j.contains("train")) j = j["train"];  // a run's own config.json works as it is
+    // A run's own config.json works as it is, and means what that run did: fields it predates
+    // take the values the program had then, not today's defaults.
+    const bool saved_run = j.is_object() && j.contains("train");
+    if (saved_run) j = j["train"];
     // The file's method and protocol, if it names them, choose the defaults it then overrides
     // (so that an ablation file can switch a method's own settings off).
     const std::string method = j.is_object() && j.contains("method") && j["method"].is_string()
                                    ? j["method"].get<std::string>() : o.method;
     const std::string protocol = j.is_object() && j.contains("protocol") && j["protocol"].is_string()
                                      ? j["protocol"].get<std::string>() : o.protocol;
-    config = train_config_from_json(j, make_train_config(method, protocol), o.config_file);
+    const TrainConfig base = make_train_config(method, protocol);
+    config = saved_run ? saved_train_config_from_json(j, base, o.config_file)
+                       : train_config_from_json(j, base, o.config_file);
   }
   if (o.steps > 0) config.steps = o.steps;
   if (o.seed >= 0) config.seed = static_cast<std::uint64_t>(o.seed);

@@ -13,6 +13,7 @@
 #include "seil/core/cpu_info.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "train_command.h"
 
 namespace seil::app {
 namespace {
@@ -118,6 +119,22 @@ TEST(Collect, AFailedCollectKeepsTheEarlierFile) {
   EXPECT_THROW(run_collect(o), Error);
   EXPECT_EQ(read_bytes(out + "/demos.h5"), before);
   EXPECT_FALSE(fs::exists(out + "/demos.h5.partial"));
+}
+
+TEST(Train, ARunsOwnConfigFileTrainsWhatThatRunTrained) {
+  const std::string dir = tmp_dir("train_config");
+  TrainConfig old = make_train_config("seil", "cpu");
+  old.steps = 123;
+  nlohmann::json train = to_json(old);
+  train["policy"].erase("output");  // a run saved before the head output was a setting: tanh
+  std::ofstream(dir + "/config.json") << nlohmann::json{{"train", train}}.dump();
+  std::ofstream(dir + "/override.json") << train.dump();  // the bare object: an override
+  TrainOptions o;
+  o.config_file = dir + "/config.json";
+  EXPECT_EQ(train_config_of(o).policy.output, "tanh");
+  EXPECT_EQ(train_config_of(o).steps, 123);
+  o.config_file = dir + "/override.json";
+  EXPECT_EQ(train_config_of(o).policy.output, "linear");  // today's cpu protocol fills the rest
 }
 
 TEST(Cli, UnknownTaskIsOneLineAndNonZeroExit) {

@@ -114,15 +114,16 @@ TEST(TrainConfig, JsonRoundTripAndBadFields) {
 }
 
 TEST(TrainConfig, TheCpuProtocolRegressesTheRawOutputAndThePaperProtocolKeepsTheReferenceTanh) {
-  for (const std::string method : {"seil", "equi_bc", "cnn_bc", "cnn_bc_ts"}) {
+  for (const std::string& method : method_names()) {
+    if (method == "implicit_bc") continue;  // an energy model: no head output to choose
     EXPECT_EQ(make_train_config(method, "cpu").policy.output, "linear") << method;
     EXPECT_EQ(make_train_config(method, "paper").policy.output, "tanh") << method;
   }
 }
 
 TEST(TrainConfig, ASavedConfigWithoutTheOutputFieldWasATanhRun) {
-  TrainConfig linear = make_train_config("seil", "cpu");
-  linear.policy.output = "linear";
+  const TrainConfig linear = make_train_config("seil", "cpu");
+  ASSERT_EQ(linear.policy.output, "linear");
   nlohmann::json old = to_json(linear);
   old["policy"].erase("output");  // as every config.json written before the field existed
   EXPECT_EQ(saved_train_config_from_json(old, linear, "config.json").policy.output, "tanh");

@@ -55,7 +55,9 @@ class EquivariantPolicyImpl : public torch::nn::Module {
  public:
   explicit EquivariantPolicyImpl(const EquivariantPolicyOptions& options = {});
 
-  // x: B x in_channels x input_size x input_size -> B x 5 = tanh([p_open, dx, dy, dz, dyaw]).
+  // x: B x in_channels x input_size x input_size -> B x 5 = tanh([p_open, dx, dy, dz, dyaw]):
+  // the reference's head, for the layer tests and kernels; policies act through head_output
+  // and PolicyConfig::output (nn/policy.h).
   torch::Tensor forward(const torch::Tensor& x);
   // The same before the tanh.
   torch::Tensor head_output(const torch::Tensor& x);
