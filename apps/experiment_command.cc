@@ -223,6 +223,9 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
       if (o.limit > 0 && started >= o.limit) break;
       const std::string dir = o.out + "/" + run.dir;
       prepare_out_dir(dir);
+      // A run without a checkpoint starts from step 0 (a fresh clone has none: they are not
+      // committed), so an earlier attempt's log lines would describe a run that no longer exists.
+      if (!std::filesystem::exists(dir + "/last.ckpt")) std::filesystem::remove(dir + "/train.log");
       TrainConfig config = run.config;
       config.threads = threads;
       write_json(dir + "/run_config.json", to_json(config));

@@ -148,6 +148,22 @@ TEST(Experiment, AnInterruptedRunResumesFromItsCheckpoint) {
   EXPECT_EQ(s["steps"], 400);
 }
 
+TEST(Experiment, ARunWithoutACheckpointStartsAfreshLogAndAll) {
+  // As on a fresh clone of a grid whose checkpoints were not committed: an earlier attempt
+  // left its log, and the run now starts from step 0.
+  const std::string dir = tmp_dir("afresh");
+  const std::string grid = write_grid(dir, 4, 2, 1);
+  const std::string out = dir + "/exp";
+  const std::string run = out + "/runs/block_in_bowl/cnn_bc/demos1/seed0";
+  fs::create_directories(run);
+  std::ofstream(run + "/train.log") << "an earlier attempt's line\n";
+  ASSERT_EQ(run_experiment(grid, out), 0) << read_text(out + ".log");
+  const std::string log = read_text(run + "/train.log");
+  EXPECT_EQ(log.find("an earlier attempt's line"), std::string::npos) << log;
+  EXPECT_NE(log.find("buffer: "), std::string::npos) << log;
+  EXPECT_TRUE(fs::exists(run + "/summary.json"));
+}
+
 TEST(Experiment, AnotherFoldersFinishedRunIsCopiedNotTrainedAgain) {
   const std::string dir = tmp_dir("reuse");
   const std::string first = dir + "/first";
