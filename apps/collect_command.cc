@@ -42,8 +42,9 @@ nlohmann::json run_collect(const CollectOptions& options) {
 
   SimulationConfig sim_config;
   sim_config.rig = CameraRigConfig::reference(options.camera_resolution);
+  // config.json is written with the file it describes: a failed collection into a folder
+  // that holds an earlier one must leave that one's description standing.
   const nlohmann::json config = options_json(options, sim_config, max_attempts);
-  write_json(options.out + "/config.json", config);
 
   Environment env(std::move(task), sim_config);
   nlohmann::json env_kwargs = {{"task", options.task},
@@ -93,9 +94,11 @@ nlohmann::json run_collect(const CollectOptions& options) {
   if (successes < options.episodes) {
     throw Error("collect " + options.task + ": only " + std::to_string(successes) + " of " +
                 std::to_string(options.episodes) + " expert episodes succeeded in " + std::to_string(attempts) +
-                " attempts; no demos.h5 written");
+                " attempts; " +
+                (std::filesystem::exists(path) ? path + " (an earlier collection) is left unchanged" : "no demos.h5 written"));
   }
   writer.finish();
+  write_json(options.out + "/config.json", config);
 
   const nlohmann::json summary = {
       {"task", options.task},
@@ -121,7 +124,9 @@ void add_collect_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("collect", "collect expert demonstrations into OUT/demos.h5");
   cmd->add_option("--task", options->task, "task name")->capture_default_str();
   cmd->add_option("--episodes", options->episodes, "successful demonstrations to keep")->capture_default_str();
-  cmd->add_option("--seed", options->seed, "seed of the initial states")->capture_default_str();
+  cmd->add_option("--seed", options->seed, "seed of the initial states")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--out", options->out, "output folder")->required();
   cmd->add_flag("--video", options->video, "write an animated GIF per episode under OUT/videos");
   cmd->add_option("--camera-resolution", options->camera_resolution, "pixels per side of each depth camera")

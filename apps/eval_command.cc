@@ -10,6 +10,7 @@
 #include "episode_video.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "seil/nn/precision.h"
 #include "seil/sim/config_json.h"
 #include "seil/tasks/episode_workers.h"
 #include "seil/tasks/registry.h"
@@ -36,7 +37,7 @@ nlohmann::json run_eval(const EvalCommandOptions& o) {
   options.seed = o.seed;
   if (!random) {
     torch::set_num_threads(2);
-    checkpoint = load_checkpoint(o.checkpoint, torch::Device(o.device));
+    checkpoint = load_checkpoint(o.checkpoint, nn::usable_device(o.device, "eval --device"));
     task = checkpoint->meta.task;
     if (!checkpoint->meta.simulation.empty()) {
       sim_config = simulation_config_from_json(checkpoint->meta.simulation, o.checkpoint);
@@ -44,6 +45,9 @@ nlohmann::json run_eval(const EvalCommandOptions& o) {
     // Never evaluate on a demonstrated initial state (when the demonstrations are at hand).
     if (!checkpoint->meta.data.empty() && std::filesystem::exists(checkpoint->meta.data)) {
       for (const Episode& e : read_demos(checkpoint->meta.data)) options.excluded_seeds.insert(e.seed);
+    } else {
+      spdlog::warn("eval: the demonstrations of {} ({}) are not at hand: their initial states cannot be skipped",
+                   o.checkpoint, checkpoint->meta.data.empty() ? "not recorded" : checkpoint->meta.data);
     }
   }
   Environment env(make_task(task), sim_config);
@@ -109,7 +113,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--policy", o->policy, "'random': uniformly random actions (a floor)");
   cmd->add_option("--task", o->task, "task, with --policy random");
   cmd->add_option("--episodes", o->episodes, "episodes")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "seed of the initial states")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed of the initial states")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_flag("--video", o->video, "write an animated GIF per episode under OUT/videos");
   cmd->add_option("--device", o->device, "cpu or cuda")->capture_default_str();

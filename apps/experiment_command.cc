@@ -164,7 +164,28 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
                         ? std::max(1, CPU_COUNT(&allowed))
                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int threads = grid.threads_per_run > 0 ? grid.threads_per_run : std::max(1, cores / parallel);
+  // A run folder made with other settings than the grid now gives it is an error before
+  // anything is written: aggregating it under this grid's name would misreport it.
+  {
+    const std::vector<RunResult> found = read_results(grid, o.out);
+    for (std::size_t i = 0; i < grid.runs.size(); ++i) {
+      if (!found[i].mismatch.empty()) {
+        throw Error(o.out + "/" + grid.runs[i].dir + " was run with other settings than the grid now gives it (field '" +
+                    found[i].mismatch.substr(1) + "'): remove that folder or use another --out");
+      }
+    }
+  }
   write_text_file(o.out + "/grid.json", read_text(o.grid));  // the grid beside its results
+  std::vector<std::string> reuse_dirs;
+  for (const ReuseSource& s : sources) reuse_dirs.push_back(s.dir);
+  write_json(o.out + "/config.json", {{"command", "experiment"},
+                                      {"grid", o.grid},
+                                      {"out", o.out},
+                                      {"parallel", parallel},
+                                      {"threads_per_run", threads},
+                                      {"limit", o.limit},
+                                      {"reuse", reuse_dirs},
+                                      {"aggregate_only", o.aggregate_only}});
 
   std::vector<std::string> failed;
   bool interrupted = false;
@@ -187,12 +208,6 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
     interrupted = c.interrupted;
 
     const std::vector<RunResult> before = read_results(grid, o.out);
-    for (std::size_t i = 0; i < grid.runs.size(); ++i) {
-      if (!before[i].mismatch.empty()) {
-        throw Error(o.out + "/" + grid.runs[i].dir + " was run with other settings than the grid now gives it (field '" +
-                    before[i].mismatch.substr(1) + "'): remove that folder or use another --out");
-      }
-    }
     std::deque<Job> train;
     int done = 0, reused = 0;
     std::map<std::string, std::vector<std::uint64_t>> seeds_by_file;
@@ -281,7 +296,7 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
 void add_experiment_command(CLI::App& app) {
   auto o = std::make_shared<ExperimentOptions>();
   CLI::App* cmd = app.add_subcommand("experiment", "a grid of training runs, resumable; table, CSV and plots");
-  cmd->add_option("--grid", o->grid, "grid file (JSON; README: Experiment grids)")->required();
+  cmd->add_option("--grid", o->grid, "grid file (JSON; README: Grid files)")->required();
   cmd->add_option("--out", o->out, "experiment folder")->required();
   cmd->add_option("--parallel", o->parallel, "runs at once (default: the grid's, else 1)");
   cmd->add_option("--limit", o->limit, "start at most N runs now (the rest stay pending)");

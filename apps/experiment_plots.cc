@@ -11,6 +11,10 @@ namespace seil::app {
 std::vector<std::string> write_experiment_plots(const Grid& grid, const std::vector<CellSummary>& cells,
                                                 const std::vector<Curve>& curves, const std::string& dir) {
   std::filesystem::create_directories(dir);
+  // The folder holds this grid's plots only: one left by an earlier, other grid would pass for its.
+  for (const auto& f : std::filesystem::directory_iterator(dir)) {
+    if (f.path().extension() == ".png") std::filesystem::remove(f.path());
+  }
   std::vector<std::string> written;
   for (const std::string& task : grid.tasks) {
     LinePlot by_demos;

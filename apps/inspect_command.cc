@@ -30,12 +30,16 @@ std::string describe_demo_file(const std::string& path) {
   add();
   const nlohmann::json& kwargs = header.env_args["env_kwargs"];
   if (kwargs.contains("simulation")) {
-    for (const auto& c : kwargs["simulation"]["cameras"]) {
-      std::snprintf(line, sizeof(line), "camera %s: %d x %d px, fovy %.2f deg, at (%.3f, %.3f, %.3f)\n",
-                    c["name"].get<std::string>().c_str(), c["resolution"].get<int>(), c["resolution"].get<int>(),
-                    c["fovy_deg"].get<double>(), c["eye_W"][0].get<double>(), c["eye_W"][1].get<double>(),
-                    c["eye_W"][2].get<double>());
-      add();
+    try {
+      for (const auto& c : kwargs.at("simulation").at("cameras")) {
+        std::snprintf(line, sizeof(line), "camera %s: %d x %d px, fovy %.2f deg, at (%.3f, %.3f, %.3f)\n",
+                      c.at("name").get<std::string>().c_str(), c.at("resolution").get<int>(),
+                      c.at("resolution").get<int>(), c.at("fovy_deg").get<double>(), c.at("eye_W").at(0).get<double>(),
+                      c.at("eye_W").at(1).get<double>(), c.at("eye_W").at(2).get<double>());
+        add();
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(path + ": field 'env_args/env_kwargs/simulation/cameras' is damaged (" + e.what() + ")");
     }
   }
   for (int i = 0; i < header.num_demos; ++i) {
@@ -159,7 +163,9 @@ void add_inspect_command(CLI::App& app) {
   cmd->add_option("--episode", step->episode, "demonstration index")->capture_default_str();
   cmd->add_option("--step", step->step, "step index within the demonstration")->capture_default_str();
   cmd->add_option("--out", step->out, "folder for the pictures");
-  cmd->add_option("--seed", step->seed, "seed of Transition Simulation and the angles")->capture_default_str();
+  cmd->add_option("--seed", step->seed, "seed of Transition Simulation and the angles")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--rotations", step->rotations, "rotated copies to draw")->capture_default_str();
   cmd->callback([file, step] {
     if (!step->out.empty()) {

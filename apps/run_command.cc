@@ -7,12 +7,36 @@
 
 #include "collect_command.h"
 #include "command_common.h"
+#include "seil/core/error.h"
+#include "seil/data/demo_file.h"
+#include "seil/tasks/registry.h"
 #include "eval_command.h"
 #include "train_command.h"
 
 namespace seil::app {
 
 nlohmann::json run_main_job(const RunOptions& o) {
+  TrainOptions train;
+  train.method = o.method;
+  train.protocol = o.protocol;
+  train.out = o.out + "/train";
+  train.seed = static_cast<long long>(o.seed);
+  train.steps = o.steps;
+  train_config_of(train);  // a bad method or protocol fails now, not after the collection
+  make_task(o.task);
+  const std::string demos = o.out + "/collect/demos.h5";
+  if (std::filesystem::exists(demos)) {
+    // A resumed run keeps its demonstrations, which must be the ones this run asks for.
+    const DemoFileHeader header = read_demo_header(demos);
+    const nlohmann::json& kwargs = header.env_args.at("env_kwargs");
+    const std::string task = header.env_args.value("env_name", std::string("?"));
+    const std::uint64_t seed = kwargs.value("seed", std::uint64_t{0});
+    if (task != o.task || header.num_demos != o.demos || seed != o.seed) {
+      throw Error(demos + " holds " + std::to_string(header.num_demos) + " demonstrations of " + task + " from seed " +
+                  std::to_string(seed) + ", not the " + std::to_string(o.demos) + " of " + o.task + " from seed " +
+                  std::to_string(o.seed) + " this run asks for: use another --out");
+    }
+  }
   prepare_out_dir(o.out);
   write_json(o.out + "/config.json", {{"command", "run"},
                                       {"task", o.task},
@@ -26,9 +50,8 @@ nlohmann::json run_main_job(const RunOptions& o) {
   Stopwatch clock;
   nlohmann::json summary = {{"task", o.task}, {"method", o.method}, {"protocol", o.protocol}};
 
-  const std::string demos = o.out + "/collect/demos.h5";
   if (std::filesystem::exists(demos)) {
-    spdlog::info("run: reusing {}", demos);  // a resumed run keeps its demonstrations
+    spdlog::info("run: reusing {}", demos);
   } else {
     CollectOptions collect;
     collect.task = o.task;
@@ -38,13 +61,7 @@ nlohmann::json run_main_job(const RunOptions& o) {
     summary["collect"] = run_collect(collect);
   }
 
-  TrainOptions train;
   train.data = demos;
-  train.method = o.method;
-  train.protocol = o.protocol;
-  train.out = o.out + "/train";
-  train.seed = static_cast<long long>(o.seed);
-  train.steps = o.steps;
   summary["train"] = run_train(train);
 
   EvalCommandOptions eval;
@@ -68,10 +85,12 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--task", o->task, "task")->capture_default_str();
   cmd->add_option("--method", o->method, "method to train")->capture_default_str();
   cmd->add_option("--protocol", o->protocol, "cpu or paper")->capture_default_str();
-  cmd->add_option("--demos", o->demos, "expert demonstrations")->capture_default_str();
-  cmd->add_option("--eval-episodes", o->eval_episodes, "final evaluation episodes")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "seed")->capture_default_str();
-  cmd->add_option("--steps", o->steps, "gradient steps (default: the protocol's)");
+  cmd->add_option("--demos", o->demos, "expert demonstrations")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--eval-episodes", o->eval_episodes, "final evaluation episodes")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", o->seed, "seed")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--steps", o->steps, "gradient steps (default: the protocol's)")->check(CLI::PositiveNumber);
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->callback([o] { run_main_job(*o); });
 }

@@ -3,9 +3,11 @@
 #include <spdlog/spdlog.h>
 
 #include <memory>
+#include <set>
 
 #include "command_common.h"
 #include "seil/core/error.h"
+#include "seil/data/demo_file.h"
 #include "seil/train/trainer.h"
 
 namespace seil::app {
@@ -17,14 +19,30 @@ TrainConfig train_config_of(const TrainOptions& o) {
     // A run's own config.json works as it is, and means what that run did: fields it predates
     // take the values the program had then, not today's defaults.
     const bool saved_run = j.is_object() && j.contains("train");
-    if (saved_run) j = j["train"];
+    if (saved_run) {
+      static const std::set<std::string> kRunKeys = {"command", "data", "out", "max_demos", "task", "train",
+                                                     "simulation"};
+      for (auto it = j.begin(); it != j.end(); ++it) {
+        if (!kRunKeys.count(it.key())) {
+          throw Error(o.config_file + ": field '" + it.key() +
+                      "' is not a key of a run's config.json (training settings go inside 'train')");
+        }
+      }
+      j = j["train"];
+    }
     // The file's method and protocol, if it names them, choose the defaults it then overrides
     // (so that an ablation file can switch a method's own settings off).
     const std::string method = j.is_object() && j.contains("method") && j["method"].is_string()
                                    ? j["method"].get<std::string>() : o.method;
     const std::string protocol = j.is_object() && j.contains("protocol") && j["protocol"].is_string()
                                      ? j["protocol"].get<std::string>() : o.protocol;
-    const TrainConfig base = make_train_config(method, protocol);
+    TrainConfig base;
+    try {
+      base = make_train_config(method, protocol);
+    } catch (const Error& e) {
+      throw Error(o.config_file + ": field '" + std::string(method != o.method ? "method" : "protocol") + "': " +
+                  e.what());
+    }
     config = saved_run ? saved_train_config_from_json(j, base, o.config_file)
                        : train_config_from_json(j, base, o.config_file);
   }
@@ -33,7 +51,8 @@ TrainConfig train_config_of(const TrainOptions& o) {
   if (o.eval_episodes >= 0) config.eval_episodes = o.eval_episodes;
   if (o.eval_every > 0) config.eval_every = o.eval_every;
   if (o.no_rotation_aug) config.buffer.rotation.enabled = false;
-  config.device = o.device;
+  if (!o.device.empty()) config.device = o.device;
+  check_train_config(config, o.config_file.empty() ? "seil train" : o.config_file + " with the flags");
   return config;
 }
 
@@ -46,6 +65,7 @@ nlohmann::json run_train(const TrainOptions& o) {
   request.max_demos = o.demos;
   request.should_stop = interrupt_requested;
   request.log = [&o](const std::string& line) { spdlog::info("train {}: {}", o.method, line); };
+  read_demo_header(o.data);  // a missing or damaged file fails before OUT is made
   prepare_out_dir(o.out);
   const nlohmann::json summary = train(request);
   spdlog::info("train {}: best success rate {:.2f} at step {}, last {}, {:.0f} s training + {:.0f} s evaluation",
@@ -63,13 +83,14 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--protocol", o->protocol, "cpu or paper")->capture_default_str();
   cmd->add_option("--config", o->config_file, "JSON file overriding any training setting");
   cmd->add_option("--out", o->out, "output folder (resumes from OUT/last.ckpt if present)")->required();
-  cmd->add_option("--steps", o->steps, "gradient steps (default: the protocol's)");
-  cmd->add_option("--seed", o->seed, "seed of the network, the buffer and the batches");
-  cmd->add_option("--demos", o->demos, "use only the first N demonstrations");
-  cmd->add_option("--eval-episodes", o->eval_episodes, "episodes per evaluation");
-  cmd->add_option("--eval-every", o->eval_every, "steps between evaluations");
+  cmd->add_option("--steps", o->steps, "gradient steps (default: the protocol's)")->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", o->seed, "seed of the network, the buffer and the batches")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--demos", o->demos, "use only the first N demonstrations")->check(CLI::PositiveNumber);
+  cmd->add_option("--eval-episodes", o->eval_episodes, "episodes per evaluation")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--eval-every", o->eval_every, "steps between evaluations")->check(CLI::PositiveNumber);
   cmd->add_flag("--no-rotation-aug", o->no_rotation_aug, "turn the SO(2) rotation augmentation off");
-  cmd->add_option("--device", o->device, "cpu or cuda")->capture_default_str();
+  cmd->add_option("--device", o->device, "cpu or cuda (default: the --config file's, else cpu)");
   cmd->callback([o] { run_train(*o); });
 }
 

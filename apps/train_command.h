@@ -20,7 +20,7 @@ struct TrainOptions {
   int eval_episodes = -1;
   int eval_every = 0;
   bool no_rotation_aug = false;
-  std::string device = "cpu";
+  std::string device;       // empty: the config's (cpu unless a --config file says otherwise)
 };
 
 // The full training config these options describe (method, protocol, file, flags).

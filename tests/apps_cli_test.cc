@@ -116,8 +116,15 @@ TEST(Collect, AFailedCollectKeepsTheEarlierFile) {
   const std::string before = read_bytes(out + "/demos.h5");
   CollectOptions o = small_collect(out, 77);
   o.max_attempts = 1;  // cannot reach 2 successes: the collect fails after writing a partial file
-  EXPECT_THROW(run_collect(o), Error);
+  const std::string config_before = read_bytes(out + "/config.json");
+  try {
+    run_collect(o);
+    ADD_FAILURE() << "the collect should fail";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("(an earlier collection) is left unchanged"), std::string::npos) << e.what();
+  }
   EXPECT_EQ(read_bytes(out + "/demos.h5"), before);
+  EXPECT_EQ(read_bytes(out + "/config.json"), config_before);  // still describes the file beside it
   EXPECT_FALSE(fs::exists(out + "/demos.h5.partial"));
 }
 
@@ -135,6 +142,67 @@ TEST(Train, ARunsOwnConfigFileTrainsWhatThatRunTrained) {
   EXPECT_EQ(train_config_of(o).steps, 123);
   o.config_file = dir + "/override.json";
   EXPECT_EQ(train_config_of(o).policy.output, "linear");  // today's cpu protocol fills the rest
+}
+
+TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile) {
+  const std::string dir = tmp_dir("train_config_checks");
+  std::ofstream(dir + "/device.json") << R"({"device": "cuda:1"})";
+  TrainOptions o;
+  o.config_file = dir + "/device.json";
+  EXPECT_EQ(train_config_of(o).device, "cuda:1");
+  o.device = "cpu";
+  EXPECT_EQ(train_config_of(o).device, "cpu");
+  auto error_of = [](const TrainOptions& options) {
+    try {
+      train_config_of(options);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::ofstream(dir + "/method.json") << R"({"method": "foo"})";
+  o.config_file = dir + "/method.json";
+  EXPECT_EQ(error_of(o).rfind(dir + "/method.json: field 'method': unknown method 'foo'", 0), 0u) << error_of(o);
+  // A run's whole config.json: every key beside 'train' must be one such a file has.
+  std::ofstream(dir + "/run.json") << nlohmann::json{{"train", {{"steps", 5}}}, {"stepz", 5}}.dump();
+  o.config_file = dir + "/run.json";
+  EXPECT_EQ(error_of(o).rfind(dir + "/run.json: field 'stepz' is not a key of a run's config.json", 0), 0u)
+      << error_of(o);
+  std::ofstream(dir + "/threads.json") << R"({"threads": 0})";
+  o.config_file = dir + "/threads.json";
+  EXPECT_EQ(error_of(o), dir + "/threads.json: field 'threads': must be at least 1, got 0");
+}
+
+TEST(Cli, OutOfRangeFlagsAndFilesAreOneLineErrorsThatWriteNothing) {
+  const std::string dir = tmp_dir("ranges");
+  std::string err;
+  EXPECT_NE(run_seil("collect --task block_in_bowl --episodes 1 --seed -1 --out " + dir + "/c", &err), 0);
+  EXPECT_NE(err.find("--seed"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir + "/c"));
+  EXPECT_NE(run_seil("train --data " + dir + "/none.h5 --out " + dir + "/t --steps -5", &err), 0);
+  EXPECT_NE(err.find("--steps"), std::string::npos) << err;
+  EXPECT_EQ(run_seil("eval --checkpoint " + dir + "/x.ckpt --device foo --episodes 1 --out " + dir + "/e", &err), 1);
+  EXPECT_NE(err.find("unknown device 'foo'"), std::string::npos) << err;
+  EXPECT_EQ(err.find("internal error"), std::string::npos) << err;
+  // A missing --data fails before the output folder is made.
+  EXPECT_EQ(run_seil("train --data " + dir + "/none.h5 --out " + dir + "/t", &err), 1);
+  EXPECT_NE(err.find(dir + "/none.h5"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir + "/t"));
+  // More demonstrations than the file holds.
+  run_collect(small_collect(dir + "/two"));
+  EXPECT_EQ(run_seil("train --data " + dir + "/two/demos.h5 --demos 3 --out " + dir + "/t3", &err), 1);
+  EXPECT_NE(err.find("--demos 3 but the file holds 2 demonstrations"), std::string::npos) << err;
+  // `seil run` into a folder whose demonstrations are not the ones it asks for.
+  fs::create_directories(dir + "/run");
+  fs::copy(dir + "/two", dir + "/run/collect", fs::copy_options::recursive);
+  EXPECT_EQ(run_seil("run --task block_in_bowl --out " + dir + "/run", &err), 1);
+  EXPECT_NE(err.find("holds 2 demonstrations of block_stacking from seed 5, not the 10 of block_in_bowl"),
+            std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(dir + "/run/train"));
+  EXPECT_EQ(run_seil("run --method dqn --out " + dir + "/run2", &err), 1);
+  EXPECT_NE(err.find("unknown method 'dqn'"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir + "/run2"));
 }
 
 TEST(Cli, UnknownTaskIsOneLineAndNonZeroExit) {

@@ -117,6 +117,24 @@ TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
   // Nothing left: a third invocation runs nothing.
   ASSERT_EQ(run_experiment(grid, out), 0);
   EXPECT_NE(read_text(out + ".log").find("2 finished before, 0 reused from other experiments, 0 to run now"), std::string::npos);
+  const nlohmann::json config = nlohmann::json::parse(read_text(out + "/config.json"));  // this invocation's options
+  EXPECT_EQ(config["parallel"], 1);
+  EXPECT_EQ(config["threads_per_run"], 1);
+  EXPECT_EQ(config["grid"], grid);
+
+  // Aggregating under a grid whose settings differ from the runs' is refused, and changes nothing.
+  nlohmann::json other = nlohmann::json::parse(read_text(grid));
+  other["config"]["lr"] = 0.5;
+  const std::string other_grid = dir + "/other_grid.json";
+  std::ofstream(other_grid) << other.dump();
+  std::ofstream(out + "/plots/stale.png") << "left by an earlier grid";
+  EXPECT_NE(run_experiment(other_grid, out, {"--aggregate-only"}), 0);
+  EXPECT_NE(read_text(out + ".log").find("other settings than the grid now gives it (field 'lr')"), std::string::npos)
+      << read_text(out + ".log");
+  EXPECT_EQ(read_text(out + "/grid.json"), read_text(grid));
+  ASSERT_EQ(run_experiment(grid, out, {"--aggregate-only"}), 0);
+  EXPECT_FALSE(fs::exists(out + "/plots/stale.png"));  // only this grid's plots
+  EXPECT_EQ(nlohmann::json::parse(read_text(out + "/config.json"))["aggregate_only"], true);
 }
 
 TEST(Experiment, AnInterruptedRunResumesFromItsCheckpoint) {

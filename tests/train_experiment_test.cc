@@ -107,6 +107,18 @@ TEST(ExperimentGrid, MistakesNameTheFileAndTheField) {
                       {"config", {{"precision", "bf61"}}}})
                 .find("precision"),
             std::string::npos);
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {4294967297LL}}})
+                .find("up to 2147483647, got 4294967297"),
+            std::string::npos);
+  // Every run's settings within their ranges before anything runs.
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}},
+                      {"config", {{"batch_size", 0}}}})
+                .find("field 'batch_size': must be at least 1, got 0"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}},
+                      {"config", {{"eval_episodes", -5}}}})
+                .find("field 'eval_episodes': must be at least 0, got -5"),
+            std::string::npos);
   // The same folder from two sub-grids with different settings is ambiguous.
   EXPECT_NE(error_of(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "demos": [1], "methods": ["seil"],
       "grids": [{}, {"config": {"lr": 0.01}}]})"))

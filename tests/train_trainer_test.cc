@@ -113,6 +113,30 @@ TEST(TrainConfig, JsonRoundTripAndBadFields) {
   }
 }
 
+TEST(TrainConfig, EveryValueOutOfItsRangeIsAnErrorNamingTheFileFieldAndValue) {
+  const TrainConfig base = make_train_config("seil", "cpu");
+  auto error_of = [&base](const nlohmann::json& j) {
+    try {
+      train_config_from_json(j, base, "f.json");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error_of({{"threads", 0}}), "f.json: field 'threads': must be at least 1, got 0");
+  EXPECT_EQ(error_of({{"batch_size", -2}}), "f.json: field 'batch_size': must be at least 1, got -2");
+  EXPECT_EQ(error_of({{"steps", 0}}), "f.json: field 'steps': must be at least 1, got 0");
+  EXPECT_EQ(error_of({{"eval_episodes", -1}}), "f.json: field 'eval_episodes': must be at least 0, got -1");
+  EXPECT_NE(error_of({{"lr", 0.0}}).find("f.json: field 'lr': must be a positive number"), std::string::npos);
+  EXPECT_EQ(error_of({{"device", "foo"}}), "f.json: field 'device': unknown device 'foo' (known: cpu, cuda, cuda:N)");
+  EXPECT_EQ(error_of({{"method", "dqn"}}).substr(0, 22), "f.json: field 'method'");
+  EXPECT_EQ(error_of({{"buffer", {{"rotation", {{"angles_per_sample", 0}}}}}}),
+            "f.json: field 'buffer/rotation/angles_per_sample': must be at least 1, got 0");
+  // In range: accepted, a CUDA device too (a saved config may name one this machine lacks).
+  EXPECT_EQ(error_of({{"threads", 1}, {"eval_episodes", 0}, {"device", "cuda:1"}}), "no error");
+  EXPECT_NO_THROW(check_train_config(make_train_config("implicit_bc", "paper"), "paper"));
+}
+
 TEST(TrainConfig, TheCpuProtocolRegressesTheRawOutputAndThePaperProtocolKeepsTheReferenceTanh) {
   for (const std::string& method : method_names()) {
     if (method == "implicit_bc") continue;  // an energy model: no head output to choose

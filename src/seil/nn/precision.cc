@@ -5,6 +5,7 @@
 #include <torch/version.h>
 
 #include <atomic>
+#include <regex>
 
 #include "seil/core/error.h"
 
@@ -14,6 +15,23 @@ void check_precision(const std::string& precision) {
   if (precision != "fp32" && precision != "bf16") {
     throw Error("unknown precision '" + precision + "' (known: fp32, bf16)");
   }
+}
+
+void check_device_name(const std::string& device) {
+  if (!std::regex_match(device, std::regex("cpu|cuda(:[0-9]+)?"))) {
+    throw Error("unknown device '" + device + "' (known: cpu, cuda, cuda:N)");
+  }
+}
+
+torch::Device usable_device(const std::string& device, const std::string& what) {
+  try {
+    check_device_name(device);
+  } catch (const Error& e) {
+    throw Error(what + ": " + e.what());
+  }
+  const torch::Device d(device);
+  if (d.is_cuda() && !torch::cuda::is_available()) throw Error(what + ": device " + device + " but no CUDA device here");
+  return d;
 }
 
 // libtorch 2.4 replaced the per-device autocast functions by ones taking the device type;

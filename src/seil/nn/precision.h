@@ -14,6 +14,12 @@ namespace seil::nn {
 // Throws seil::Error unless `precision` is "fp32" or "bf16".
 void check_precision(const std::string& precision);
 
+// Throws seil::Error unless `device` is "cpu", "cuda" or "cuda:N" (a saved config may name a
+// CUDA device this machine lacks: only usable_device asks for one).
+void check_device_name(const std::string& device);
+// The device `device` names, present on this machine; throws seil::Error naming `what` otherwise.
+torch::Device usable_device(const std::string& device, const std::string& what);
+
 // While alive, runs the policy's forward at `precision` on `device`; restores the previous
 // state (and drops autocast's cast cache) when it goes.
 class PrecisionScope {

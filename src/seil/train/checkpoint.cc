@@ -63,7 +63,9 @@ LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) 
   try {
     archive.load_from(path, device);
   } catch (const c10::Error& e) {
-    throw Error(path + ": not a seil checkpoint, or damaged (cannot read it as a torch archive)");
+    const std::string why = e.what_without_backtrace();
+    throw Error(path + ": not a seil checkpoint, or damaged (cannot read it as a torch archive: " +
+                why.substr(0, why.find('\n')) + ")");
   }
   c10::IValue meta_value;
   if (!archive.try_read("meta", meta_value) || !meta_value.isString()) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <limits>
 #include <map>
 #include <set>
 #include <type_traits>
@@ -30,8 +31,11 @@ std::vector<T> list_of(const nlohmann::json& j, const std::string& where) {
   std::vector<T> out;
   for (const auto& item : j) {
     if constexpr (std::is_arithmetic_v<T>) {
-      if (!item.is_number_integer() || item.get<long long>() < 0) {
-        throw Error(where + ": expected non-negative integers, got " + item.dump());
+      constexpr auto kMax = static_cast<unsigned long long>(std::numeric_limits<T>::max());
+      if (!item.is_number_integer() || (!item.is_number_unsigned() && item.get<long long>() < 0) ||
+          item.get<unsigned long long>() > kMax) {
+        throw Error(where + ": expected non-negative integers up to " + std::to_string(std::numeric_limits<T>::max()) +
+                    ", got " + item.dump());
       }
     }
     try {
@@ -171,9 +175,6 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
             }
             run.config = train_config_from_json(run.overrides, base, what);
             run.config.seed = seed;
-            if (run.config.steps <= 0 || run.config.eval_every <= 0) {
-              throw Error(what + ": steps and eval_every must be positive");
-            }
             run.dir = "runs/" + task + "/" + variant.name + "/demos" + std::to_string(n) + "/seed" + std::to_string(seed);
             // Sub-grids may overlap; the same folder must then mean the same run.
             const auto [seen, added] = seen_configs.emplace(run.dir, run.config);

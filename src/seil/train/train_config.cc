@@ -203,21 +203,62 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
     }
     c.buffer.rotation.out_of_box = r == "clip" ? OutOfBoxRule::kClip : OutOfBoxRule::kScale;
   }
+  check_train_config(c, source);
+  return c;
+}
+
+void check_train_config(const TrainConfig& c, const std::string& source) {
+  auto fail = [&source](const std::string& field, const std::string& rule, const std::string& got) {
+    throw Error(source + ": field '" + field + "': " + rule + ", got " + got);
+  };
+  auto at_least = [&fail](const std::string& field, long long value, long long min) {
+    if (value < min) fail(field, "must be at least " + std::to_string(min), std::to_string(value));
+  };
+  auto positive = [&fail](const std::string& field, double value) {
+    if (!(value > 0) || !std::isfinite(value)) fail(field, "must be a positive number", std::to_string(value));
+  };
+  auto non_negative = [&fail](const std::string& field, double value) {
+    if (!(value >= 0) || !std::isfinite(value)) fail(field, "must be a non-negative number", std::to_string(value));
+  };
+  const auto& methods = method_names();
+  if (std::find(methods.begin(), methods.end(), c.method) == methods.end()) {
+    fail("method", "expected one of seil, equi_bc, cnn_bc, cnn_bc_ts, implicit_bc", "'" + c.method + "'");
+  }
+  if (c.protocol != "cpu" && c.protocol != "paper") fail("protocol", "expected cpu or paper", "'" + c.protocol + "'");
+  at_least("steps", c.steps, 1);
+  at_least("batch_size", c.batch_size, 1);
+  positive("lr", c.lr);
+  non_negative("weight_decay", c.weight_decay);
+  at_least("lr_step_every", c.lr_step_every, 0);
+  positive("lr_gamma", c.lr_gamma);
+  at_least("lr_warmup", c.lr_warmup, 0);
+  at_least("eval_every", c.eval_every, 1);
+  at_least("eval_episodes", c.eval_episodes, 0);
+  at_least("threads", c.threads, 1);
+  at_least("log_every", c.log_every, 1);
+  try {
+    nn::check_device_name(c.device);
+  } catch (const Error& e) {
+    throw Error(source + ": field 'device': " + e.what());
+  }
   try {
     nn::check_precision(c.precision);
   } catch (const Error& e) {
     throw Error(source + ": field 'precision': " + e.what());
-  }
-  if (c.lr_warmup < 0) {
-    throw Error(source + ": field 'lr_warmup': must be 0 (none) or a number of steps, got " +
-                std::to_string(c.lr_warmup));
   }
   try {
     nn::check_output(c.policy.output);
   } catch (const std::invalid_argument& e) {
     throw Error(source + ": field 'policy/output': " + e.what());
   }
-  return c;
+  at_least("policy/input_size", c.policy.input_size, 8);
+  at_least("policy/n_hidden", c.policy.n_hidden, 1);
+  at_least("buffer/observation/size_px", c.buffer.observation.size_px, 8);
+  positive("buffer/observation/extent_m", c.buffer.observation.extent_m);
+  at_least("buffer/ts/breadth_n", c.buffer.ts.breadth_n, 0);
+  at_least("buffer/ts/depth_m", c.buffer.ts.depth_m, 0);
+  non_negative("buffer/ts/sigma", c.buffer.ts.sigma);
+  at_least("buffer/rotation/angles_per_sample", c.buffer.rotation.angles_per_sample, 1);
 }
 
 TrainConfig saved_train_config_from_json(const nlohmann::json& j, const TrainConfig& base, const std::string& source) {

@@ -50,6 +50,9 @@ nlohmann::json to_json(const TrainConfig& config);
 // Reads a config written by to_json (or a partial one: missing keys keep `base`'s values);
 // throws seil::Error naming `source` and the bad field.
 TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& base, const std::string& source);
+// Every setting within its range (steps and batch positive, threads at least 1, a device
+// libtorch can name, ...); throws seil::Error naming `source`, the field and its value.
+void check_train_config(const TrainConfig& config, const std::string& source);
 // A whole configuration this program saved (a run's config.json, a checkpoint's meta): a field
 // added since it was written takes the value the program used before the field existed, not
 // `base`'s, so an old run is not mistaken for one made with today's default.

@@ -44,25 +44,24 @@ nlohmann::json train(const TrainRequest& request) {
   auto log = [&request](const std::string& line) {
     if (request.log) request.log(line);
   };
-  if (config.steps <= 0 || config.batch_size <= 0 || config.eval_every <= 0 || config.eval_episodes < 0 ||
-      config.lr_warmup < 0) {
-    throw Error("train: steps, batch_size and eval_every must be positive, eval_episodes and lr_warmup non-negative");
-  }
-  nn::check_precision(config.precision);
+  check_train_config(config, "train");
   torch::set_num_threads(config.threads);
   nn::set_flush_denormal_on_all_threads(true);
-  const torch::Device device(config.device);
+  const torch::Device device = nn::usable_device(config.device, "train");
   const CpuInfo cpu = read_cpu_info();  // for the warning and the summary
   if (config.precision == "bf16" && device.is_cpu() && !has_bf16_units(cpu)) {
     log("warning: precision bf16 on a processor without AVX512_BF16 or AMX units (" + describe(cpu) +
         "): bf16 is emulated there, about 2x slower than fp32; \"precision\": \"fp32\" in a --config trains faster");
   }
-  if (device.is_cuda() && !torch::cuda::is_available()) throw Error("train: --device cuda but no CUDA device here");
 
   // Demonstrations and the environment they came from.
   const DemoFileHeader header = read_demo_header(request.data);
   std::vector<Episode> demos = read_demos(request.data);
-  if (request.max_demos > 0 && static_cast<int>(demos.size()) > request.max_demos) demos.resize(request.max_demos);
+  if (request.max_demos > static_cast<int>(demos.size())) {
+    throw Error(request.data + ": --demos " + std::to_string(request.max_demos) + " but the file holds " +
+                std::to_string(demos.size()) + " demonstrations");
+  }
+  if (request.max_demos > 0) demos.resize(request.max_demos);
   ActionLimits limits;
   read_demo(request.data, 0, &limits);
   const std::string task = header.env_args.at("env_name").get<std::string>();
