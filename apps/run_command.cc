@@ -30,7 +30,11 @@ nlohmann::json run_main_job(const RunOptions& o) {
     const DemoFileHeader header = read_demo_header(demos);
     const nlohmann::json& kwargs = header.env_args.at("env_kwargs");
     const std::string task = header.env_args.value("env_name", std::string("?"));
-    const std::uint64_t seed = kwargs.value("seed", std::uint64_t{0});
+    if (!kwargs.contains("seed") || !kwargs["seed"].is_number_unsigned()) {
+      throw Error(demos + ": field 'env_args/env_kwargs/seed': expected the collection's seed, got " +
+                  (kwargs.contains("seed") ? kwargs["seed"].dump() : std::string("nothing")));
+    }
+    const std::uint64_t seed = kwargs["seed"].get<std::uint64_t>();
     if (task != o.task || header.num_demos != o.demos || seed != o.seed) {
       throw Error(demos + " holds " + std::to_string(header.num_demos) + " demonstrations of " + task + " from seed " +
                   std::to_string(seed) + ", not the " + std::to_string(o.demos) + " of " + o.task + " from seed " +

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <memory>
 #include <set>
 
@@ -36,13 +37,15 @@ TrainConfig train_config_of(const TrainOptions& o) {
                                    ? j["method"].get<std::string>() : o.method;
     const std::string protocol = j.is_object() && j.contains("protocol") && j["protocol"].is_string()
                                      ? j["protocol"].get<std::string>() : o.protocol;
-    TrainConfig base;
-    try {
-      base = make_train_config(method, protocol);
-    } catch (const Error& e) {
-      throw Error(o.config_file + ": field '" + std::string(method != o.method ? "method" : "protocol") + "': " +
-                  e.what());
+    const auto& methods = method_names();
+    if (std::find(methods.begin(), methods.end(), method) == methods.end()) {
+      throw Error(o.config_file + ": field 'method': unknown method '" + method +
+                  "' (known: seil, equi_bc, cnn_bc, cnn_bc_ts, implicit_bc)");
     }
+    if (protocol != "cpu" && protocol != "paper") {
+      throw Error(o.config_file + ": field 'protocol': unknown protocol '" + protocol + "' (known: cpu, paper)");
+    }
+    const TrainConfig base = make_train_config(method, protocol);
     config = saved_run ? saved_train_config_from_json(j, base, o.config_file)
                        : train_config_from_json(j, base, o.config_file);
   }
@@ -56,16 +59,33 @@ TrainConfig train_config_of(const TrainOptions& o) {
   return config;
 }
 
+int demos_of(const TrainOptions& o) {
+  if (o.demos > 0 || o.config_file.empty()) return o.demos;
+  // A run's own config.json trains on as many demonstrations as that run did.
+  const nlohmann::json j = read_json_file(o.config_file, "the --config file");
+  const bool saved_run = j.is_object() && j.contains("train");
+  if (!saved_run || !j.contains("max_demos")) return 0;
+  if (!j["max_demos"].is_number_integer() || j["max_demos"].get<long long>() < 0) {
+    throw Error(o.config_file + ": field 'max_demos': expected a non-negative integer, got " + j["max_demos"].dump());
+  }
+  return j["max_demos"].get<int>();
+}
+
 nlohmann::json run_train(const TrainOptions& o) {
   if (o.data.empty()) throw Error("train needs --data FILE");
   TrainRequest request;
   request.config = train_config_of(o);
   request.data = o.data;
   request.out = o.out;
-  request.max_demos = o.demos;
+  request.max_demos = demos_of(o);
   request.should_stop = interrupt_requested;
   request.log = [&o](const std::string& line) { spdlog::info("train {}: {}", o.method, line); };
-  read_demo_header(o.data);  // a missing or damaged file fails before OUT is made
+  // A missing or damaged file, or one with too few demonstrations, fails before OUT is made.
+  const int held = read_demo_header(o.data).num_demos;
+  if (request.max_demos > held) {
+    throw Error(o.data + ": --demos " + std::to_string(request.max_demos) + " but the file holds " +
+                std::to_string(held) + " demonstrations");
+  }
   prepare_out_dir(o.out);
   const nlohmann::json summary = train(request);
   spdlog::info("train {}: best success rate {:.2f} at step {}, last {}, {:.0f} s training + {:.0f} s evaluation",

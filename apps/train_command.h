@@ -25,6 +25,8 @@ struct TrainOptions {
 
 // The full training config these options describe (method, protocol, file, flags).
 TrainConfig train_config_of(const TrainOptions& options);
+// How many demonstrations to train on (0: all): --demos, else a run's own config.json's max_demos.
+int demos_of(const TrainOptions& options);
 void add_train_command(CLI::App& app);
 nlohmann::json run_train(const TrainOptions& options);
 

@@ -163,6 +163,19 @@ TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile
   std::ofstream(dir + "/method.json") << R"({"method": "foo"})";
   o.config_file = dir + "/method.json";
   EXPECT_EQ(error_of(o).rfind(dir + "/method.json: field 'method': unknown method 'foo'", 0), 0u) << error_of(o);
+  std::ofstream(dir + "/protocol.json") << R"({"method": "cnn_bc", "protocol": "gpu"})";
+  o.config_file = dir + "/protocol.json";
+  EXPECT_EQ(error_of(o).rfind(dir + "/protocol.json: field 'protocol': unknown protocol 'gpu'", 0), 0u)
+      << error_of(o);
+  // A run's whole config.json trains on that run's demonstrations unless --demos says otherwise.
+  std::ofstream(dir + "/one_demo_run.json") << nlohmann::json{{"train", {{"steps", 5}}}, {"max_demos", 1}}.dump();
+  o.config_file = dir + "/one_demo_run.json";
+  EXPECT_EQ(demos_of(o), 1);
+  o.demos = 2;
+  EXPECT_EQ(demos_of(o), 2);
+  o.demos = 0;
+  o.config_file = dir + "/protocol.json";  // an override file has no demonstrations of its own
+  EXPECT_EQ(demos_of(o), 0);
   // A run's whole config.json: every key beside 'train' must be one such a file has.
   std::ofstream(dir + "/run.json") << nlohmann::json{{"train", {{"steps", 5}}}, {"stepz", 5}}.dump();
   o.config_file = dir + "/run.json";
@@ -190,17 +203,24 @@ TEST(Cli, OutOfRangeFlagsAndFilesAreOneLineErrorsThatWriteNothing) {
   EXPECT_FALSE(fs::exists(dir + "/t"));
   // More demonstrations than the file holds.
   run_collect(small_collect(dir + "/two"));
-  EXPECT_EQ(run_seil("train --data " + dir + "/two/demos.h5 --demos 3 --out " + dir + "/t3", &err), 1);
+  // (Flags that keep any regression short: it would train one step, not hang the suite.)
+  const std::string quick = " --steps 1 --eval-every 1 --eval-episodes 0";
+  EXPECT_EQ(run_seil("train --data " + dir + "/two/demos.h5 --demos 3 --out " + dir + "/t3" + quick, &err), 1);
   EXPECT_NE(err.find("--demos 3 but the file holds 2 demonstrations"), std::string::npos) << err;
-  // `seil run` into a folder whose demonstrations are not the ones it asks for.
+  EXPECT_FALSE(fs::exists(dir + "/t3"));
+  // `seil run` into a folder whose demonstrations are not the ones it asks for: another
+  // task, count or seed, each alone (the folder holds 2 of block_stacking from seed 5).
   fs::create_directories(dir + "/run");
   fs::copy(dir + "/two", dir + "/run/collect", fs::copy_options::recursive);
-  EXPECT_EQ(run_seil("run --task block_in_bowl --out " + dir + "/run", &err), 1);
-  EXPECT_NE(err.find("holds 2 demonstrations of block_stacking from seed 5, not the 10 of block_in_bowl"),
-            std::string::npos)
-      << err;
-  EXPECT_FALSE(fs::exists(dir + "/run/train"));
-  EXPECT_EQ(run_seil("run --method dqn --out " + dir + "/run2", &err), 1);
+  const std::string quick_run = " --steps 1 --eval-episodes 1 --out " + dir + "/run";
+  for (const char* flags : {"--task block_in_bowl --demos 2 --seed 5", "--task block_stacking --demos 3 --seed 5",
+                                   "--task block_stacking --demos 2 --seed 6"}) {
+    EXPECT_EQ(run_seil(std::string("run ") + flags + quick_run, &err), 1) << flags;
+    EXPECT_NE(err.find("holds 2 demonstrations of block_stacking from seed 5, not the "), std::string::npos)
+        << flags << ": " << err;
+    EXPECT_FALSE(fs::exists(dir + "/run/train")) << flags;
+  }
+  EXPECT_EQ(run_seil("run --method dqn --demos 1 --steps 1 --eval-episodes 1 --out " + dir + "/run2", &err), 1);
   EXPECT_NE(err.find("unknown method 'dqn'"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir + "/run2"));
 }

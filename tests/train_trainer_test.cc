@@ -132,6 +132,17 @@ TEST(TrainConfig, EveryValueOutOfItsRangeIsAnErrorNamingTheFileFieldAndValue) {
   EXPECT_EQ(error_of({{"method", "dqn"}}).substr(0, 22), "f.json: field 'method'");
   EXPECT_EQ(error_of({{"buffer", {{"rotation", {{"angles_per_sample", 0}}}}}}),
             "f.json: field 'buffer/rotation/angles_per_sample': must be at least 1, got 0");
+  // Shapes the policy's layout cannot take, named before any network is built.
+  EXPECT_NE(error_of({{"policy", {{"n_hidden", 12}}}}).find("n_hidden must be a positive multiple of 8"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"policy", {{"input_size", 32}}}, {"buffer", {{"observation", {{"size_px", 32}}}}}})
+                .find("EquivariantPolicy: input_size 32 with first_pool=false"),
+            std::string::npos);
+  EXPECT_EQ(error_of({{"policy", {{"input_size", 128}, {"first_pool", true}}}}),
+            "f.json: field 'policy/input_size': the equivariant network takes the observation's size "
+            "(buffer/observation/size_px 64), got 128");
+  EXPECT_NE(error_of({{"policy", {{"architecture", "mlp"}}}}).find("field 'policy/architecture'"), std::string::npos);
+  EXPECT_NO_THROW(train_config_from_json({{"policy", {{"n_hidden", 4}}}}, make_train_config("cnn_bc", "cpu"), "f"));
   // In range: accepted, a CUDA device too (a saved config may name one this machine lacks).
   EXPECT_EQ(error_of({{"threads", 1}, {"eval_episodes", 0}, {"device", "cuda:1"}}), "no error");
   EXPECT_NO_THROW(check_train_config(make_train_config("implicit_bc", "paper"), "paper"));

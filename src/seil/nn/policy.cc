@@ -57,6 +57,38 @@ class EquivariantMsePolicy : public PolicyImpl {
 
 }  // namespace
 
+void check_policy_config(const PolicyConfig& c) {
+  if (c.architecture != "equivariant" && c.architecture != "cnn" && c.architecture != "implicit") {
+    throw std::invalid_argument("field 'policy/architecture': unknown architecture '" + c.architecture +
+                                "' (known: equivariant, cnn, implicit)");
+  }
+  try {
+    check_output(c.output);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("field 'policy/output': ") + e.what());
+  }
+  if (c.n_hidden < 1) throw std::invalid_argument("field 'policy/n_hidden': must be at least 1, got " +
+                                                  std::to_string(c.n_hidden));
+  if (c.architecture == "equivariant") {
+    EquivariantPolicyOptions o;
+    o.input_size = c.input_size;
+    o.n_hidden = c.n_hidden;
+    o.dihedral = c.dihedral;
+    o.first_pool = c.first_pool;
+    try {
+      equivariant_layout(o);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("fields 'policy/input_size', 'policy/first_pool', 'policy/n_hidden': ") +
+                                  e.what());
+    }
+  }
+  if (c.architecture == "implicit" && (c.ibc_negatives < 1 || c.ibc_samples < 1 || c.ibc_iterations < 1)) {
+    throw std::invalid_argument("fields 'policy/ibc_negatives', 'policy/ibc_samples', 'policy/ibc_iterations': "
+                                "must be at least 1, got " + std::to_string(c.ibc_negatives) + ", " +
+                                std::to_string(c.ibc_samples) + ", " + std::to_string(c.ibc_iterations));
+  }
+}
+
 std::shared_ptr<PolicyImpl> make_policy(const PolicyConfig& config) {
   try {
     if (config.architecture == "equivariant") return std::make_shared<EquivariantMsePolicy>(config);

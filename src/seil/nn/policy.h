@@ -41,6 +41,10 @@ class PolicyImpl : public torch::nn::Module {
 // Builds the policy of `config`; throws seil::Error on an unknown architecture or a shape
 // the architecture cannot take.
 std::shared_ptr<PolicyImpl> make_policy(const PolicyConfig& config);
+// What make_policy would refuse, without building anything: throws std::invalid_argument
+// naming the field (an unknown architecture or output, a width or an input size the
+// architecture's layout cannot take).
+void check_policy_config(const PolicyConfig& config);
 
 // The explicit policies' action from the head's output z, and their regression loss on it,
 // for `output` "tanh" or "linear" (PolicyConfig::output).

@@ -247,13 +247,16 @@ void check_train_config(const TrainConfig& c, const std::string& source) {
     throw Error(source + ": field 'precision': " + e.what());
   }
   try {
-    nn::check_output(c.policy.output);
+    nn::check_policy_config(c.policy);
   } catch (const std::invalid_argument& e) {
-    throw Error(source + ": field 'policy/output': " + e.what());
+    throw Error(source + ": " + e.what());
   }
-  at_least("policy/input_size", c.policy.input_size, 8);
-  at_least("policy/n_hidden", c.policy.n_hidden, 1);
   at_least("buffer/observation/size_px", c.buffer.observation.size_px, 8);
+  if (c.policy.architecture == "equivariant" && c.policy.input_size != c.buffer.observation.size_px) {
+    fail("policy/input_size", "the equivariant network takes the observation's size (buffer/observation/size_px " +
+                                  std::to_string(c.buffer.observation.size_px) + ")",
+         std::to_string(c.policy.input_size));
+  }
   positive("buffer/observation/extent_m", c.buffer.observation.extent_m);
   at_least("buffer/ts/breadth_n", c.buffer.ts.breadth_n, 0);
   at_least("buffer/ts/depth_m", c.buffer.ts.depth_m, 0);
