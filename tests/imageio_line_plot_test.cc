@@ -238,6 +238,34 @@ TEST(LinePlotTest, LegendSitsInsideTheBoxWithSwatchesAndNames) {
   EXPECT_EQ(layout_plot(unnamed).legend.width, 0);
 }
 
+TEST(LinePlotTest, ALegendThatWouldHideDataInEveryCornerGoesRightOfTheAxes) {
+  LinePlot plot = success_plot();
+  plot.series.clear();
+  // Lines along the top and the bottom of the box: every inside corner is taken.
+  plot.series.push_back({"along the top", {1, 2, 3, 4}, {95, 95, 95, 95}, {}});
+  plot.series.push_back({"along the bottom", {1, 2, 3, 4}, {5, 5, 5, 5}, {}});
+  const PlotLayout layout = layout_plot(plot);
+  const PixelRect& box = layout.legend;
+  ASSERT_GT(box.width, 0);
+  EXPECT_GT(box.left, layout.right);
+  EXPECT_LE(box.left + box.width, plot.width - 1);
+  EXPECT_GE(box.top, layout.top);
+  EXPECT_LE(box.top + box.height, layout.bottom);
+  EXPECT_GE(layout.right - layout.left, plot.width / 3);
+  // Its swatches and names are drawn there, and the data stays inside the narrowed box.
+  const RgbImage image = render_plot(plot);
+  int first = 0, outside = 0;
+  for (int r = 0; r < plot.height; ++r) {
+    for (int c = 0; c < plot.width; ++c) {
+      const bool in_legend = r >= box.top && r < box.top + box.height && c >= box.left && c < box.left + box.width;
+      if (at(image, r, c) == plot_colour(0)) (in_legend ? first : outside) += c > layout.right;
+    }
+  }
+  EXPECT_GT(first, 20);
+  EXPECT_EQ(outside, 0);
+  EXPECT_GT(count_dark(image, box.top, box.top + box.height, box.left, box.left + box.width), 100);
+}
+
 TEST(LinePlotTest, MismatchedSizesThrowNamingTheSeries) {
   LinePlot plot = success_plot();
   plot.series[1].name = "bad-series";

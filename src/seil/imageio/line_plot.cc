@@ -164,7 +164,22 @@ std::vector<LegendEntry> legend_entries(const LinePlot& plot, int max_text_width
 }
 
 int legend_max_text_width(const PlotLayout& layout) {
-  return (layout.right - layout.left) / 2 - (3 * kLegendPad + kLegendSwatch);
+  const bool outside = layout.legend.width > 0 && layout.legend.left > layout.right;
+  return outside ? layout.legend.width - (3 * kLegendPad + kLegendSwatch)  // sized for its names
+                 : (layout.right - layout.left) / 2 - (3 * kLegendPad + kLegendSwatch);
+}
+
+// The legend's size (width 0 without named series) with names cut to `max_text_width`.
+PixelRect legend_size(const LinePlot& plot, int max_text_width) {
+  const std::vector<LegendEntry> entries = legend_entries(plot, max_text_width);
+  PixelRect box;
+  if (entries.empty()) return box;
+  int text_w = 0;
+  for (const LegendEntry& e : entries) text_w = std::max(text_w, text_width(e.text, kTextScale));
+  const int n = static_cast<int>(entries.size());
+  box.width = 3 * kLegendPad + kLegendSwatch + text_w;
+  box.height = 2 * kLegendPad + n * text_height(kTextScale) + (n - 1) * kLegendRowGap;
+  return box;
 }
 
 struct Point {
@@ -210,16 +225,11 @@ std::vector<Point> data_samples(const LinePlot& plot, const PlotLayout& layout) 
   return samples;
 }
 
-// The inside corner of the axes box whose legend would hide the fewest data pixels.
-void place_legend(const LinePlot& plot, PlotLayout* layout) {
-  const std::vector<LegendEntry> entries = legend_entries(plot, legend_max_text_width(*layout));
-  if (entries.empty()) return;
-  int text_w = 0;
-  for (const LegendEntry& e : entries) text_w = std::max(text_w, text_width(e.text, kTextScale));
-  const int n = static_cast<int>(entries.size());
-  PixelRect box;
-  box.width = 3 * kLegendPad + kLegendSwatch + text_w;
-  box.height = 2 * kLegendPad + n * text_height(kTextScale) + (n - 1) * kLegendRowGap;
+// The inside corner of the axes box whose legend would hide the fewest data pixels; returns
+// how many data samples it still hides there.
+int place_legend(const LinePlot& plot, PlotLayout* layout) {
+  PixelRect box = legend_size(plot, legend_max_text_width(*layout));
+  if (box.width == 0) return 0;
   const int margin = 10;
   const int left = layout->left + margin, right = layout->right - margin - box.width;
   const int top = layout->top + margin, bottom = layout->bottom - margin - box.height;
@@ -239,6 +249,7 @@ void place_legend(const LinePlot& plot, PlotLayout* layout) {
     }
   }
   layout->legend = box;
+  return best_hidden;
 }
 
 // Drawing onto an image, optionally clipped to a rectangle (the inside of the axes box).
@@ -535,7 +546,20 @@ PlotLayout layout_plot(const LinePlot& plot) {
     if (overhang <= 0) break;
     layout.right -= overhang;
   }
-  place_legend(plot, &layout);
+  if (place_legend(plot, &layout) > 0) {
+    // Every inside corner would hide data (a grid's eight variants fill the box): the legend
+    // goes right of the axes, which narrow to make room, unless they would get too narrow.
+    // Outside, names may take up to two fifths of the picture.
+    PixelRect box = legend_size(plot, plot.width * 2 / 5 - (3 * kLegendPad + kLegendSwatch));
+    const int right = plot.width - 1 - kPad - box.width - 2 * kPad;
+    if (right - layout.left >= plot.width / 3 && box.height <= layout.bottom - layout.top) {
+      layout.right = right;
+      choose_x_ticks(plot, &layout);
+      box.left = right + 2 * kPad;
+      box.top = layout.top;
+      layout.legend = box;
+    }
+  }
   return layout;
 }
 
