@@ -166,13 +166,12 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
   const int threads = grid.threads_per_run > 0 ? grid.threads_per_run : std::max(1, cores / parallel);
   // A run folder made with other settings than the grid now gives it is an error before
   // anything is written: aggregating it under this grid's name would misreport it.
-  {
-    const std::vector<RunResult> found = read_results(grid, o.out);
-    for (std::size_t i = 0; i < grid.runs.size(); ++i) {
-      if (!found[i].mismatch.empty()) {
-        throw Error(o.out + "/" + grid.runs[i].dir + " was run with other settings than the grid now gives it (field '" +
-                    found[i].mismatch.substr(1) + "'): remove that folder or use another --out");
-      }
+  // Collection never touches run folders, so this reading also tells which runs are done.
+  const std::vector<RunResult> before = read_results(grid, o.out);
+  for (std::size_t i = 0; i < grid.runs.size(); ++i) {
+    if (!before[i].mismatch.empty()) {
+      throw Error(o.out + "/" + grid.runs[i].dir + " was run with other settings than the grid now gives it (field '" +
+                  before[i].mismatch.substr(1) + "'): remove that folder or use another --out");
     }
   }
   write_text_file(o.out + "/grid.json", read_text(o.grid));  // the grid beside its results
@@ -207,7 +206,6 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
     failed = c.failed;
     interrupted = c.interrupted;
 
-    const std::vector<RunResult> before = read_results(grid, o.out);
     std::deque<Job> train;
     int done = 0, reused = 0;
     std::map<std::string, std::vector<std::uint64_t>> seeds_by_file;

@@ -7,11 +7,11 @@
 
 #include "collect_command.h"
 #include "command_common.h"
+#include "eval_command.h"
+#include "train_command.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
 #include "seil/tasks/registry.h"
-#include "eval_command.h"
-#include "train_command.h"
 
 namespace seil::app {
 
@@ -22,7 +22,7 @@ nlohmann::json run_main_job(const RunOptions& o) {
   train.out = o.out + "/train";
   train.seed = static_cast<long long>(o.seed);
   train.steps = o.steps;
-  train_config_of(train);  // a bad method or protocol fails now, not after the collection
+  train_setup_of(train);  // a bad method or protocol fails now, not after the collection
   make_task(o.task);
   const std::string demos = o.out + "/collect/demos.h5";
   if (std::filesystem::exists(demos)) {

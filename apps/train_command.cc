@@ -2,9 +2,10 @@
 
 #include <spdlog/spdlog.h>
 
-#include <algorithm>
+#include <limits>
 #include <memory>
 #include <set>
+#include <utility>
 
 #include "command_common.h"
 #include "seil/core/error.h"
@@ -13,42 +14,79 @@
 
 namespace seil::app {
 
-TrainConfig train_config_of(const TrainOptions& o) {
-  TrainConfig config = make_train_config(o.method, o.protocol);
+namespace {
+
+// A --config file: a bare override object, or a run's own config.json (its settings under 'train').
+struct ConfigFile {
+  nlohmann::json train;
+  bool saved_run = false;
+  nlohmann::json max_demos;  // a saved run's, if it records one
+};
+
+ConfigFile read_config_file(const std::string& path) {
+  ConfigFile file;
+  nlohmann::json j = read_json_file(path, "the --config file");
+  file.saved_run = j.is_object() && j.contains("train");
+  if (!file.saved_run) {
+    file.train = std::move(j);
+    return file;
+  }
+  static const std::set<std::string> kRunKeys = {"command", "data", "out", "max_demos", "task", "train",
+                                                 "simulation"};
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (!kRunKeys.count(it.key())) {
+      throw Error(path + ": field '" + it.key() +
+                  "' is not a key of a run's config.json (training settings go inside 'train')");
+    }
+  }
+  if (j.contains("max_demos")) file.max_demos = j["max_demos"];
+  file.train = std::move(j["train"]);
+  return file;
+}
+
+// The defaults a file's settings override: its own method and protocol, if it names them (so that
+// an ablation file can switch a method's own settings off), else the flags'.
+TrainConfig base_of(const nlohmann::json& train, const TrainOptions& o) {
+  auto named = [&train](const char* key, const std::string& otherwise) {
+    return train.is_object() && train.contains(key) && train[key].is_string() ? train[key].get<std::string>()
+                                                                               : otherwise;
+  };
+  TrainConfig base;
+  try {
+    apply_protocol(named("protocol", o.protocol), &base);
+  } catch (const Error& e) {
+    throw Error(o.config_file + ": field 'protocol': " + e.what());
+  }
+  try {
+    apply_method(named("method", o.method), &base);
+  } catch (const Error& e) {
+    throw Error(o.config_file + ": field 'method': " + e.what());
+  }
+  return base;
+}
+
+}  // namespace
+
+TrainSetup train_setup_of(const TrainOptions& o) {
+  TrainSetup setup{make_train_config(o.method, o.protocol), o.demos};
   if (!o.config_file.empty()) {
-    nlohmann::json j = read_json_file(o.config_file, "the --config file");
+    const ConfigFile file = read_config_file(o.config_file);
+    const TrainConfig base = base_of(file.train, o);
     // A run's own config.json works as it is, and means what that run did: fields it predates
     // take the values the program had then, not today's defaults.
-    const bool saved_run = j.is_object() && j.contains("train");
-    if (saved_run) {
-      static const std::set<std::string> kRunKeys = {"command", "data", "out", "max_demos", "task", "train",
-                                                     "simulation"};
-      for (auto it = j.begin(); it != j.end(); ++it) {
-        if (!kRunKeys.count(it.key())) {
-          throw Error(o.config_file + ": field '" + it.key() +
-                      "' is not a key of a run's config.json (training settings go inside 'train')");
-        }
+    setup.config = file.saved_run ? saved_train_config_from_json(file.train, base, o.config_file)
+                                  : train_config_from_json(file.train, base, o.config_file);
+    // ... and trains on as many demonstrations as that run did, unless --demos says otherwise.
+    if (o.demos == 0 && !file.max_demos.is_null()) {
+      if (!file.max_demos.is_number_integer() || file.max_demos.get<long long>() < 0 ||
+          file.max_demos.get<long long>() > std::numeric_limits<int>::max()) {
+        throw Error(o.config_file + ": field 'max_demos': expected a non-negative integer, got " +
+                    file.max_demos.dump());
       }
-      j = j["train"];
+      setup.max_demos = file.max_demos.get<int>();
     }
-    // The file's method and protocol, if it names them, choose the defaults it then overrides
-    // (so that an ablation file can switch a method's own settings off).
-    const std::string method = j.is_object() && j.contains("method") && j["method"].is_string()
-                                   ? j["method"].get<std::string>() : o.method;
-    const std::string protocol = j.is_object() && j.contains("protocol") && j["protocol"].is_string()
-                                     ? j["protocol"].get<std::string>() : o.protocol;
-    const auto& methods = method_names();
-    if (std::find(methods.begin(), methods.end(), method) == methods.end()) {
-      throw Error(o.config_file + ": field 'method': unknown method '" + method +
-                  "' (known: seil, equi_bc, cnn_bc, cnn_bc_ts, implicit_bc)");
-    }
-    if (protocol != "cpu" && protocol != "paper") {
-      throw Error(o.config_file + ": field 'protocol': unknown protocol '" + protocol + "' (known: cpu, paper)");
-    }
-    const TrainConfig base = make_train_config(method, protocol);
-    config = saved_run ? saved_train_config_from_json(j, base, o.config_file)
-                       : train_config_from_json(j, base, o.config_file);
   }
+  TrainConfig& config = setup.config;
   if (o.steps > 0) config.steps = o.steps;
   if (o.seed >= 0) config.seed = static_cast<std::uint64_t>(o.seed);
   if (o.eval_episodes >= 0) config.eval_episodes = o.eval_episodes;
@@ -56,28 +94,17 @@ TrainConfig train_config_of(const TrainOptions& o) {
   if (o.no_rotation_aug) config.buffer.rotation.enabled = false;
   if (!o.device.empty()) config.device = o.device;
   check_train_config(config, o.config_file.empty() ? "seil train" : o.config_file + " with the flags");
-  return config;
-}
-
-int demos_of(const TrainOptions& o) {
-  if (o.demos > 0 || o.config_file.empty()) return o.demos;
-  // A run's own config.json trains on as many demonstrations as that run did.
-  const nlohmann::json j = read_json_file(o.config_file, "the --config file");
-  const bool saved_run = j.is_object() && j.contains("train");
-  if (!saved_run || !j.contains("max_demos")) return 0;
-  if (!j["max_demos"].is_number_integer() || j["max_demos"].get<long long>() < 0) {
-    throw Error(o.config_file + ": field 'max_demos': expected a non-negative integer, got " + j["max_demos"].dump());
-  }
-  return j["max_demos"].get<int>();
+  return setup;
 }
 
 nlohmann::json run_train(const TrainOptions& o) {
   if (o.data.empty()) throw Error("train needs --data FILE");
+  TrainSetup setup = train_setup_of(o);
   TrainRequest request;
-  request.config = train_config_of(o);
+  request.config = std::move(setup.config);
   request.data = o.data;
   request.out = o.out;
-  request.max_demos = demos_of(o);
+  request.max_demos = setup.max_demos;
   request.should_stop = interrupt_requested;
   request.log = [&o](const std::string& line) { spdlog::info("train {}: {}", o.method, line); };
   // A missing or damaged file, or one with too few demonstrations, fails before OUT is made.

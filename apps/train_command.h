@@ -23,10 +23,12 @@ struct TrainOptions {
   std::string device;       // empty: the config's (cpu unless a --config file says otherwise)
 };
 
-// The full training config these options describe (method, protocol, file, flags).
-TrainConfig train_config_of(const TrainOptions& options);
-// How many demonstrations to train on (0: all): --demos, else a run's own config.json's max_demos.
-int demos_of(const TrainOptions& options);
+// What these options describe, from one read of the --config file.
+struct TrainSetup {
+  TrainConfig config;  // method, protocol, file and flags
+  int max_demos = 0;   // demonstrations to train on (0: all): --demos, else a run's own config.json's
+};
+TrainSetup train_setup_of(const TrainOptions& options);
 void add_train_command(CLI::App& app);
 nlohmann::json run_train(const TrainOptions& options);
 

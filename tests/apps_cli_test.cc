@@ -138,10 +138,10 @@ TEST(Train, ARunsOwnConfigFileTrainsWhatThatRunTrained) {
   std::ofstream(dir + "/override.json") << train.dump();  // the bare object: an override
   TrainOptions o;
   o.config_file = dir + "/config.json";
-  EXPECT_EQ(train_config_of(o).policy.output, "tanh");
-  EXPECT_EQ(train_config_of(o).steps, 123);
+  EXPECT_EQ(train_setup_of(o).config.policy.output, "tanh");
+  EXPECT_EQ(train_setup_of(o).config.steps, 123);
   o.config_file = dir + "/override.json";
-  EXPECT_EQ(train_config_of(o).policy.output, "linear");  // today's cpu protocol fills the rest
+  EXPECT_EQ(train_setup_of(o).config.policy.output, "linear");  // today's cpu protocol fills the rest
 }
 
 TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile) {
@@ -149,12 +149,12 @@ TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile
   std::ofstream(dir + "/device.json") << R"({"device": "cuda:1"})";
   TrainOptions o;
   o.config_file = dir + "/device.json";
-  EXPECT_EQ(train_config_of(o).device, "cuda:1");
+  EXPECT_EQ(train_setup_of(o).config.device, "cuda:1");
   o.device = "cpu";
-  EXPECT_EQ(train_config_of(o).device, "cpu");
+  EXPECT_EQ(train_setup_of(o).config.device, "cpu");
   auto error_of = [](const TrainOptions& options) {
     try {
-      train_config_of(options);
+      train_setup_of(options);
     } catch (const Error& e) {
       return std::string(e.what());
     }
@@ -170,12 +170,12 @@ TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile
   // A run's whole config.json trains on that run's demonstrations unless --demos says otherwise.
   std::ofstream(dir + "/one_demo_run.json") << nlohmann::json{{"train", {{"steps", 5}}}, {"max_demos", 1}}.dump();
   o.config_file = dir + "/one_demo_run.json";
-  EXPECT_EQ(demos_of(o), 1);
+  EXPECT_EQ(train_setup_of(o).max_demos, 1);
   o.demos = 2;
-  EXPECT_EQ(demos_of(o), 2);
+  EXPECT_EQ(train_setup_of(o).max_demos, 2);
   o.demos = 0;
-  o.config_file = dir + "/protocol.json";  // an override file has no demonstrations of its own
-  EXPECT_EQ(demos_of(o), 0);
+  o.config_file = dir + "/device.json";  // an override file has no demonstrations of its own
+  EXPECT_EQ(train_setup_of(o).max_demos, 0);
   // A run's whole config.json: every key beside 'train' must be one such a file has.
   std::ofstream(dir + "/run.json") << nlohmann::json{{"train", {{"steps", 5}}}, {"stepz", 5}}.dump();
   o.config_file = dir + "/run.json";

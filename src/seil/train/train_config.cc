@@ -70,6 +70,15 @@ void visit_fields(TrainConfig& c, Visit&& v) {
 
 const char* rule_name(OutOfBoxRule r) { return r == OutOfBoxRule::kClip ? "clip" : "scale"; }
 
+// "seil, equi_bc, ...": the one spelling of the known methods in messages.
+std::string known_methods() {
+  std::string list;
+  for (const std::string& name : method_names()) list += (list.empty() ? "" : ", ") + name;
+  return list;
+}
+
+constexpr const char* kKnownProtocols = "cpu, paper";
+
 }  // namespace
 
 const std::vector<std::string>& method_names() {
@@ -80,7 +89,7 @@ const std::vector<std::string>& method_names() {
 void apply_method(const std::string& method, TrainConfig* c) {
   const auto& names = method_names();
   if (std::find(names.begin(), names.end(), method) == names.end()) {
-    throw Error("unknown method '" + method + "' (known: seil, equi_bc, cnn_bc, cnn_bc_ts, implicit_bc)");
+    throw Error("unknown method '" + method + "' (known: " + known_methods() + ")");
   }
   c->method = method;
   c->buffer.transition_simulation = method == "seil" || method == "cnn_bc_ts";
@@ -129,7 +138,7 @@ void apply_protocol(const std::string& protocol, TrainConfig* c) {
     c->buffer.observation.size_px = 64;
     return;
   }
-  throw Error("unknown protocol '" + protocol + "' (known: cpu, paper)");
+  throw Error("unknown protocol '" + protocol + "' (known: " + kKnownProtocols + ")");
 }
 
 TrainConfig make_train_config(const std::string& method, const std::string& protocol) {
@@ -222,9 +231,11 @@ void check_train_config(const TrainConfig& c, const std::string& source) {
   };
   const auto& methods = method_names();
   if (std::find(methods.begin(), methods.end(), c.method) == methods.end()) {
-    fail("method", "expected one of seil, equi_bc, cnn_bc, cnn_bc_ts, implicit_bc", "'" + c.method + "'");
+    fail("method", "expected one of " + known_methods(), "'" + c.method + "'");
   }
-  if (c.protocol != "cpu" && c.protocol != "paper") fail("protocol", "expected cpu or paper", "'" + c.protocol + "'");
+  if (c.protocol != "cpu" && c.protocol != "paper") {
+    fail("protocol", std::string("expected one of ") + kKnownProtocols, "'" + c.protocol + "'");
+  }
   at_least("steps", c.steps, 1);
   at_least("batch_size", c.batch_size, 1);
   positive("lr", c.lr);
