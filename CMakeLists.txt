@@ -1,7 +1,11 @@
 cmake_minimum_required(VERSION 3.18)
 project(seil VERSION 0.1.0 LANGUAGES C CXX)
 
-set(CMAKE_CXX_STANDARD 17)
+# C++17 unless the caller asks for more: PyTorch 2.13 and later require C++20 of code that
+# includes its headers (scripts/gpu/device_run.sh passes -DCMAKE_CXX_STANDARD=20 for them).
+if(NOT DEFINED CMAKE_CXX_STANDARD)
+  set(CMAKE_CXX_STANDARD 17)
+endif()
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)

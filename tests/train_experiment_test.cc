@@ -130,6 +130,26 @@ TEST(ExperimentGrid, MistakesNameTheFileAndTheField) {
             std::string::npos);
 }
 
+// The grids docs/results.md reports, and the CUDA one no CPU machine runs, must stay valid as
+// the settings change: a grid that fails to parse is found here, not on a leased GPU.
+TEST(ExperimentGrid, EveryGridOfTheExperimentsFolderParses) {
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(SEIL_EXPERIMENTS_DIR)) {
+    if (entry.path().extension() != ".json") continue;
+    ++files;
+    const Grid g = read_grid(entry.path().string());
+    EXPECT_FALSE(g.runs.empty()) << entry.path();
+  }
+  EXPECT_GE(files, 5);
+  const Grid cuda = read_grid(std::string(SEIL_EXPERIMENTS_DIR) + "/table1_paper_cuda.json");
+  ASSERT_EQ(cuda.runs.size(), 4u);
+  for (const GridRun& run : cuda.runs) {
+    EXPECT_EQ(run.config.device, "cuda");
+    EXPECT_EQ(run.config.protocol, "paper");
+    EXPECT_EQ(run.config.steps, 20000);
+  }
+}
+
 TEST(ExperimentResults, MeanAndStandardErrorOnFixedValues) {
   const MeanSe m = mean_and_se({0.5, 0.7, 0.9});
   EXPECT_EQ(m.n, 3);
