@@ -20,7 +20,8 @@ namespace {
 struct ConfigFile {
   nlohmann::json train;
   bool saved_run = false;
-  nlohmann::json max_demos;  // a saved run's, if it records one
+  bool has_max_demos = false;  // a saved run records how many demonstrations it trained on
+  nlohmann::json max_demos;
 };
 
 ConfigFile read_config_file(const std::string& path) {
@@ -39,7 +40,8 @@ ConfigFile read_config_file(const std::string& path) {
                   "' is not a key of a run's config.json (training settings go inside 'train')");
     }
   }
-  if (j.contains("max_demos")) file.max_demos = j["max_demos"];
+  file.has_max_demos = j.contains("max_demos");
+  if (file.has_max_demos) file.max_demos = j["max_demos"];
   file.train = std::move(j["train"]);
   return file;
 }
@@ -69,22 +71,14 @@ TrainConfig base_of(const nlohmann::json& train, const TrainOptions& o) {
 
 TrainSetup train_setup_of(const TrainOptions& o) {
   TrainSetup setup{make_train_config(o.method, o.protocol), o.demos};
+  ConfigFile file;
   if (!o.config_file.empty()) {
-    const ConfigFile file = read_config_file(o.config_file);
+    file = read_config_file(o.config_file);
     const TrainConfig base = base_of(file.train, o);
     // A run's own config.json works as it is, and means what that run did: fields it predates
     // take the values the program had then, not today's defaults.
     setup.config = file.saved_run ? saved_train_config_from_json(file.train, base, o.config_file)
                                   : train_config_from_json(file.train, base, o.config_file);
-    // ... and trains on as many demonstrations as that run did, unless --demos says otherwise.
-    if (o.demos == 0 && !file.max_demos.is_null()) {
-      if (!file.max_demos.is_number_integer() || file.max_demos.get<long long>() < 0 ||
-          file.max_demos.get<long long>() > std::numeric_limits<int>::max()) {
-        throw Error(o.config_file + ": field 'max_demos': expected a non-negative integer, got " +
-                    file.max_demos.dump());
-      }
-      setup.max_demos = file.max_demos.get<int>();
-    }
   }
   TrainConfig& config = setup.config;
   if (o.steps > 0) config.steps = o.steps;
@@ -94,6 +88,16 @@ TrainSetup train_setup_of(const TrainOptions& o) {
   if (o.no_rotation_aug) config.buffer.rotation.enabled = false;
   if (!o.device.empty()) config.device = o.device;
   check_train_config(config, o.config_file.empty() ? "seil train" : o.config_file + " with the flags");
+  // A run's own config.json trains on as many demonstrations as that run did, unless --demos
+  // says otherwise.
+  if (o.demos <= 0 && file.has_max_demos) {
+    const nlohmann::json& n = file.max_demos;
+    if (!n.is_number_integer() || n.get<long long>() < 0 || n.get<long long>() > std::numeric_limits<int>::max()) {
+      throw Error(o.config_file + ": field 'max_demos': expected an integer from 0 to " +
+                  std::to_string(std::numeric_limits<int>::max()) + ", got " + n.dump());
+    }
+    setup.max_demos = n.get<int>();
+  }
   return setup;
 }
 
