@@ -87,8 +87,8 @@ void add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand("run", "the main job: collect, train SEIL, evaluate (embedded defaults)");
   cmd->add_option("--task", o->task, "task")->capture_default_str();
-  cmd->add_option("--method", o->method, "method to train")->capture_default_str();
-  cmd->add_option("--protocol", o->protocol, "cpu or paper")->capture_default_str();
+  cmd->add_option("--method", o->method, name_list(method_names(), " or "))->capture_default_str();
+  cmd->add_option("--protocol", o->protocol, name_list(protocol_names(), " or "))->capture_default_str();
   cmd->add_option("--demos", o->demos, "expert demonstrations")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--eval-episodes", o->eval_episodes, "final evaluation episodes")
       ->capture_default_str()

@@ -4,6 +4,7 @@
 
 #include <limits>
 #include <memory>
+#include <optional>
 #include <set>
 #include <utility>
 
@@ -20,8 +21,7 @@ namespace {
 struct ConfigFile {
   nlohmann::json train;
   bool saved_run = false;
-  bool has_max_demos = false;  // a saved run records how many demonstrations it trained on
-  nlohmann::json max_demos;
+  std::optional<nlohmann::json> max_demos;  // a saved run records how many demonstrations it trained on
 };
 
 ConfigFile read_config_file(const std::string& path) {
@@ -40,8 +40,7 @@ ConfigFile read_config_file(const std::string& path) {
                   "' is not a key of a run's config.json (training settings go inside 'train')");
     }
   }
-  file.has_max_demos = j.contains("max_demos");
-  if (file.has_max_demos) file.max_demos = j["max_demos"];
+  if (j.contains("max_demos")) file.max_demos = j["max_demos"];
   file.train = std::move(j["train"]);
   return file;
 }
@@ -55,14 +54,14 @@ TrainConfig base_of(const nlohmann::json& train, const TrainOptions& o) {
   };
   TrainConfig base;
   try {
-    apply_protocol(named("protocol", o.protocol), &base);
-  } catch (const Error& e) {
-    throw Error(o.config_file + ": field 'protocol': " + e.what());
-  }
-  try {
     apply_method(named("method", o.method), &base);
   } catch (const Error& e) {
     throw Error(o.config_file + ": field 'method': " + e.what());
+  }
+  try {
+    apply_protocol(named("protocol", o.protocol), &base);
+  } catch (const Error& e) {
+    throw Error(o.config_file + ": field 'protocol': " + e.what());
   }
   return base;
 }
@@ -90,8 +89,8 @@ TrainSetup train_setup_of(const TrainOptions& o) {
   check_train_config(config, o.config_file.empty() ? "seil train" : o.config_file + " with the flags");
   // A run's own config.json trains on as many demonstrations as that run did, unless --demos
   // says otherwise.
-  if (o.demos <= 0 && file.has_max_demos) {
-    const nlohmann::json& n = file.max_demos;
+  if (o.demos <= 0 && file.max_demos) {
+    const nlohmann::json& n = *file.max_demos;
     if (!n.is_number_integer() || n.get<long long>() < 0 || n.get<long long>() > std::numeric_limits<int>::max()) {
       throw Error(o.config_file + ": field 'max_demos': expected an integer from 0 to " +
                   std::to_string(std::numeric_limits<int>::max()) + ", got " + n.dump());
@@ -130,8 +129,8 @@ void add_train_command(CLI::App& app) {
   auto o = std::make_shared<TrainOptions>();
   CLI::App* cmd = app.add_subcommand("train", "train a policy on demonstrations, evaluating as it goes");
   cmd->add_option("--data", o->data, "demonstration file (demos.h5)")->required();
-  cmd->add_option("--method", o->method, "seil, equi_bc, cnn_bc, cnn_bc_ts or implicit_bc")->capture_default_str();
-  cmd->add_option("--protocol", o->protocol, "cpu or paper")->capture_default_str();
+  cmd->add_option("--method", o->method, name_list(method_names(), " or "))->capture_default_str();
+  cmd->add_option("--protocol", o->protocol, name_list(protocol_names(), " or "))->capture_default_str();
   cmd->add_option("--config", o->config_file, "JSON file overriding any training setting");
   cmd->add_option("--out", o->out, "output folder (resumes from OUT/last.ckpt if present)")->required();
   cmd->add_option("--steps", o->steps, "gradient steps (default: the protocol's)")->check(CLI::PositiveNumber);

@@ -167,6 +167,10 @@ TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile
   o.config_file = dir + "/protocol.json";
   EXPECT_EQ(error_of(o).rfind(dir + "/protocol.json: field 'protocol': unknown protocol 'gpu'", 0), 0u)
       << error_of(o);
+  // Both wrong: the method is reported first, as check_train_config and the flags report them.
+  std::ofstream(dir + "/both.json") << R"({"method": "foo", "protocol": "gpu"})";
+  o.config_file = dir + "/both.json";
+  EXPECT_EQ(error_of(o).rfind(dir + "/both.json: field 'method': unknown method 'foo'", 0), 0u) << error_of(o);
   // A run's whole config.json trains on that run's demonstrations unless --demos says otherwise.
   std::ofstream(dir + "/one_demo_run.json") << nlohmann::json{{"train", {{"steps", 5}}}, {"max_demos", 1}}.dump();
   o.config_file = dir + "/one_demo_run.json";

@@ -98,6 +98,15 @@ TEST(TrainConfig, JsonRoundTripAndBadFields) {
   EXPECT_THROW(make_train_config("dqn", "cpu"), Error);
   EXPECT_THROW(make_train_config("seil", "gpu"), Error);
   try {
+    make_train_config("dqn", "gpu");
+    ADD_FAILURE() << "no error for an unknown method and protocol";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "unknown method 'dqn' (known: seil, equi_bc, cnn_bc, cnn_bc_ts, implicit_bc)");
+  }
+  EXPECT_EQ(name_list(protocol_names(), " or "), "cpu or paper");
+  EXPECT_EQ(name_list({"a"}, " or "), "a");
+  EXPECT_EQ(name_list({}), "");
+  try {
     train_config_from_json({{"policy", {{"n_hiden", 3}}}}, c, "f.json");
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("policy/n_hiden"), std::string::npos) << e.what();

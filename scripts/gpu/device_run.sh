@@ -131,14 +131,15 @@ say "building seil on $(nproc) cores"
 cmake --build build-gpu --target seil -j"$(nproc)" >/tmp/build.log 2>&1 ||
   { cp /tmp/build.log "$OUT/"; grep -E "error|Error" /tmp/build.log | head -30; fail "build (log: build.log)"; }
 # The prefix's libraries for seil alone (Debian 12's libssl, curl, ... must not shadow the
-# image's for its own tools); a file, not a function, so that timeout can run it.
+# image's for its own tools); a file, not a function, so that timeout can run it. SEIL_LDD=1
+# lists the libraries seil loads under the very environment it runs in.
 seil=$prefix/seil
 cat >"$seil" <<EOF
 #!/bin/sh
-LD_LIBRARY_PATH=$libpath\${LD_LIBRARY_PATH:+:\$LD_LIBRARY_PATH} exec $PWD/build-gpu/seil "\$@"
+LD_LIBRARY_PATH=$libpath\${LD_LIBRARY_PATH:+:\$LD_LIBRARY_PATH} exec \${SEIL_LDD:+ldd} $PWD/build-gpu/seil "\$@"
 EOF
 chmod +x "$seil"
-libraries=$(LD_LIBRARY_PATH=$libpath${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH} ldd build-gpu/seil)
+libraries=$(SEIL_LDD=1 "$seil")
 grep -E "not found|torch|c10|mujoco|hdf5" <<<"$libraries"
 grep -q "not found" <<<"$libraries" && fail "a library of seil is not found"
 

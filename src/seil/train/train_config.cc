@@ -70,14 +70,9 @@ void visit_fields(TrainConfig& c, Visit&& v) {
 
 const char* rule_name(OutOfBoxRule r) { return r == OutOfBoxRule::kClip ? "clip" : "scale"; }
 
-// "seil, equi_bc, ...": the one spelling of the known methods in messages.
-std::string known_methods() {
-  std::string list;
-  for (const std::string& name : method_names()) list += (list.empty() ? "" : ", ") + name;
-  return list;
+bool is_one_of(const std::vector<std::string>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
 }
-
-constexpr const char* kKnownProtocols = "cpu, paper";
 
 }  // namespace
 
@@ -86,10 +81,22 @@ const std::vector<std::string>& method_names() {
   return names;
 }
 
+const std::vector<std::string>& protocol_names() {
+  static const std::vector<std::string> names = {"cpu", "paper"};
+  return names;
+}
+
+std::string name_list(const std::vector<std::string>& names, const std::string& last_separator) {
+  std::string list;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    list += (i == 0 ? "" : i + 1 == names.size() ? last_separator : ", ") + names[i];
+  }
+  return list;
+}
+
 void apply_method(const std::string& method, TrainConfig* c) {
-  const auto& names = method_names();
-  if (std::find(names.begin(), names.end(), method) == names.end()) {
-    throw Error("unknown method '" + method + "' (known: " + known_methods() + ")");
+  if (!is_one_of(method_names(), method)) {
+    throw Error("unknown method '" + method + "' (known: " + name_list(method_names()) + ")");
   }
   c->method = method;
   c->buffer.transition_simulation = method == "seil" || method == "cnn_bc_ts";
@@ -138,13 +145,14 @@ void apply_protocol(const std::string& protocol, TrainConfig* c) {
     c->buffer.observation.size_px = 64;
     return;
   }
-  throw Error("unknown protocol '" + protocol + "' (known: " + kKnownProtocols + ")");
+  throw Error("unknown protocol '" + protocol + "' (known: " + name_list(protocol_names()) + ")");
 }
 
 TrainConfig make_train_config(const std::string& method, const std::string& protocol) {
+  // Method first, as check_train_config reports them; the two set disjoint fields.
   TrainConfig c;
-  apply_protocol(protocol, &c);
   apply_method(method, &c);
+  apply_protocol(protocol, &c);
   return c;
 }
 
@@ -229,12 +237,11 @@ void check_train_config(const TrainConfig& c, const std::string& source) {
   auto non_negative = [&fail](const std::string& field, double value) {
     if (!(value >= 0) || !std::isfinite(value)) fail(field, "must be a non-negative number", std::to_string(value));
   };
-  const auto& methods = method_names();
-  if (std::find(methods.begin(), methods.end(), c.method) == methods.end()) {
-    fail("method", "expected one of " + known_methods(), "'" + c.method + "'");
+  if (!is_one_of(method_names(), c.method)) {
+    fail("method", "expected one of " + name_list(method_names()), "'" + c.method + "'");
   }
-  if (c.protocol != "cpu" && c.protocol != "paper") {
-    fail("protocol", std::string("expected one of ") + kKnownProtocols, "'" + c.protocol + "'");
+  if (!is_one_of(protocol_names(), c.protocol)) {
+    fail("protocol", "expected one of " + name_list(protocol_names()), "'" + c.protocol + "'");
   }
   at_least("steps", c.steps, 1);
   at_least("batch_size", c.batch_size, 1);

@@ -12,7 +12,7 @@ namespace seil {
 
 struct TrainConfig {
   std::string method = "seil";    // seil, equi_bc, cnn_bc, cnn_bc_ts, implicit_bc
-  std::string protocol = "cpu";   // cpu or paper (protocols.h)
+  std::string protocol = "cpu";   // cpu or paper (apply_protocol)
   int steps = 2000;
   int batch_size = 64;
   double lr = 1e-3;
@@ -59,6 +59,9 @@ void check_train_config(const TrainConfig& config, const std::string& source);
 TrainConfig saved_train_config_from_json(const nlohmann::json& j, const TrainConfig& base, const std::string& source);
 
 const std::vector<std::string>& method_names();
+const std::vector<std::string>& protocol_names();
+// "a, b, c" (or "a, b or c" with last_separator " or "): how messages and help texts list names.
+std::string name_list(const std::vector<std::string>& names, const std::string& last_separator = ", ");
 
 // The JSON path of the first setting in which two configs differ that changes what a run
 // learns ("" if none): steps (a run may be extended), log_every, threads and device do not.
