@@ -139,6 +139,7 @@ add_library(seil_train
   src/seil/train/experiment_results.cc
   src/seil/train/paper_results.cc
   src/seil/train/pipeline_bench.cc
+  src/seil/train/policy_fit.cc
   src/seil/train/policy_runner.cc
   src/seil/train/train_config.cc
   src/seil/train/trainer.cc

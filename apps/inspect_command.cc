@@ -9,10 +9,13 @@
 #include "command_common.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "seil/data/json_file.h"
 #include "seil/data/training_buffer.h"
 #include "seil/imageio/observation_picture.h"
 #include "seil/imageio/png_writer.h"
 #include "seil/sim/config_json.h"
+#include "seil/train/checkpoint.h"
+#include "seil/train/policy_fit.h"
 
 namespace seil::app {
 
@@ -153,11 +156,80 @@ nlohmann::json inspect_step(const InspectStepOptions& o) {
   return summary;
 }
 
+nlohmann::json inspect_fit(const InspectFitOptions& o) {
+  if (o.demos < 0) throw Error("--demos must be 0 (all) or positive, got " + std::to_string(o.demos));
+  torch::set_num_threads(2);
+  const LoadedCheckpoint checkpoint = load_checkpoint(o.checkpoint, torch::kCPU);
+  const std::string data = o.data.empty() ? checkpoint.meta.data : o.data;
+  if (data.empty()) throw Error(o.checkpoint + ": records no demonstration file; name one with --data FILE");
+  std::vector<Episode> demos = read_demos(data);
+  // A run's folder records how many of the file's demonstrations it trained on.
+  int count = o.demos;
+  std::string source = "--demos";
+  const std::string run_config = (std::filesystem::path(o.checkpoint).parent_path() / "config.json").string();
+  if (count == 0 && std::filesystem::exists(run_config)) {
+    const nlohmann::json j = read_json_file(run_config, "the run's config.json");
+    if (j.is_object() && j.contains("max_demos") && j["max_demos"].is_number_integer()) {
+      count = j["max_demos"];
+      source = run_config + "'s max_demos";
+    }
+  }
+  if (count < 0 || count > static_cast<int>(demos.size())) {
+    throw Error(data + ": " + source + " " + std::to_string(count) + " but the file holds " +
+                std::to_string(demos.size()) + " demonstrations");
+  }
+  if (count > 0) demos.resize(count);
+  ActionLimits limits;
+  read_demo(data, 0, &limits);
+  // The demonstrations' own steps, projected as the run saw them, without TS.
+  BufferConfig buffer_config = checkpoint.meta.config.buffer;
+  buffer_config.transition_simulation = false;
+  const TrainingBuffer buffer(demos, buffer_config, limits);
+  if (buffer.size() == 0) throw Error(data + ": the demonstrations have no steps");
+  const PolicyFit fit =
+      measure_policy_fit(*checkpoint.policy, buffer, torch::kCPU, checkpoint.meta.config.precision);
+  nlohmann::json dims = nlohmann::json::array();
+  for (int d = 0; d < 5; ++d) {
+    const DimensionFit& f = fit.dims[d];
+    dims.push_back({{"name", action_dimension_names()[d]},
+                    {"mse", f.mse},
+                    {"label_variance", f.label_variance},
+                    {"explained", std::isnan(f.explained()) ? nlohmann::json(nullptr) : nlohmann::json(f.explained())}});
+  }
+  return {{"checkpoint", o.checkpoint}, {"data", data},
+          {"demos", static_cast<int>(demos.size())}, {"step", checkpoint.meta.step},
+          {"method", checkpoint.meta.config.method}, {"samples", fit.samples},
+          {"mse", fit.mse()}, {"dims", dims}};
+}
+
+std::string describe_fit(const nlohmann::json& fit) {
+  std::string text;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%s (%s, step %d) on %d expert steps of %d demonstrations in %s:\n",
+                fit["checkpoint"].get<std::string>().c_str(), fit["method"].get<std::string>().c_str(),
+                fit["step"].get<int>(), fit["samples"].get<int>(), fit["demos"].get<int>(),
+                fit["data"].get<std::string>().c_str());
+  text += line;
+  text += "dimension  mse      label variance  explained\n";
+  for (const auto& d : fit["dims"]) {
+    const std::string explained = d["explained"].is_null() ? "-" : std::to_string(d["explained"].get<double>()).substr(0, 6);
+    std::snprintf(line, sizeof(line), "%-9s  %.5f  %.5f         %s\n", d["name"].get<std::string>().c_str(),
+                  d["mse"].get<double>(), d["label_variance"].get<double>(), explained.c_str());
+    text += line;
+  }
+  std::snprintf(line, sizeof(line), "mean mse %.5f (normalised action units, unrotated, without TS)\n",
+                fit["mse"].get<double>());
+  text += line;
+  return text;
+}
+
 void add_inspect_command(CLI::App& app) {
   auto file = std::make_shared<std::string>();
   auto step = std::make_shared<InspectStepOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "inspect", "summarise a demonstration file, or (with --out) draw one step's training samples");
+      "inspect",
+      "summarise a demonstration file, draw one step's training samples (--out), or measure a checkpoint's fit "
+      "on its demonstrations (--checkpoint)");
   cmd->add_option("file", *file, "demonstration file (demos.h5) to summarise");
   cmd->add_option("--data", step->data, "demonstration file whose step to draw");
   cmd->add_option("--episode", step->episode, "demonstration index")->capture_default_str();
@@ -167,7 +239,17 @@ void add_inspect_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--rotations", step->rotations, "rotated copies to draw")->capture_default_str();
-  cmd->callback([file, step] {
+  auto fit = std::make_shared<InspectFitOptions>();
+  cmd->add_option("--checkpoint", fit->checkpoint,
+                  "a trained checkpoint: its per-dimension fit on the demonstrations (--data, default its own)");
+  cmd->add_option("--demos", fit->demos, "with --checkpoint: the first N demonstrations of the file (default: all)");
+  cmd->callback([file, step, fit] {
+    if (!fit->checkpoint.empty()) {
+      if (!step->out.empty()) throw Error("inspect: --checkpoint and --out are two different inspections; give one");
+      fit->data = step->data.empty() ? *file : step->data;
+      std::cout << describe_fit(inspect_fit(*fit));
+      return;
+    }
     if (!step->out.empty()) {
       if (step->data.empty()) step->data = *file;
       if (step->data.empty()) throw Error("inspect --out needs --data FILE");

@@ -296,6 +296,52 @@ TEST(Inspect, DrawsTheStepsSamplesAndRejectsBadIndices) {
   EXPECT_THROW(inspect_step(o), Error);
 }
 
+TEST(Inspect, ACheckpointsFitCoversTheDemonstrationsItsRunTrainedOn) {
+  const std::string dir = tmp_dir("inspect_fit");
+  run_collect(small_collect(dir + "/demos"));
+  // A tiny CNN run on the first of the two demonstrations.
+  std::ofstream(dir + "/tiny.json") << R"({"steps": 2, "batch_size": 4, "eval_episodes": 0, "log_every": 1,
+      "policy": {"input_size": 32, "n_hidden": 8}, "buffer": {"observation": {"size_px": 32}}})";
+  TrainOptions train;
+  train.data = dir + "/demos/demos.h5";
+  train.method = "cnn_bc";
+  train.config_file = dir + "/tiny.json";
+  train.demos = 1;
+  train.out = dir + "/run";
+  run_train(train);
+  const std::size_t first_steps = read_demo(train.data, 0).num_steps();
+  const std::size_t both_steps = first_steps + read_demo(train.data, 1).num_steps();
+  InspectFitOptions o;
+  o.checkpoint = dir + "/run/last.ckpt";
+  nlohmann::json fit = inspect_fit(o);  // the run's config.json: 1 demonstration
+  EXPECT_EQ(fit["demos"], 1);
+  EXPECT_EQ(fit["samples"], first_steps);
+  EXPECT_EQ(fit["data"], train.data);
+  EXPECT_EQ(fit["step"], 2);
+  ASSERT_EQ(fit["dims"].size(), 5u);
+  double sum = 0.0;
+  for (const auto& d : fit["dims"]) {
+    EXPECT_GE(d["mse"].get<double>(), 0.0);
+    sum += d["mse"].get<double>();
+  }
+  EXPECT_NEAR(fit["mse"].get<double>(), sum / 5, 1e-12);
+  EXPECT_NE(describe_fit(fit).find("p_open"), std::string::npos);
+  o.demos = 2;
+  EXPECT_EQ(inspect_fit(o)["samples"], both_steps);
+  o.demos = 3;
+  try {
+    inspect_fit(o);
+    ADD_FAILURE() << "no error for --demos 3 of a 2-demonstration file";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), train.data + ": --demos 3 but the file holds 2 demonstrations");
+  }
+  std::string err;
+  EXPECT_EQ(run_seil("inspect --checkpoint " + dir + "/missing.ckpt", &err), 1);
+  EXPECT_NE(err.find(dir + "/missing.ckpt"), std::string::npos) << err;
+  EXPECT_EQ(run_seil("inspect --checkpoint " + o.checkpoint + " --out " + dir + "/pictures", &err), 1);
+  EXPECT_FALSE(fs::exists(dir + "/pictures"));
+}
+
 TEST(Cli, InterruptedCollectLeavesNoFilePosingAsComplete) {
   const std::string out = tmp_dir("interrupt");
   const std::string script = "(" + std::string(SEIL_BINARY) + " collect --task block_stacking --episodes 200 --out " +
