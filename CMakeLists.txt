@@ -120,6 +120,7 @@ target_link_libraries(seil_data PUBLIC seil_core seil_obs seil_augment nlohmann_
 # nn: equivariant layers and the policies (libtorch appears only in nn/, train/ and batch assembly).
 add_library(seil_nn
   src/seil/nn/d4_layers.cc
+  src/seil/nn/equivariant_diagnostics.cc
   src/seil/nn/equivariant_policy.cc
   src/seil/nn/cnn_policy.cc
   src/seil/nn/implicit_policy.cc
@@ -143,6 +144,7 @@ add_library(seil_train
   src/seil/train/policy_runner.cc
   src/seil/train/train_config.cc
   src/seil/train/trainer.cc
+  src/seil/train/training_diagnostics.cc
 )
 target_link_libraries(seil_train PUBLIC seil_nn seil_data seil_tasks nlohmann_json::nlohmann_json)
 

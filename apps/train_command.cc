@@ -108,6 +108,7 @@ nlohmann::json run_train(const TrainOptions& o) {
   request.data = o.data;
   request.out = o.out;
   request.max_demos = setup.max_demos;
+  request.diagnose_every = o.diagnose_every;
   request.should_stop = interrupt_requested;
   request.log = [&o](const std::string& line) { spdlog::info("train {}: {}", o.method, line); };
   // A missing or damaged file, or one with too few demonstrations, fails before OUT is made.
@@ -141,6 +142,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--eval-every", o->eval_every, "steps between evaluations")->check(CLI::PositiveNumber);
   cmd->add_flag("--no-rotation-aug", o->no_rotation_aug, "turn the SO(2) rotation augmentation off");
   cmd->add_option("--device", o->device, "cpu or cuda (default: the --config file's, else cpu)");
+  cmd->add_option("--diagnose-every", o->diagnose_every,
+                  "every N steps, append the equivariant trunk's and head's state to OUT/diagnostics.jsonl")
+      ->check(CLI::PositiveNumber);
   cmd->callback([o] { run_train(*o); });
 }
 

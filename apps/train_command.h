@@ -21,6 +21,7 @@ struct TrainOptions {
   int eval_every = 0;
   bool no_rotation_aug = false;
   std::string device;       // empty: the config's (cpu unless a --config file says otherwise)
+  int diagnose_every = 0;   // OUT/diagnostics.jsonl every N steps (0: none)
 };
 
 // What these options describe, from one read of the --config file.

@@ -240,6 +240,33 @@ TEST(Trainer, TheWarmUpChangesTheUpdatesAndResumesWhereItStopped) {
   EXPECT_FALSE(torch::equal(w, flat_weights(cold + "/last.ckpt")));
 }
 
+TEST(Trainer, DiagnosticsAreWrittenAndLeaveTheWeightsBitIdentical) {
+  const std::string plain = tmp_dir("diag_plain"), diagnosed = tmp_dir("diag_on");
+  const TrainConfig c = tiny("seil");
+  run(c, plain);
+  TrainRequest r;
+  r.config = c;
+  r.data = demo_file();
+  r.out = diagnosed;
+  r.diagnose_every = 2;
+  train(r);
+  EXPECT_TRUE(torch::equal(flat_weights(plain + "/last.ckpt"), flat_weights(diagnosed + "/last.ckpt")));
+  EXPECT_FALSE(fs::exists(plain + "/diagnostics.jsonl"));
+  std::ifstream in(diagnosed + "/diagnostics.jsonl");
+  std::vector<int> steps;
+  for (std::string line; std::getline(in, line);) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    steps.push_back(j["step"].get<int>());
+    EXPECT_EQ(j["stages"].size(), 7u);
+    const double share = j["features"]["orientation_share"].get<double>();
+    EXPECT_GE(share, j["features"]["standard_share"].get<double>());
+    EXPECT_LE(share, 1.0);
+    EXPECT_GT(j["head_grad"]["p_open"].get<double>(), 0.0);
+    for (const char* dim : {"p_open", "dx", "dy", "dz", "dyaw"}) EXPECT_GE(j["loss"][dim].get<double>(), 0.0);
+  }
+  EXPECT_EQ(steps, (std::vector<int>{1, 2, 4, 6}));
+}
+
 TEST(Trainer, AResumeWithAnotherConfigIsRefused) {
   const std::string out = tmp_dir("mismatch");
   run(tiny("cnn_bc"), out);

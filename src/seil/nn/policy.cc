@@ -26,8 +26,12 @@ torch::Tensor action_from_head(const torch::Tensor& z, const std::string& output
   return output == "linear" ? z.clamp(-1.0, 1.0) : torch::tanh(z);
 }
 
+torch::Tensor regressed_output(const torch::Tensor& z, const std::string& output) {
+  return output == "linear" ? z : torch::tanh(z);
+}
+
 torch::Tensor regression_loss(const torch::Tensor& z, const torch::Tensor& actions, const std::string& output) {
-  return torch::mse_loss(output == "linear" ? z : torch::tanh(z), actions);
+  return torch::mse_loss(regressed_output(z, output), actions);
 }
 
 namespace {
@@ -49,6 +53,7 @@ class EquivariantMsePolicy : public PolicyImpl {
   torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& actions) override {
     return regression_loss(net_->head_output(images), actions, output_);
   }
+  EquivariantPolicyImpl* net() { return net_.get(); }
 
  private:
   std::string output_;
@@ -87,6 +92,11 @@ void check_policy_config(const PolicyConfig& c) {
                                 "must be at least 1, got " + std::to_string(c.ibc_negatives) + ", " +
                                 std::to_string(c.ibc_samples) + ", " + std::to_string(c.ibc_iterations));
   }
+}
+
+EquivariantPolicyImpl* equivariant_network(PolicyImpl& policy) {
+  auto* equivariant = dynamic_cast<EquivariantMsePolicy*>(&policy);
+  return equivariant ? equivariant->net() : nullptr;
 }
 
 std::shared_ptr<PolicyImpl> make_policy(const PolicyConfig& config) {

@@ -10,6 +10,8 @@
 
 namespace seil::nn {
 
+class EquivariantPolicyImpl;
+
 struct PolicyConfig {
   std::string architecture = "equivariant";  // "equivariant", "cnn" or "implicit"
   int input_size = 128;
@@ -41,6 +43,9 @@ class PolicyImpl : public torch::nn::Module {
 // Builds the policy of `config`; throws seil::Error on an unknown architecture or a shape
 // the architecture cannot take.
 std::shared_ptr<PolicyImpl> make_policy(const PolicyConfig& config);
+// The equivariant network inside a policy make_policy built (nullptr for the other
+// architectures): what the training diagnostics look into.
+EquivariantPolicyImpl* equivariant_network(PolicyImpl& policy);
 // What make_policy would refuse, without building anything: throws std::invalid_argument
 // naming the field (an unknown architecture or output, a width or an input size the
 // architecture's layout cannot take).
@@ -49,6 +54,8 @@ void check_policy_config(const PolicyConfig& config);
 // The explicit policies' action from the head's output z, and their regression loss on it,
 // for `output` "tanh" or "linear" (PolicyConfig::output).
 torch::Tensor action_from_head(const torch::Tensor& z, const std::string& output);
+// What the regression loss compares with the labels: z itself ("linear") or tanh(z).
+torch::Tensor regressed_output(const torch::Tensor& z, const std::string& output);
 torch::Tensor regression_loss(const torch::Tensor& z, const torch::Tensor& actions, const std::string& output);
 // Throws std::invalid_argument naming the known outputs unless `output` is one.
 void check_output(const std::string& output);

@@ -20,6 +20,7 @@
 #include "seil/train/evaluator.h"
 #include "seil/tasks/episode_workers.h"
 #include "seil/train/policy_runner.h"
+#include "seil/train/training_diagnostics.h"
 
 namespace seil {
 namespace {
@@ -72,6 +73,7 @@ nlohmann::json train(const TrainRequest& request) {
   std::filesystem::create_directories(request.out);
   const std::string last_path = request.out + "/last.ckpt", best_path = request.out + "/best.ckpt";
   const std::string metrics_path = request.out + "/metrics.jsonl";
+  const std::string diagnostics_path = request.out + "/diagnostics.jsonl";
 
   torch::manual_seed(config.seed);
   CheckpointMeta meta;
@@ -100,6 +102,7 @@ nlohmann::json train(const TrainRequest& request) {
     policy = nn::make_policy(config.policy);
     policy->to(device);
     std::filesystem::remove(metrics_path);
+    std::filesystem::remove(diagnostics_path);
   }
   torch::optim::Adam optimizer(policy->parameters(),
                                torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay));
@@ -181,6 +184,11 @@ nlohmann::json train(const TrainRequest& request) {
     const torch::Tensor actions = to_tensor(batch.actions, {batch.size, 5}, device);
     const torch::Tensor loss = nn::train_step(*policy, optimizer, images, actions, config.precision);
     ++meta.step;
+    if (request.diagnose_every > 0 && (meta.step % request.diagnose_every == 0 || meta.step == 1)) {
+      if (auto record = training_diagnostics(*policy, images, actions, config, meta.step)) {
+        append_line(diagnostics_path, *record);
+      }
+    }
     loss_sum += loss.item<double>();
     ++loss_count;
     if (meta.step % config.log_every == 0 || meta.step == config.steps) {
