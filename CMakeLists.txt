@@ -121,6 +121,7 @@ target_link_libraries(seil_data PUBLIC seil_core seil_obs seil_augment nlohmann_
 add_library(seil_nn
   src/seil/nn/d4_layers.cc
   src/seil/nn/equivariant_diagnostics.cc
+  src/seil/nn/field_norm_kernels.cc
   src/seil/nn/equivariant_policy.cc
   src/seil/nn/cnn_policy.cc
   src/seil/nn/implicit_policy.cc

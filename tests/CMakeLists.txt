@@ -34,6 +34,7 @@ seil_add_test(nn_precision_test seil_nn)
 seil_add_test(tasks_drawer_opening_test seil_tasks)
 seil_add_test(tasks_shoe_packing_test seil_tasks)
 seil_add_test(train_trainer_test seil_train)
+target_compile_definitions(train_trainer_test PRIVATE SEIL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 seil_add_test(train_policy_fit_test seil_train)
 seil_add_test(train_experiment_test seil_train)
 target_compile_definitions(train_experiment_test PRIVATE SEIL_EXPERIMENTS_DIR="${PROJECT_SOURCE_DIR}/experiments")
@@ -41,3 +42,16 @@ seil_add_test(apps_experiment_test seil_apps_lib)
 target_compile_definitions(apps_experiment_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>")
 add_dependencies(apps_experiment_test seil)
 seil_add_test(imageio_line_plot_test seil_imageio)
+
+# The diagnostics plot, on the committed diagnostics of the collapse probe; a missing run is a
+# one-line error naming the file.
+add_test(NAME scripts_plot_diagnostics
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/plot_diagnostics.py
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/diagnostics.png
+                 "seed 1=${PROJECT_SOURCE_DIR}/results/collapse_probe/field_norm/seed1"
+                 "seed 1 reference=${PROJECT_SOURCE_DIR}/results/collapse_probe/reference_net/seed1")
+add_test(NAME scripts_plot_diagnostics_missing_run
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/plot_diagnostics.py
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/never.png "x=${CMAKE_CURRENT_BINARY_DIR}/no_such_run")
+set_tests_properties(scripts_plot_diagnostics_missing_run PROPERTIES
+                     PASS_REGULAR_EXPRESSION "no_such_run/diagnostics.jsonl: No such file")

@@ -363,6 +363,31 @@ torch::Tensor transform_action(const GroupSpec& g, int e, const torch::Tensor& a
   return out;
 }
 
+TEST_P(LayerEquivariance, FieldBatchNorm) {
+  const GroupSpec g = group();
+  FieldBatchNorm norm(3, g.dihedral());
+  norm->to(GetParam().dtype);
+  {
+    torch::NoGradGuard no_grad;
+    norm->weight.normal_();
+    norm->bias.normal_();
+  }
+  // A large common offset, as the floor's response has: the statistics must still be exact.
+  const torch::Tensor x = randn({4, 3 * g.order(), 6, 6}) + 5.0;
+  const torch::Tensor y = norm->forward(x);
+  for (int e = 0; e < g.order(); ++e) {
+    EXPECT_LT(max_abs_diff(norm->forward(transform_regular(g, e, x)), transform_regular(g, e, y)),
+              10 * GetParam().tol)
+        << "train, element " << e;
+  }
+  norm->eval();
+  const torch::Tensor z = norm->forward(x);
+  for (int e = 0; e < g.order(); ++e) {
+    EXPECT_LT(max_abs_diff(norm->forward(transform_regular(g, e, x)), transform_regular(g, e, z)), GetParam().tol)
+        << "eval, element " << e;
+  }
+}
+
 TEST_P(LayerEquivariance, ActionHead) {
   const GroupSpec g = group();
   ActionHead head(ActionHeadOptions(6).dihedral(g.dihedral()));
@@ -425,6 +450,91 @@ TEST(LayerEquivarianceSanity, C4LayerIsNotReflectionEquivariant) {
     best = std::min(best, max_abs_diff(flipped, y.index_select(1, relabel)));
   }
   EXPECT_GT(best, 1e-3);
+}
+
+// FieldBatchNorm is batch normalisation of the fields viewed as channels of (B, F, |G| H, W):
+// the same outputs, gradients and running statistics as libtorch's own, through its own backward.
+TEST(FieldBatchNormTest, MatchesBatchNormOverEachFieldsChannelsAndPixels) {
+  torch::manual_seed(11);
+  for (bool dihedral : {true, false}) {
+    const int64_t n = GroupSpec(dihedral).order(), fields = 3;
+    FieldBatchNorm norm(fields, dihedral);
+    torch::nn::BatchNorm2d reference(fields);
+    norm->to(torch::kFloat64);
+    reference->to(torch::kFloat64);
+    {
+      torch::NoGradGuard no_grad;
+      norm->weight.normal_();
+      norm->bias.normal_();
+      reference->weight.copy_(norm->weight);
+      reference->bias.copy_(norm->bias);
+    }
+    for (int step = 0; step < 3; ++step) {
+      const torch::Tensor x = (torch::randn({5, fields * n, 4, 4}, torch::kFloat64) * 0.1 + 3.0).requires_grad_();
+      const torch::Tensor probe = torch::randn({5, fields * n, 4, 4}, torch::kFloat64);
+      const torch::Tensor y = norm->forward(x);
+      const torch::Tensor x_ref = x.detach().clone().requires_grad_();
+      const torch::Tensor y_ref = reference->forward(x_ref.view({5, fields, n * 4, 4})).view({5, fields * n, 4, 4});
+      EXPECT_LT(max_abs_diff(y, y_ref), 1e-12);
+      (y * probe).sum().backward();
+      (y_ref * probe).sum().backward();
+      EXPECT_LT(max_abs_diff(x.grad(), x_ref.grad()), 1e-12) << step;
+      EXPECT_LT(max_abs_diff(norm->weight.grad(), reference->weight.grad()), 1e-11);
+      EXPECT_LT(max_abs_diff(norm->bias.grad(), reference->bias.grad()), 1e-11);
+      norm->weight.mutable_grad().zero_(), norm->bias.mutable_grad().zero_();
+      reference->weight.mutable_grad().zero_(), reference->bias.mutable_grad().zero_();
+    }
+    EXPECT_LT(max_abs_diff(norm->running_mean, reference->running_mean), 1e-12);
+    EXPECT_LT(max_abs_diff(norm->running_var, reference->running_var), 1e-12);
+    norm->eval();
+    reference->eval();
+    const torch::Tensor x = torch::randn({2, fields * n, 4, 4}, torch::kFloat64);
+    EXPECT_LT(max_abs_diff(norm->forward(x), reference->forward(x.view({2, fields, n * 4, 4})).view(x.sizes())), 1e-12);
+  }
+}
+
+// The fused CPU passes serve contiguous and channels-last maps; anything else (and CUDA) takes
+// the same arithmetic as ATen ops. Both give the same outputs and gradients.
+TEST(FieldBatchNormTest, TheFusedPassesAndTheGenericOpsAgree) {
+  torch::manual_seed(13);
+  FieldBatchNorm norm(3);
+  norm->to(torch::kFloat64);
+  {
+    torch::NoGradGuard no_grad;
+    norm->weight.normal_();
+    norm->bias.normal_();
+  }
+  const torch::Tensor wide = torch::randn({4, 24, 5, 10}, torch::kFloat64) + 2.0;
+  const torch::Tensor probe = torch::randn({4, 24, 5, 5}, torch::kFloat64);
+  const torch::Tensor strided = wide.narrow(3, 0, 5).requires_grad_(false);  // neither layout: generic ops
+  ASSERT_FALSE(strided.is_contiguous() || strided.is_contiguous(torch::MemoryFormat::ChannelsLast));
+  std::vector<torch::Tensor> outputs, grads;
+  for (const torch::Tensor& input : {strided, strided.contiguous(), strided.contiguous(torch::MemoryFormat::ChannelsLast)}) {
+    const torch::Tensor x = input.detach().requires_grad_();
+    const torch::Tensor y = norm->forward(x);
+    (y * probe).sum().backward();
+    outputs.push_back(y);
+    grads.push_back(x.grad());
+  }
+  for (std::size_t i = 1; i < outputs.size(); ++i) {
+    EXPECT_LT(max_abs_diff(outputs[i], outputs[0]), 1e-12) << i;
+    EXPECT_LT(max_abs_diff(grads[i], grads[0]), 1e-12) << i;
+  }
+}
+
+TEST(FieldBatchNormTest, KeepsABf16InputsDtypeAndLayoutAndItsStatisticsExact) {
+  torch::manual_seed(12);
+  FieldBatchNorm norm(2);
+  const torch::Tensor x32 = torch::randn({8, 16, 6, 6}) * 0.01 + 4.0;  // mean 400 x the spread
+  const torch::Tensor x = x32.to(torch::kBFloat16).contiguous(torch::MemoryFormat::ChannelsLast);
+  const torch::Tensor y = norm->forward(x);
+  EXPECT_EQ(y.scalar_type(), torch::kBFloat16);
+  // Normalised: unit spread per field although bf16 holds the mean to only 3 digits.
+  const torch::Tensor per_field = y.to(torch::kFloat64).view({8, 2, 8, 36}).transpose(0, 1).reshape({2, -1});
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_NEAR(per_field[f].std(false).item<double>(), 1.0, 0.05) << f;
+    EXPECT_NEAR(per_field[f].mean().item<double>(), 0.0, 0.05) << f;
+  }
 }
 
 }  // namespace

@@ -118,13 +118,17 @@ TEST(Diagnose, ASymmetricImageGivesNoVectorPartAndTheLossPerDimensionAveragesToT
   EXPECT_EQ(d.stages.size(), 7u);
   EXPECT_LT(d.features.orientation_share(), 1e-20);
   EXPECT_GT(d.feature_rms, 0);
+  EXPECT_NEAR(d.stages.back().asymmetric_share, d.features.orientation_share(), 1e-12);
   for (const StageActivity& s : d.stages) {
+    EXPECT_LT(s.asymmetric_share, 1e-20);  // a symmetric image has symmetric maps at every stage
     EXPECT_GE(s.dead_channels, 0);
     EXPECT_LE(s.dead_channels, s.zero_share);  // a dead channel's activations are all zeros
     EXPECT_LE(s.zero_share, 1);
   }
   const EquivariantDiagnostics all = diagnose(*net, images, actions, identity);
   EXPECT_GT(all.features.orientation_share(), 1e-6);
+  EXPECT_NEAR(all.stages.back().asymmetric_share, all.features.orientation_share(), 1e-12);
+  EXPECT_GT(all.stages.front().asymmetric_share, 1e-3);
   double mean = 0;
   for (double l : all.loss_per_dim) mean += l / 5;
   torch::NoGradGuard no_grad;

@@ -225,6 +225,24 @@ TEST(EquivariantPolicyTest, EvalModeIsEquivariantToo) {
   expect_equivariant(policy, torch::randn({1, 2, 64, 64}), 1e-4);
 }
 
+TEST(EquivariantPolicyTest, FieldNormsKeepItExactlyEquivariantInTrainAndEvalMode) {
+  for (bool dihedral : {true, false}) {
+    torch::manual_seed(6);
+    EquivariantPolicyOptions o = small_options(64, dihedral);
+    o.field_norm = true;
+    EquivariantPolicy policy(o);
+    randomize(policy);
+    policy->to(torch::kFloat64);
+    EXPECT_EQ(policy->norms.size(), 7u);
+    // Train mode: the statistics of the whole batch, which the group permutes.
+    const torch::Tensor x = torch::randn({3, 2, 64, 64}, torch::kFloat64) + 0.2;
+    expect_equivariant(policy, x, 1e-10);
+    policy->eval();  // the running statistics those forwards gathered
+    torch::NoGradGuard no_grad;
+    expect_equivariant(policy, x.narrow(0, 0, 1), 1e-10);
+  }
+}
+
 TEST(EquivariantPolicyTest, TheLinearHeadsActionIsD4EquivariantWithItsClip) {
   PolicyConfig c;
   c.input_size = 64;

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "seil/core/cpu_info.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
 #include "seil/nn/implicit_policy.h"
@@ -265,6 +266,33 @@ TEST(Trainer, DiagnosticsAreWrittenAndLeaveTheWeightsBitIdentical) {
     for (const char* dim : {"p_open", "dx", "dy", "dz", "dyaw"}) EXPECT_GE(j["loss"][dim].get<double>(), 0.0);
   }
   EXPECT_EQ(steps, (std::vector<int>{1, 2, 4, 6}));
+}
+
+// tests/data/seil_before_field_norm.ckpt is tiny("seil")'s last checkpoint as the code before
+// the field norms trained it (the plain run of the test above, on a processor with AVX-512 BF16
+// and no AMX). The switch that turns them off must give back that network exactly: its
+// checkpoint loads as a run without them, and the same run retrained ends on the same bits.
+TEST(Trainer, TheFieldNormSwitchRestoresTheNetworkOfTheCodeBeforeIt) {
+  const std::string before = std::string(SEIL_TEST_DATA) + "/seil_before_field_norm.ckpt";
+  const LoadedCheckpoint old = load_checkpoint(before, torch::kCPU);
+  EXPECT_FALSE(old.meta.config.policy.field_norm);
+  EXPECT_EQ(old.meta.step, 6);
+  EXPECT_TRUE(make_train_config("seil", "cpu").policy.field_norm);
+  EXPECT_TRUE(make_train_config("equi_bc", "paper").policy.field_norm);
+  EXPECT_FALSE(make_train_config("cnn_bc", "cpu").policy.field_norm);
+  TrainConfig c = tiny("seil");
+  c.policy.field_norm = false;
+  EXPECT_EQ(config_mismatch(old.meta.config, c), "");  // a grid reuses such a run as it is
+  const std::string out = tmp_dir("switch_off");
+  run(c, out);
+  const CpuInfo cpu = read_cpu_info();
+  const auto has = [&cpu](const char* e) {
+    return std::find(cpu.extensions.begin(), cpu.extensions.end(), e) != cpu.extensions.end();
+  };
+  if (!has("avx512_bf16") || has("amx_bf16")) {
+    GTEST_SKIP() << "bf16 kernels differ from those the checkpoint was trained with on " << describe(cpu);
+  }
+  EXPECT_TRUE(torch::equal(flat_weights(out + "/last.ckpt"), flat_weights(before)));
 }
 
 TEST(Trainer, AResumeWithAnotherConfigIsRefused) {

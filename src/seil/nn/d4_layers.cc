@@ -1,11 +1,14 @@
 #include "seil/nn/d4_layers.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <utility>
 
+#include "seil/nn/field_norm_kernels.h"
 #include "seil/nn/precision.h"
 
 namespace seil::nn {
@@ -14,6 +17,11 @@ namespace {
 namespace F = torch::nn::functional;
 using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
+using detail::field_affine;
+using detail::field_gradient_sums;
+using detail::field_input_gradient;
+using detail::field_kernels_apply;
+using detail::field_moments;
 
 torch::Tensor long_tensor(const std::vector<int64_t>& values, torch::Device device = torch::kCPU) {
   return torch::tensor(values, torch::TensorOptions().dtype(torch::kLong)).to(device);
@@ -36,6 +44,68 @@ struct OrientedGather : torch::autograd::Function<OrientedGather> {
     const torch::Tensor& grad = grad_outputs[0];
     torch::Tensor grad_w = grad.index_select(1, scatter).view({grad.size(0), blocks, -1}).sum(1);
     return {grad_w, torch::Tensor(), torch::Tensor(), torch::Tensor()};
+  }
+};
+
+// y = (x - mean_f) * rstd_f * weight_f + bias_f on each field's channels of an fp32 x, with the
+// batch statistics' own gradient (the batch-norm backward, per field of |G| channels): the same
+// as autograd through the moments, in a few fused passes instead of a dozen.
+struct FieldNormFunction : torch::autograd::Function<FieldNormFunction> {
+  static torch::Tensor expand(const torch::Tensor& per_field, int64_t order) {
+    const int64_t fields = per_field.size(0);
+    return per_field.unsqueeze(1).expand({fields, order}).reshape({1, fields * order, 1, 1});
+  }
+
+  static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& x, const torch::Tensor& weight,
+                               const torch::Tensor& bias, const torch::Tensor& mean, const torch::Tensor& rstd,
+                               int64_t order) {
+    ctx->save_for_backward({x, weight, mean, rstd});
+    ctx->saved_data["order"] = order;
+    const torch::Tensor scale = weight * rstd;
+    return torch::addcmul(expand(bias - mean * scale, order), x, expand(scale, order));
+  }
+
+  static variable_list backward(AutogradContext* ctx, variable_list grad_outputs) {
+    const auto saved = ctx->get_saved_variables();
+    const torch::Tensor &x = saved[0], &weight = saved[1], &mean = saved[2], &rstd = saved[3];
+    const int64_t order = ctx->saved_data["order"].toInt(), fields = weight.size(0);
+    const torch::Tensor dy = grad_outputs[0].to(x.scalar_type());
+    const double n = static_cast<double>(x.numel() / fields);
+    // Per field: sum dy and sum dy * xhat, the latter centred (sum dy x - mean sum dy would
+    // cancel when the mean is large against the spread).
+    const torch::Tensor centred = x - expand(mean, order);
+    const torch::Tensor sum_dy = dy.sum({0, 2, 3}).view({fields, order}).sum(1);
+    const torch::Tensor sum_dy_xhat = rstd * (dy * centred).sum({0, 2, 3}).view({fields, order}).sum(1);
+    // dx = weight rstd (dy - sum_dy / n - xhat sum_dy_xhat / n).
+    const torch::Tensor a = weight * rstd;
+    const torch::Tensor b = -a * rstd * sum_dy_xhat / n;
+    const torch::Tensor dx = torch::addcmul(torch::addcmul(expand(-a * sum_dy / n, order), centred, expand(b, order)),
+                                            dy, expand(a, order));
+    return {dx, sum_dy_xhat, sum_dy, torch::Tensor(), torch::Tensor(), torch::Tensor()};
+  }
+};
+
+// FieldNormFunction through the fused CPU passes (field_norm_kernels.h) on x as it comes, bf16
+// included; mean and rstd are fp64.
+struct FusedFieldNormFunction : torch::autograd::Function<FusedFieldNormFunction> {
+  static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& x, const torch::Tensor& weight,
+                               const torch::Tensor& bias, const torch::Tensor& mean, const torch::Tensor& rstd) {
+    ctx->save_for_backward({x, weight, mean, rstd});
+    return field_affine(x, mean, weight.to(torch::kFloat64) * rstd, bias);
+  }
+
+  static variable_list backward(AutogradContext* ctx, variable_list grad_outputs) {
+    const auto saved = ctx->get_saved_variables();
+    const torch::Tensor &x = saved[0], &weight = saved[1], &mean = saved[2], &rstd = saved[3];
+    const torch::Tensor dy = grad_outputs[0].to(x.scalar_type()).contiguous(x.suggest_memory_format());
+    const double n = static_cast<double>(x.numel() / weight.numel());
+    const auto [sum_dy, sum_dy_centred] = field_gradient_sums(dy, x, mean);
+    const torch::Tensor sum_dy_xhat = rstd * sum_dy_centred;
+    // dx = weight rstd (dy - sum_dy / n - xhat sum_dy_xhat / n).
+    const torch::Tensor a = weight.to(torch::kFloat64) * rstd;
+    const torch::Tensor dx = field_input_gradient(dy, x, mean, a, -a * rstd * sum_dy_xhat / n, -a * sum_dy / n);
+    return {dx, sum_dy_xhat.to(weight.scalar_type()), sum_dy.to(weight.scalar_type()), torch::Tensor(),
+            torch::Tensor()};
   }
 };
 
@@ -288,6 +358,64 @@ torch::Tensor GroupPoolImpl::forward(const torch::Tensor& x) {
   const int64_t n = group_.order();
   TORCH_CHECK(x.dim() == 4 && x.size(1) % n == 0, "GroupPool expects B x fields*", n, " x H x W, got ", x.sizes());
   return x.view({x.size(0), x.size(1) / n, n, x.size(2), x.size(3)}).amax(2);
+}
+
+// ---------------------------------------------------------------------------------------------
+// FieldBatchNorm
+
+FieldBatchNormImpl::FieldBatchNormImpl(int64_t fields, bool dihedral)
+    : fields_(fields), order_(GroupSpec(dihedral).order()) {
+  if (fields <= 0) throw std::invalid_argument("FieldBatchNorm: fields must be positive");
+  weight = register_parameter("weight", torch::ones({fields}));
+  bias = register_parameter("bias", torch::zeros({fields}));
+  running_mean = register_buffer("running_mean", torch::zeros({fields}));
+  running_var = register_buffer("running_var", torch::ones({fields}));
+}
+
+torch::Tensor FieldBatchNormImpl::per_channel(const torch::Tensor& per_field) const {
+  return per_field.unsqueeze(1).expand({fields_, order_}).reshape({1, fields_ * order_, 1, 1});
+}
+
+torch::Tensor FieldBatchNormImpl::forward(const torch::Tensor& x) {
+  TORCH_CHECK(x.dim() == 4 && x.size(1) == fields_ * order_, "FieldBatchNorm expects B x ", fields_ * order_,
+              " x H x W, got ", x.sizes());
+  constexpr double kEps = 1e-5, kMomentum = 0.1;
+  const int64_t n = x.numel() / fields_;  // elements per field
+  const double unbiased = static_cast<double>(n) / std::max<int64_t>(1, n - 1);
+  if (field_kernels_apply(x)) {
+    if (!is_training()) {
+      const torch::Tensor rstd = (running_var.to(torch::kFloat64) + kEps).rsqrt();
+      return field_affine(x, running_mean, weight.to(torch::kFloat64) * rstd, bias);
+    }
+    torch::Tensor mean, var;
+    {
+      torch::NoGradGuard no_grad;
+      std::tie(mean, var) = field_moments(x, fields_);
+      running_mean.mul_(1 - kMomentum).add_(mean.to(running_mean.scalar_type()), kMomentum);
+      running_var.mul_(1 - kMomentum).add_((var * unbiased).to(running_var.scalar_type()), kMomentum);
+    }
+    return FusedFieldNormFunction::apply(x, weight, bias, mean, (var + kEps).rsqrt());
+  }
+  // In fp32 whatever the input: in bf16, the mean of a field whose mean is large against its
+  // spread (the floor's response is) would be off by a good part of that spread.
+  const torch::Tensor xf = x.scalar_type() == torch::kFloat64 ? x : x.to(torch::kFloat32);
+  if (!is_training()) {
+    const torch::Tensor scale = weight / (running_var + kEps).sqrt();
+    return torch::addcmul(per_channel(bias - running_mean * scale), xf, per_channel(scale)).to(x.scalar_type());
+  }
+  torch::Tensor mean, var;
+  {
+    // Each field's moments from its channels' (one fused pass).
+    torch::NoGradGuard no_grad;
+    const auto [channel_var, channel_mean] = torch::var_mean(xf, {0, 2, 3}, /*unbiased=*/false);
+    const torch::Tensor m = channel_mean.view({fields_, order_});
+    mean = m.mean(1);
+    // Within the channels, plus between their means: no difference of large squares.
+    var = channel_var.view({fields_, order_}).mean(1) + (m - mean.unsqueeze(1)).square().mean(1);
+    running_mean.mul_(1 - kMomentum).add_(mean, kMomentum);
+    running_var.mul_(1 - kMomentum).add_(var * unbiased, kMomentum);
+  }
+  return FieldNormFunction::apply(xf, weight, bias, mean, (var + kEps).rsqrt(), order_).to(x.scalar_type());
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -180,6 +180,28 @@ class GroupPoolImpl : public torch::nn::Module {
 };
 TORCH_MODULE(GroupPool);
 
+// Batch normalisation of regular fields (e2cnn's InnerBatchNorm): one mean and variance per
+// field over the batch, the field's |G| channels and the pixels, and one scale and shift per
+// field, so it commutes with the group action exactly. Running statistics (momentum 0.1,
+// unbiased variance, as torch::nn::BatchNorm) serve in eval mode. Statistics accumulate in
+// fp32 (fp64 for an fp64 input); the output keeps the input's dtype (bf16 under the cpu protocol's autocast).
+class FieldBatchNormImpl : public torch::nn::Module {
+ public:
+  FieldBatchNormImpl(int64_t fields, bool dihedral = true);
+  // x: B x fields*|G| x H x W (any memory format) -> the same shape and dtype.
+  torch::Tensor forward(const torch::Tensor& x);
+
+  torch::Tensor weight, bias;                      // (fields)
+  torch::Tensor running_mean, running_var;  // buffers
+
+ private:
+  // (fields) -> (1, fields*|G|, 1, 1), each field's value on its |G| channels.
+  torch::Tensor per_channel(const torch::Tensor& per_field) const;
+  int64_t fields_;
+  int64_t order_;
+};
+TORCH_MODULE(FieldBatchNorm);
+
 struct ActionHeadOptions {
   explicit ActionHeadOptions(int64_t in_fields) : in_fields_(in_fields) {}
   TORCH_ARG(int64_t, in_fields);

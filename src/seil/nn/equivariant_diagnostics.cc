@@ -28,6 +28,15 @@ IsotypicEnergy isotypic_energy(const GroupSpec& group, const torch::Tensor& fiel
   return e;
 }
 
+double asymmetric_share(const GroupSpec& group, const torch::Tensor& fields) {
+  const torch::Tensor x = fields.to(torch::kFloat64);
+  torch::Tensor average = torch::zeros_like(x);
+  for (int e = 0; e < group.order(); ++e) average += transform_regular(group, e, x);
+  average /= group.order();
+  const double total = x.square().sum().item<double>();
+  return total > 0 ? (x - average).square().sum().item<double>() / total : 0.0;
+}
+
 EquivariantDiagnostics diagnose(EquivariantPolicyImpl& net, const torch::Tensor& images, const torch::Tensor& actions,
                                 const std::function<torch::Tensor(const torch::Tensor&)>& regressed) {
   torch::NoGradGuard no_grad;
@@ -39,6 +48,7 @@ EquivariantDiagnostics diagnose(EquivariantPolicyImpl& net, const torch::Tensor&
     s.zero_share = 1.0 - live.to(torch::kFloat64).mean().item<double>();
     s.dead_channels = 1.0 - live.any(3).any(2).any(0).to(torch::kFloat64).mean().item<double>();
     s.energy = isotypic_energy(group, h);
+    s.asymmetric_share = asymmetric_share(group, h);
     d.stages.push_back(s);
   });
   d.features = isotypic_energy(group, features.flatten(1));

@@ -30,11 +30,17 @@ IsotypicEnergy isotypic_energy(const GroupSpec& group, const torch::Tensor& fiel
 // projection (2 / |G|) sum_g chi(g) rho(g) for D4 and C4 alike (chi = 2, 0, -2, 0 on r^k and
 // 0 on reflections).
 torch::Tensor standard_part(const GroupSpec& group, const torch::Tensor& fields);
+// The asymmetric share of StageActivity for regular fields B x F*|G| x H x W.
+double asymmetric_share(const GroupSpec& group, const torch::Tensor& fields);
 
 struct StageActivity {
   double dead_channels = 0;  // share of channels that are 0 at every pixel of every sample
   double zero_share = 0;     // share of all activations that are 0 (the ReLU's off side)
   IsotypicEnergy energy;     // per pixel, over each field's |G| channels
+  // Share of the map's energy outside its group average (1/|G|) sum_g g . x under the joint
+  // spatial and channel action: what of the map an invariant summary could not keep. At the
+  // last, 1 x 1 stage it equals the features' orientation share.
+  double asymmetric_share = 0;
 };
 
 struct EquivariantDiagnostics {

@@ -63,6 +63,10 @@ EquivariantPolicyImpl::EquivariantPolicyImpl(const EquivariantPolicyOptions& opt
         GroupConvOptions(stages_[i - 1].out_fields, stages_[i].out_fields).padding(stages_[i].padding).dihedral(d);
     convs.push_back(register_module("conv" + std::to_string(i + 1), GroupConv(opts)));
   }
+  if (options.field_norm) {
+    for (std::size_t i = 0; i < stages_.size(); ++i)
+      norms.push_back(register_module("norm" + std::to_string(i + 1), FieldBatchNorm(stages_[i].out_fields, d)));
+  }
   head = register_module("head", ActionHead(ActionHeadOptions(stages_.back().out_fields).dihedral(d)));
 }
 
@@ -73,7 +77,8 @@ torch::Tensor EquivariantPolicyImpl::features(const torch::Tensor& x, const Stag
   torch::Tensor h = x;
   for (std::size_t i = 0; i < stages_.size(); ++i) {
     h = i == 0 ? lift->forward(h) : convs[i - 1]->forward(h);
-    h.relu_();  // the conv output is not needed by its backward
+    if (!norms.empty()) h = norms[i]->forward(h);
+    h.relu_();  // the conv (or norm) output is not needed by its backward
     if (each_stage) each_stage(i, h);
     if (stages_[i].pool) h = F::max_pool2d(h, F::MaxPool2dFuncOptions(2));
   }

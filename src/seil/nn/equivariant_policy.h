@@ -12,6 +12,7 @@
 //   3x3 p1 -> n/4, ReLU, pool;  3x3 p1 -> n/2, ReLU, pool;  3x3 p1 -> n, ReLU, pool   (-> 8x8)
 //   3x3 p1 -> 2n, ReLU;  3x3 p0 -> n, ReLU, pool (6 -> 3);  3x3 p0 -> n, ReLU (3 -> 1)
 //   1x1 head -> [p_open, dx, dy, dz, dyaw], tanh.
+// With field_norm, each conv is followed by a FieldBatchNorm before its ReLU.
 // The four pooled stages must end at exactly 8x8: input_size 128 with first_pool, 64 without.
 //
 // Init: every conv draws its free weights from N(0, 1 / fan_in), fan_in = dense input channels
@@ -36,6 +37,12 @@ struct EquivariantPolicyOptions {
   int n_hidden = 64;  // a positive multiple of 8
   bool dihedral = true;
   bool first_pool = true;
+  // Batch-normalise every stage's fields before its ReLU (FieldBatchNorm). Without it, the
+  // floor's depth, the same at every pixel, passes every stage as a response the same for all
+  // group elements, the orientation-dependent part of the final fields that (dx, dy) reads is
+  // 1e-4 of their energy or less, and on some seeds the planar move is never learned
+  // (docs/method.md, "Why some seeds did not learn").
+  bool field_norm = false;
 };
 
 // One conv stage of the layout: conv (kernel 3), ReLU, then an optional 2x2 max pool.
@@ -72,6 +79,7 @@ class EquivariantPolicyImpl : public torch::nn::Module {
 
   LiftingConv lift{nullptr};
   std::vector<GroupConv> convs;  // stages 2..7, registered as conv2 .. conv7
+  std::vector<FieldBatchNorm> norms;  // with field_norm: one per stage, registered as norm1 .. norm7
   ActionHead head{nullptr};
 
  private:

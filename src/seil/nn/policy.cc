@@ -47,6 +47,7 @@ class EquivariantMsePolicy : public PolicyImpl {
     o.n_hidden = c.n_hidden;
     o.dihedral = c.dihedral;
     o.first_pool = c.first_pool;
+    o.field_norm = c.field_norm;
     net_ = register_module("net", EquivariantPolicy(o));
   }
   torch::Tensor act(const torch::Tensor& images) override { return action_from_head(net_->head_output(images), output_); }
@@ -74,6 +75,10 @@ void check_policy_config(const PolicyConfig& c) {
   }
   if (c.n_hidden < 1) throw std::invalid_argument("field 'policy/n_hidden': must be at least 1, got " +
                                                   std::to_string(c.n_hidden));
+  if (c.field_norm && c.architecture != "equivariant") {
+    throw std::invalid_argument("field 'policy/field_norm': only the equivariant architecture has field norms, not '" +
+                                c.architecture + "'");
+  }
   if (c.architecture == "equivariant") {
     EquivariantPolicyOptions o;
     o.input_size = c.input_size;

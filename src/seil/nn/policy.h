@@ -18,6 +18,7 @@ struct PolicyConfig {
   int n_hidden = 64;        // width: the equivariant net's fields scale with it, the CNNs' channels too
   bool dihedral = true;     // D4 (true) or C4 (false), equivariant only
   bool first_pool = true;   // equivariant only: drop the first pool for 64 x 64 inputs
+  bool field_norm = false;  // equivariant only: FieldBatchNorm before every ReLU (EquivariantPolicyOptions)
   // Explicit policies: how the head's output becomes the action. "tanh" (the reference): MSE on
   // tanh(z). "linear": MSE on z itself, clipped to [-1, 1] only when acting. The gripper and
   // the full-speed moves are labelled exactly +-1, the asymptote of tanh, so the tanh head

@@ -38,6 +38,7 @@ void visit_fields(TrainConfig& c, Visit&& v) {
   v("/policy/n_hidden", p.n_hidden);
   v("/policy/dihedral", p.dihedral);
   v("/policy/first_pool", p.first_pool);
+  v("/policy/field_norm", p.field_norm);
   v("/policy/output", p.output);
   v("/policy/ibc_negatives", p.ibc_negatives);
   v("/policy/ibc_samples", p.ibc_samples);
@@ -103,6 +104,9 @@ void apply_method(const std::string& method, TrainConfig* c) {
   c->policy.architecture = method == "seil" || method == "equi_bc" ? "equivariant"
                            : method == "implicit_bc"               ? "implicit"
                                                                    : "cnn";
+  // Without it some seeds never learn the planar move (docs/method.md, "Why some seeds did not
+  // learn"); "policy": {"field_norm": false} in a --config restores the reference's network.
+  c->policy.field_norm = c->policy.architecture == "equivariant";
   if (method == "implicit_bc") {
     c->weight_decay = 0.0;  // the reference's IBC optimiser
     c->lr_step_every = 100;
@@ -287,6 +291,7 @@ TrainConfig saved_train_config_from_json(const nlohmann::json& j, const TrainCon
   static const std::vector<std::pair<std::string, nlohmann::json>> kBefore = {
       {"/policy/output", "tanh"},
       {"/lr_warmup", 0},
+      {"/policy/field_norm", false},
   };
   nlohmann::json full = j;
   for (const auto& [path, value] : kBefore) {

@@ -30,6 +30,7 @@ std::optional<nlohmann::json> training_diagnostics(nn::PolicyImpl& policy, const
     nlohmann::json j = energy_json(s.energy);
     j["dead_channels"] = s.dead_channels;
     j["zero_share"] = s.zero_share;
+    j["asymmetric_share"] = s.asymmetric_share;
     stages.push_back(j);
   }
   nlohmann::json features = energy_json(d.features);
