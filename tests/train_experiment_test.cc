@@ -192,10 +192,15 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
   write_json(base + "seil/demos1/seed0/config.json", {{"train", {{"lr", 0.01}}}});
   EXPECT_EQ(read_results(g, out)[0].mismatch, "/lr");
   // Written before the head output was a setting: a tanh run, which the cpu protocol no longer is.
-  write_json(base + "seil/demos1/seed0/config.json", {{"train", {{"threads", 1}, {"steps", 200}}}});
+  write_json(base + "seil/demos1/seed0/config.json",
+             {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"field_norm", true}}}}}});
   EXPECT_EQ(read_results(g, out)[0].mismatch, "/policy/output");
+  // Written before the field norms: a run of the network without them, which SEIL no longer is.
   write_json(base + "seil/demos1/seed0/config.json",
              {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"output", "linear"}}}}}});
+  EXPECT_EQ(read_results(g, out)[0].mismatch, "/policy/field_norm");
+  write_json(base + "seil/demos1/seed0/config.json",
+             {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"output", "linear"}, {"field_norm", true}}}}}});
 
   const std::vector<RunResult> results = read_results(g, out);
   ASSERT_EQ(results.size(), 8u);
