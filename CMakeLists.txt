@@ -32,19 +32,22 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
-# core: types shared by every module; depends on nothing but Eigen.
+# core: types shared by every module, and the process-wide concerns (interrupts, output
+# folders, wall time); depends on nothing but Eigen.
 add_library(seil_core
   src/seil/core/action.cc
   src/seil/core/camera_frame.cc
   src/seil/core/cpu_info.cc
   src/seil/core/error.cc
+  src/seil/core/interrupt.cc
+  src/seil/core/output_dir.cc
   src/seil/core/peak_memory.cc
   src/seil/core/pose.cc
 )
 target_include_directories(seil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(seil_core PUBLIC Eigen3::Eigen)
 
-# sim: MuJoCo scene, gripper, simulated depth cameras, offscreen renderer for videos.
+# sim: MuJoCo scene, gripper, simulated depth cameras.
 add_library(seil_sim
   src/seil/sim/camera_rig.cc
   src/seil/sim/config_json.cc
@@ -57,8 +60,8 @@ target_link_libraries(seil_sim PUBLIC seil_core mujoco::mujoco nlohmann_json::nl
 
 # render: headless OpenGL (EGL, falling back to OSMesa) pictures of a scene, for videos.
 add_library(seil_render
-  src/seil/sim/gl_context.cc
-  src/seil/sim/scene_renderer.cc
+  src/seil/render/gl_context.cc
+  src/seil/render/scene_renderer.cc
 )
 # EGL and OSMesa are dlopen'ed, not linked: MuJoCo resolves GL through whichever platform library
 # is globally visible, so the one not in use must stay out of the process (gl_context.h).
@@ -100,12 +103,18 @@ add_library(seil_imageio
   src/seil/imageio/bitmap_font.cc
   src/seil/imageio/gif_writer.cc
   src/seil/imageio/line_plot.cc
-  src/seil/imageio/observation_picture.cc
   src/seil/imageio/png_writer.cc
 )
 target_link_libraries(seil_imageio PUBLIC seil_core PRIVATE PNG::PNG GIF::GIF)
 
-# data: demonstration files (HDF5, robomimic layout).
+# viz: pictures for people: observation images with their actions, episode videos.
+add_library(seil_viz
+  src/seil/viz/episode_video.cc
+  src/seil/viz/observation_picture.cc
+)
+target_link_libraries(seil_viz PUBLIC seil_imageio seil_render seil_sim)
+
+# data: demonstration files (HDF5, robomimic layout) and the training buffer.
 add_library(seil_data
   src/seil/data/demo_file.cc
   src/seil/data/h5_handles.cc
@@ -117,7 +126,7 @@ add_library(seil_data
 target_include_directories(seil_data PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(seil_data PUBLIC seil_core seil_obs seil_augment nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
 
-# nn: equivariant layers and the policies (libtorch appears only in nn/, train/ and batch assembly).
+# nn: equivariant layers and the policies (libtorch appears only in nn/ and the modules above it).
 add_library(seil_nn
   src/seil/nn/d4_layers.cc
   src/seil/nn/equivariant_diagnostics.cc
@@ -133,41 +142,65 @@ add_library(seil_nn
 target_link_libraries(seil_nn PUBLIC seil_core ${TORCH_LIBRARIES})
 target_compile_options(seil_nn PUBLIC ${TORCH_CXX_FLAGS})
 
-# train: the trainer, closed-loop evaluator, checkpoints, the robot-facing policy runner.
+# eval: closed-loop evaluation, the robot-facing policy runner, a policy's fit on its data.
+add_library(seil_eval
+  src/seil/eval/evaluator.cc
+  src/seil/eval/policy_fit.cc
+  src/seil/eval/policy_runner.cc
+)
+target_link_libraries(seil_eval PUBLIC seil_nn seil_data seil_tasks)
+
+# train: training settings and methods, the trainer, checkpoints, training diagnostics.
 add_library(seil_train
   src/seil/train/checkpoint.cc
-  src/seil/train/evaluator.cc
-  src/seil/train/experiment_grid.cc
-  src/seil/train/experiment_results.cc
-  src/seil/train/paper_results.cc
-  src/seil/train/pipeline_bench.cc
-  src/seil/train/policy_fit.cc
-  src/seil/train/policy_runner.cc
   src/seil/train/train_config.cc
   src/seil/train/trainer.cc
   src/seil/train/training_diagnostics.cc
 )
-target_link_libraries(seil_train PUBLIC seil_nn seil_data seil_tasks nlohmann_json::nlohmann_json)
+target_link_libraries(seil_train PUBLIC seil_eval nlohmann_json::nlohmann_json)
 
-add_library(seil_apps_lib
+# experiment: grids of training runs in child processes, their results, tables and plots.
+add_library(seil_experiment
+  src/seil/experiment/child_process.cc
+  src/seil/experiment/experiment_run.cc
+  src/seil/experiment/grid.cc
+  src/seil/experiment/job_pool.cc
+  src/seil/experiment/paper_results.cc
+  src/seil/experiment/plots.cc
+  src/seil/experiment/results.cc
+)
+target_link_libraries(seil_experiment PUBLIC seil_train seil_imageio spdlog::spdlog)
+
+# perf: the pipeline benchmark behind `seil bench`.
+add_library(seil_perf
+  src/seil/perf/pipeline_bench.cc
+)
+target_link_libraries(seil_perf PUBLIC seil_train)
+
+# jobs: what each command does, as one library call (options in; files and a summary out).
+add_library(seil_jobs
+  src/seil/jobs/bench.cc
+  src/seil/jobs/collect.cc
+  src/seil/jobs/eval.cc
+  src/seil/jobs/inspect.cc
+  src/seil/jobs/main_job.cc
+  src/seil/jobs/train.cc
+)
+target_link_libraries(seil_jobs PUBLIC seil_experiment seil_perf seil_viz spdlog::spdlog)
+
+# The program: flags -> an options struct -> one library call.
+add_executable(seil
   apps/bench_command.cc
-  apps/child_process.cc
   apps/collect_command.cc
-  apps/inspect_command.cc
-  apps/command_common.cc
-  apps/episode_video.cc
   apps/eval_command.cc
   apps/experiment_command.cc
-  apps/experiment_plots.cc
+  apps/inspect_command.cc
   apps/run_command.cc
+  apps/seil.cpp
   apps/train_command.cc
 )
-target_include_directories(seil_apps_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
-target_link_libraries(seil_apps_lib PUBLIC seil_train seil_tasks seil_data seil_imageio seil_render CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
-
-add_executable(seil apps/seil.cpp)
 # tcmalloc: page faults are very expensive on the development machine (platform-facts.md).
-target_link_libraries(seil PRIVATE seil_apps_lib PkgConfig::TCMALLOC)
+target_link_libraries(seil PRIVATE seil_jobs CLI11::CLI11 PkgConfig::TCMALLOC)
 
 if(SEIL_BUILD_TESTS)
   enable_testing()

@@ -1,113 +1,13 @@
-#include "eval_command.h"
-
-#include <spdlog/spdlog.h>
-
-#include <filesystem>
+#include <CLI/CLI.hpp>
 #include <memory>
-#include <optional>
 
-#include "command_common.h"
-#include "episode_video.h"
-#include "seil/core/error.h"
-#include "seil/data/demo_file.h"
-#include "seil/nn/precision.h"
-#include "seil/sim/config_json.h"
-#include "seil/tasks/episode_workers.h"
-#include "seil/tasks/registry.h"
-#include "seil/train/checkpoint.h"
-#include "seil/train/evaluator.h"
-#include "seil/train/policy_runner.h"
+#include "commands.h"
+#include "seil/jobs/eval.h"
 
 namespace seil::app {
 
-nlohmann::json run_eval(const EvalCommandOptions& o) {
-  if (o.episodes <= 0) throw Error("--episodes must be positive, got " + std::to_string(o.episodes));
-  const bool random = o.policy == "random";
-  if (!o.policy.empty() && !random) throw Error("--policy must be 'random', got '" + o.policy + "'");
-  if (random == !o.checkpoint.empty()) throw Error("eval needs exactly one of --checkpoint FILE or --policy random");
-  if (random && o.task.empty()) throw Error("eval --policy random needs --task T");
-  if (o.workers < 0) throw Error("--workers must be 0 (one per hardware thread) or positive, got " +
-                                 std::to_string(o.workers));
-
-  std::optional<LoadedCheckpoint> checkpoint;
-  std::string task = o.task;
-  SimulationConfig sim_config;
-  EvalOptions options;
-  options.episodes = o.episodes;
-  options.seed = o.seed;
-  if (!random) {
-    torch::set_num_threads(2);
-    checkpoint = load_checkpoint(o.checkpoint, nn::usable_device(o.device, "eval --device"));
-    task = checkpoint->meta.task;
-    if (!checkpoint->meta.simulation.empty()) {
-      sim_config = simulation_config_from_json(checkpoint->meta.simulation, o.checkpoint);
-    }
-    // Never evaluate on a demonstrated initial state (when the demonstrations are at hand).
-    if (!checkpoint->meta.data.empty() && std::filesystem::exists(checkpoint->meta.data)) {
-      for (const Episode& e : read_demos(checkpoint->meta.data)) options.excluded_seeds.insert(e.seed);
-    } else {
-      spdlog::warn("eval: the demonstrations of {} ({}) are not at hand: their initial states cannot be skipped",
-                   o.checkpoint, checkpoint->meta.data.empty() ? "not recorded" : checkpoint->meta.data);
-    }
-  }
-  Environment env(make_task(task), sim_config);
-  prepare_out_dir(o.out);
-  write_json(o.out + "/config.json", {{"command", "eval"},
-                                      {"checkpoint", o.checkpoint},
-                                      {"policy", random ? "random" : "checkpoint"},
-                                      {"task", task},
-                                      {"episodes", o.episodes},
-                                      {"seed", o.seed},
-                                      {"video", o.video},
-                                      {"device", o.device},
-                                      {"workers", o.workers},
-                                      {"simulation", simulation_config_json(sim_config)}});
-
-  PolicyFn policy;
-  std::unique_ptr<PolicyRunner> runner;
-  if (random) {
-    policy = random_policy(o.seed, sim_config.limits);
-  } else {
-    checkpoint->policy->eval();
-    const TrainConfig& c = checkpoint->meta.config;
-    runner = std::make_unique<PolicyRunner>(checkpoint->policy, c.buffer.observation, c.buffer.fusion,
-                                            checkpoint->meta.limits, torch::Device(o.device), c.precision);
-    policy = [&runner](const Observation& obs) { return (*runner)(obs); };
-    options.on_episode_start = [&runner](std::uint64_t seed) { runner->begin_episode(seed); };
-  }
-  // The random floor draws from one stream across episodes and a video follows one
-  // simulation: both need a single worker.
-  const int workers = random || o.video ? 1 : worker_count(o.workers, o.episodes);
-  const EnvironmentPool envs(env, workers);
-  std::unique_ptr<EpisodeVideo> video;
-  if (o.video) {
-    video = std::make_unique<EpisodeVideo>(env.sim(), o.out + "/videos");
-    options.on_step = [&video](const Simulation& sim) { video->add_frame(sim); };
-  }
-  Stopwatch clock;
-  int finished = 0;
-  options.on_episode = [&](int index, const Episode& e) {
-    if (video) video->finish_episode(index, e.success);
-    ++finished;
-    spdlog::info("eval {}: episode {} ({}/{} done) {} in {} steps, {:.0f} s", task, index + 1, finished, o.episodes,
-                 e.success ? "succeeded" : "failed", e.num_steps(), clock.seconds());
-    throw_if_interrupted();
-  };
-  const EvalResult r = evaluate(envs.envs(), policy, options);
-  nlohmann::json episodes = nlohmann::json::array();
-  for (int i = 0; i < r.episodes; ++i) {
-    episodes.push_back({{"seed", r.seeds[i]}, {"success", static_cast<bool>(r.success[i])}, {"steps", r.steps[i]}});
-  }
-  const nlohmann::json summary = {{"task", task},           {"episodes", r.episodes},   {"successes", r.successes},
-                                  {"success_rate", r.success_rate}, {"mean_steps", r.mean_steps},
-                                  {"seconds", r.seconds},   {"per_episode", episodes}};
-  write_json(o.out + "/summary.json", summary);
-  spdlog::info("eval {}: {}/{} successes ({:.0f} %)", task, r.successes, r.episodes, 100 * r.success_rate);
-  return summary;
-}
-
 void add_eval_command(CLI::App& app) {
-  auto o = std::make_shared<EvalCommandOptions>();
+  auto o = std::make_shared<EvalRunOptions>();
   CLI::App* cmd = app.add_subcommand("eval", "evaluate a policy in closed loop");
   cmd->add_option("--checkpoint", o->checkpoint, "a checkpoint written by seil train");
   cmd->add_option("--policy", o->policy, "'random': uniformly random actions (a floor)");

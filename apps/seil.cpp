@@ -1,18 +1,12 @@
-// The seil command-line program: one thin function per sub-command (apps/*_command.h).
+// The seil command-line program: one thin function per sub-command (apps/commands.h).
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 
-#include "bench_command.h"
-#include "collect_command.h"
-#include "command_common.h"
-#include "eval_command.h"
-#include "experiment_command.h"
-#include "inspect_command.h"
-#include "run_command.h"
-#include "train_command.h"
+#include "commands.h"
+#include "seil/core/interrupt.h"
 #include "seil/core/error.h"
 
 int main(int argc, char** argv) {
@@ -26,7 +20,7 @@ int main(int argc, char** argv) {
   seil::app::add_experiment_command(app);
   seil::app::add_bench_command(app);
   spdlog::set_pattern("[%H:%M:%S] %v");
-  seil::app::install_interrupt_handler();
+  seil::install_interrupt_handler();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -8,12 +8,12 @@
 #include <vector>
 #include <nlohmann/json.hpp>
 
-#include "collect_command.h"
-#include "inspect_command.h"
+#include "seil/jobs/collect.h"
+#include "seil/jobs/inspect.h"
 #include "seil/core/cpu_info.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
-#include "train_command.h"
+#include "seil/jobs/train.h"
 
 namespace seil::app {
 namespace {

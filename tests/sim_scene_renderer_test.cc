@@ -16,7 +16,7 @@
 
 #include "seil/core/error.h"
 #include "seil/core/rgb_image.h"
-#include "seil/sim/scene_renderer.h"
+#include "seil/render/scene_renderer.h"
 
 namespace seil {
 namespace {

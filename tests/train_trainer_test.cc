@@ -17,8 +17,8 @@
 #include "seil/tasks/rollout.h"
 #include "seil/tasks/episode_workers.h"
 #include "seil/train/checkpoint.h"
-#include "seil/train/evaluator.h"
-#include "seil/train/policy_runner.h"
+#include "seil/eval/evaluator.h"
+#include "seil/eval/policy_runner.h"
 #include "seil/train/trainer.h"
 
 namespace seil {

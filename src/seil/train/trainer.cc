@@ -17,9 +17,9 @@
 #include "seil/nn/precision.h"
 #include "seil/nn/train_step.h"
 #include "seil/train/checkpoint.h"
-#include "seil/train/evaluator.h"
+#include "seil/eval/evaluator.h"
 #include "seil/tasks/episode_workers.h"
-#include "seil/train/policy_runner.h"
+#include "seil/eval/policy_runner.h"
 #include "seil/train/training_diagnostics.h"
 
 namespace seil {

@@ -1,0 +1,226 @@
+#include "seil/jobs/inspect.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "seil/core/output_dir.h"
+#include "seil/core/error.h"
+#include "seil/data/demo_file.h"
+#include "seil/data/json_file.h"
+#include "seil/data/training_buffer.h"
+#include "seil/viz/observation_picture.h"
+#include "seil/imageio/png_writer.h"
+#include "seil/sim/config_json.h"
+#include "seil/train/checkpoint.h"
+#include "seil/eval/policy_fit.h"
+
+namespace seil {
+
+std::string describe_demo_file(const std::string& path) {
+  const DemoFileHeader header = read_demo_header(path);
+  std::string text;
+  char line[256];
+  auto add = [&text, &line] { text += line; };
+  std::snprintf(line, sizeof(line), "%s: %lld bytes, format version %d\n", path.c_str(),
+                static_cast<long long>(std::filesystem::file_size(path)),
+                header.env_args.value("format_version", 0));
+  add();
+  std::snprintf(line, sizeof(line), "task %s, %d demonstrations, %ld samples (steps)\n",
+                header.env_args.value("env_name", std::string("?")).c_str(), header.num_demos, header.total_samples);
+  add();
+  const nlohmann::json& kwargs = header.env_args["env_kwargs"];
+  if (kwargs.contains("simulation")) {
+    try {
+      for (const auto& c : kwargs.at("simulation").at("cameras")) {
+        std::snprintf(line, sizeof(line), "camera %s: %d x %d px, fovy %.2f deg, at (%.3f, %.3f, %.3f)\n",
+                      c.at("name").get<std::string>().c_str(), c.at("resolution").get<int>(),
+                      c.at("resolution").get<int>(), c.at("fovy_deg").get<double>(), c.at("eye_W").at(0).get<double>(),
+                      c.at("eye_W").at(1).get<double>(), c.at("eye_W").at(2).get<double>());
+        add();
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(path + ": field 'env_args/env_kwargs/simulation/cameras' is damaged (" + e.what() + ")");
+    }
+  }
+  for (int i = 0; i < header.num_demos; ++i) {
+    const Episode e = read_demo(path, i);
+    const Pose& p0 = e.observations.front().robot.pose;
+    std::snprintf(line, sizeof(line), "demo_%d: %zu steps, seed %llu, %s, start (%.3f, %.3f, %.3f), %zu cameras\n", i,
+                  e.num_steps(), static_cast<unsigned long long>(e.seed), e.success ? "success" : "failure", p0.x,
+                  p0.y, p0.z, e.observations.front().frames.size());
+    add();
+  }
+  return text;
+}
+
+namespace {
+
+nlohmann::json action_json(const NormalizedAction& a, const ActionLimits& limits) {
+  const Action m = denormalize(a, limits);
+  return {{"normalised", {a[0], a[1], a[2], a[3], a[4]}}, {"metric", {m.p_open, m.dx, m.dy, m.dz, m.dyaw}}};
+}
+
+nlohmann::json pose_json(const Pose& p) { return {p.x, p.y, p.z, p.yaw}; }
+
+}  // namespace
+
+nlohmann::json inspect_step(const InspectStepOptions& o) {
+  const DemoFileHeader header = read_demo_header(o.data);
+  if (o.episode < 0 || o.episode >= header.num_demos) {
+    throw Error(o.data + ": --episode " + std::to_string(o.episode) + " is out of range: the file has " +
+                std::to_string(header.num_demos) + " demos");
+  }
+  ActionLimits limits;
+  const Episode episode = read_demo(o.data, o.episode, &limits);
+  if (o.step < 0 || o.step >= static_cast<int>(episode.num_steps())) {
+    throw Error(o.data + ": --step " + std::to_string(o.step) + " is out of range: demo " +
+                std::to_string(o.episode) + " has " + std::to_string(episode.num_steps()) + " steps");
+  }
+  prepare_out_dir(o.out);
+  BufferConfig config;
+  config.seed = o.seed;
+  write_json(o.out + "/config.json", {{"command", "inspect"},
+                                      {"data", o.data},
+                                      {"episode", o.episode},
+                                      {"step", o.step},
+                                      {"seed", o.seed},
+                                      {"rotations", o.rotations},
+                                      {"observation_size_px", config.observation.size_px},
+                                      {"observation_extent_m", config.observation.extent_m},
+                                      {"ts", {{"n", config.ts.breadth_n}, {"m", config.ts.depth_m},
+                                              {"sigma", config.ts.sigma}}},
+                                      {"angles_per_sample", config.rotation.angles_per_sample}});
+  // The workspace the file was recorded in, as the trainer builds its buffer (TS stays inside it).
+  const TrainingBuffer buffer({episode}, config, limits,
+                              simulation_config_of_env_args(header.env_args, o.data).workspace);
+
+  const int scale = 3;
+  const float max_depth = static_cast<float>(episode.observations[o.step].robot.pose.z + 0.02);
+  nlohmann::json index = nlohmann::json::array();
+  std::vector<RgbImage> samples_row, rotations_row;
+  int k = 0;
+  for (std::size_t i = 0; i < buffer.size(); ++i) {
+    const TrainingSample& s = buffer.sample(i);
+    if (s.step != o.step) continue;
+    RgbImage picture = observation_picture(s.image, scale, max_depth);
+    draw_action(&picture, s.action, s.image.holding > 0.5f);
+    char name[64];
+    if (s.origin == SampleOrigin::kExpert) {
+      std::snprintf(name, sizeof(name), "observation.png");
+    } else {
+      std::snprintf(name, sizeof(name), "ts_%02d_%s.png", k++, origin_name(s.origin));
+    }
+    write_png(o.out + "/" + name, picture);
+    samples_row.push_back(picture);
+    index.push_back({{"file", name}, {"origin", origin_name(s.origin)}, {"pose", pose_json(s.robot.pose)},
+                     {"action", action_json(s.action, limits)}});
+    if (s.origin != SampleOrigin::kExpert) continue;
+    // Rotated copies of the expert sample: a quarter turn (exact), then the sample's own angles.
+    for (int r = 0; r < o.rotations; ++r) {
+      TrainingSample turned;
+      double theta = M_PI / 2;
+      if (r == 0) {
+        turned = s;
+        turned.image = rotate_image(s.image, theta);
+        turned.action = rotate_action(s.action, theta, config.rotation.out_of_box);
+      } else {
+        const int choice = std::min(r, buffer.choices() - 1);
+        theta = buffer.angle(i, choice);
+        turned = buffer.augmented(i, choice);
+      }
+      RgbImage rotated = observation_picture(turned.image, scale, max_depth);
+      draw_action(&rotated, turned.action, turned.image.holding > 0.5f);
+      std::snprintf(name, sizeof(name), "rotated_%02d.png", r);
+      write_png(o.out + "/" + name, rotated);
+      rotations_row.push_back(rotated);
+      index.push_back({{"file", name}, {"origin", "rotated expert"}, {"angle_rad", theta},
+                       {"action", action_json(turned.action, limits)}});
+    }
+  }
+  const RgbImage top = picture_row(samples_row), bottom = picture_row(rotations_row);
+  RgbImage sheet = RgbImage::blank(std::max(top.width, bottom.width), top.height + bottom.height);
+  std::fill(sheet.rgb.begin(), sheet.rgb.end(), 255);
+  for (int r = 0; r < top.height; ++r) std::copy(top.pixel(r, 0), top.pixel(r, 0) + 3 * top.width, sheet.pixel(r, 0));
+  for (int r = 0; r < bottom.height; ++r) {
+    std::copy(bottom.pixel(r, 0), bottom.pixel(r, 0) + 3 * bottom.width, sheet.pixel(top.height + r, 0));
+  }
+  write_png(o.out + "/sheet.png", sheet);
+  write_json(o.out + "/index.json", index);
+  const nlohmann::json summary = {{"data", o.data},           {"episode", o.episode},
+                                  {"step", o.step},           {"pictures", index.size() + 1},
+                                  {"samples_of_step", samples_row.size()}};
+  write_json(o.out + "/summary.json", summary);
+  return summary;
+}
+
+nlohmann::json inspect_fit(const InspectFitOptions& o) {
+  if (o.demos < 0) throw Error("--demos must be 0 (all) or positive, got " + std::to_string(o.demos));
+  torch::set_num_threads(2);
+  const LoadedCheckpoint checkpoint = load_checkpoint(o.checkpoint, torch::kCPU);
+  const std::string data = o.data.empty() ? checkpoint.meta.data : o.data;
+  if (data.empty()) throw Error(o.checkpoint + ": records no demonstration file; name one with --data FILE");
+  std::vector<Episode> demos = read_demos(data);
+  // A run's folder records how many of the file's demonstrations it trained on.
+  int count = o.demos;
+  std::string source = "--demos";
+  const std::string run_config = (std::filesystem::path(o.checkpoint).parent_path() / "config.json").string();
+  if (count == 0 && std::filesystem::exists(run_config)) {
+    const nlohmann::json j = read_json_file(run_config, "the run's config.json");
+    if (j.is_object() && j.contains("max_demos") && j["max_demos"].is_number_integer()) {
+      count = j["max_demos"];
+      source = run_config + "'s max_demos";
+    }
+  }
+  if (count < 0 || count > static_cast<int>(demos.size())) {
+    throw Error(data + ": " + source + " " + std::to_string(count) + " but the file holds " +
+                std::to_string(demos.size()) + " demonstrations");
+  }
+  if (count > 0) demos.resize(count);
+  ActionLimits limits;
+  read_demo(data, 0, &limits);
+  // The demonstrations' own steps, projected as the run saw them, without TS.
+  BufferConfig buffer_config = checkpoint.meta.config.buffer;
+  buffer_config.transition_simulation = false;
+  const TrainingBuffer buffer(demos, buffer_config, limits);
+  if (buffer.size() == 0) throw Error(data + ": the demonstrations have no steps");
+  const PolicyFit fit =
+      measure_policy_fit(*checkpoint.policy, buffer, torch::kCPU, checkpoint.meta.config.precision);
+  nlohmann::json dims = nlohmann::json::array();
+  for (int d = 0; d < 5; ++d) {
+    const DimensionFit& f = fit.dims[d];
+    dims.push_back({{"name", action_dimension_names()[d]},
+                    {"mse", f.mse},
+                    {"label_variance", f.label_variance},
+                    {"explained", std::isnan(f.explained()) ? nlohmann::json(nullptr) : nlohmann::json(f.explained())}});
+  }
+  return {{"checkpoint", o.checkpoint}, {"data", data},
+          {"demos", static_cast<int>(demos.size())}, {"step", checkpoint.meta.step},
+          {"method", checkpoint.meta.config.method}, {"samples", fit.samples},
+          {"mse", fit.mse()}, {"dims", dims}};
+}
+
+std::string describe_fit(const nlohmann::json& fit) {
+  std::string text;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%s (%s, step %d) on %d expert steps of %d demonstrations in %s:\n",
+                fit["checkpoint"].get<std::string>().c_str(), fit["method"].get<std::string>().c_str(),
+                fit["step"].get<int>(), fit["samples"].get<int>(), fit["demos"].get<int>(),
+                fit["data"].get<std::string>().c_str());
+  text += line;
+  text += "dimension  mse      label variance  explained\n";
+  for (const auto& d : fit["dims"]) {
+    const std::string explained = d["explained"].is_null() ? "-" : std::to_string(d["explained"].get<double>()).substr(0, 6);
+    std::snprintf(line, sizeof(line), "%-9s  %.5f  %.5f         %s\n", d["name"].get<std::string>().c_str(),
+                  d["mse"].get<double>(), d["label_variance"].get<double>(), explained.c_str());
+    text += line;
+  }
+  std::snprintf(line, sizeof(line), "mean mse %.5f (normalised action units, unrotated, without TS)\n",
+                fit["mse"].get<double>());
+  text += line;
+  return text;
+}
+
+}  // namespace seil

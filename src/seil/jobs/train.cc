@@ -1,0 +1,131 @@
+#include "seil/jobs/train.h"
+
+#include <spdlog/spdlog.h>
+
+#include <limits>
+#include <memory>
+#include <optional>
+#include <set>
+#include <utility>
+
+#include "seil/core/interrupt.h"
+#include "seil/core/output_dir.h"
+#include "seil/data/json_file.h"
+#include "seil/core/error.h"
+#include "seil/data/demo_file.h"
+#include "seil/train/trainer.h"
+
+namespace seil {
+
+namespace {
+
+// A --config file: a bare override object, or a run's own config.json (its settings under 'train').
+struct ConfigFile {
+  nlohmann::json train;
+  bool saved_run = false;
+  std::optional<nlohmann::json> max_demos;  // a saved run records how many demonstrations it trained on
+};
+
+ConfigFile read_config_file(const std::string& path) {
+  ConfigFile file;
+  nlohmann::json j = read_json_file(path, "the --config file");
+  file.saved_run = j.is_object() && j.contains("train");
+  if (!file.saved_run) {
+    file.train = std::move(j);
+    return file;
+  }
+  static const std::set<std::string> kRunKeys = {"command", "data", "out", "max_demos", "task", "train",
+                                                 "simulation"};
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (!kRunKeys.count(it.key())) {
+      throw Error(path + ": field '" + it.key() +
+                  "' is not a key of a run's config.json (training settings go inside 'train')");
+    }
+  }
+  if (j.contains("max_demos")) file.max_demos = j["max_demos"];
+  file.train = std::move(j["train"]);
+  return file;
+}
+
+// The defaults a file's settings override: its own method and protocol, if it names them (so that
+// an ablation file can switch a method's own settings off), else the flags'.
+TrainConfig base_of(const nlohmann::json& train, const TrainOptions& o) {
+  auto named = [&train](const char* key, const std::string& otherwise) {
+    return train.is_object() && train.contains(key) && train[key].is_string() ? train[key].get<std::string>()
+                                                                               : otherwise;
+  };
+  TrainConfig base;
+  try {
+    apply_method(named("method", o.method), &base);
+  } catch (const Error& e) {
+    throw Error(o.config_file + ": field 'method': " + e.what());
+  }
+  try {
+    apply_protocol(named("protocol", o.protocol), &base);
+  } catch (const Error& e) {
+    throw Error(o.config_file + ": field 'protocol': " + e.what());
+  }
+  return base;
+}
+
+}  // namespace
+
+TrainSetup train_setup_of(const TrainOptions& o) {
+  TrainSetup setup{make_train_config(o.method, o.protocol), o.demos};
+  ConfigFile file;
+  if (!o.config_file.empty()) {
+    file = read_config_file(o.config_file);
+    const TrainConfig base = base_of(file.train, o);
+    // A run's own config.json works as it is, and means what that run did: fields it predates
+    // take the values the program had then, not today's defaults.
+    setup.config = file.saved_run ? saved_train_config_from_json(file.train, base, o.config_file)
+                                  : train_config_from_json(file.train, base, o.config_file);
+  }
+  TrainConfig& config = setup.config;
+  if (o.steps > 0) config.steps = o.steps;
+  if (o.seed >= 0) config.seed = static_cast<std::uint64_t>(o.seed);
+  if (o.eval_episodes >= 0) config.eval_episodes = o.eval_episodes;
+  if (o.eval_every > 0) config.eval_every = o.eval_every;
+  if (o.no_rotation_aug) config.buffer.rotation.enabled = false;
+  if (!o.device.empty()) config.device = o.device;
+  check_train_config(config, o.config_file.empty() ? "seil train" : o.config_file + " with the flags");
+  // A run's own config.json trains on as many demonstrations as that run did, unless --demos
+  // says otherwise.
+  if (o.demos <= 0 && file.max_demos) {
+    const nlohmann::json& n = *file.max_demos;
+    if (!n.is_number_integer() || n.get<long long>() < 0 || n.get<long long>() > std::numeric_limits<int>::max()) {
+      throw Error(o.config_file + ": field 'max_demos': expected an integer from 0 to " +
+                  std::to_string(std::numeric_limits<int>::max()) + ", got " + n.dump());
+    }
+    setup.max_demos = n.get<int>();
+  }
+  return setup;
+}
+
+nlohmann::json run_train(const TrainOptions& o) {
+  if (o.data.empty()) throw Error("train needs --data FILE");
+  TrainSetup setup = train_setup_of(o);
+  TrainRequest request;
+  request.config = std::move(setup.config);
+  request.data = o.data;
+  request.out = o.out;
+  request.max_demos = setup.max_demos;
+  request.diagnose_every = o.diagnose_every;
+  request.should_stop = interrupt_requested;
+  request.log = [&o](const std::string& line) { spdlog::info("train {}: {}", o.method, line); };
+  // A missing or damaged file, or one with too few demonstrations, fails before OUT is made.
+  const int held = read_demo_header(o.data).num_demos;
+  if (request.max_demos > held) {
+    throw Error(o.data + ": --demos " + std::to_string(request.max_demos) + " but the file holds " +
+                std::to_string(held) + " demonstrations");
+  }
+  prepare_out_dir(o.out);
+  const nlohmann::json summary = train(request);
+  spdlog::info("train {}: best success rate {:.2f} at step {}, last {}, {:.0f} s training + {:.0f} s evaluation",
+               o.method, summary["best_success_rate"].get<double>(), summary["best_step"].get<int>(),
+               summary["last_success_rate"].dump(), summary["train_seconds"].get<double>(),
+               summary["eval_seconds"].get<double>());
+  return summary;
+}
+
+}  // namespace seil
