@@ -100,9 +100,7 @@ target_link_libraries(seil_augment PUBLIC seil_core)
 
 # imageio: PNG and animated GIF files.
 add_library(seil_imageio
-  src/seil/imageio/bitmap_font.cc
   src/seil/imageio/gif_writer.cc
-  src/seil/imageio/line_plot.cc
   src/seil/imageio/png_writer.cc
 )
 target_link_libraries(seil_imageio PUBLIC seil_core PRIVATE PNG::PNG GIF::GIF)
@@ -169,7 +167,8 @@ add_library(seil_experiment
   src/seil/experiment/plots.cc
   src/seil/experiment/results.cc
 )
-target_link_libraries(seil_experiment PUBLIC seil_train seil_imageio spdlog::spdlog)
+target_link_libraries(seil_experiment PUBLIC seil_train spdlog::spdlog)
+target_compile_definitions(seil_experiment PRIVATE SEIL_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_experiment.py")
 
 # perf: the pipeline benchmark behind `seil bench`.
 add_library(seil_perf

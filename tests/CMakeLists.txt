@@ -41,7 +41,6 @@ target_compile_definitions(experiment_grid_test PRIVATE SEIL_EXPERIMENTS_DIR="${
 seil_add_test(apps_experiment_test seil_jobs)
 target_compile_definitions(apps_experiment_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>")
 add_dependencies(apps_experiment_test seil)
-seil_add_test(imageio_line_plot_test seil_imageio)
 
 # The diagnostics plot, on the committed diagnostics of the collapse probe; a missing run is a
 # one-line error naming the file.
@@ -55,3 +54,10 @@ add_test(NAME scripts_plot_diagnostics_missing_run
                  --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/never.png "x=${CMAKE_CURRENT_BINARY_DIR}/no_such_run")
 set_tests_properties(scripts_plot_diagnostics_missing_run PROPERTIES
                      PASS_REGULAR_EXPRESSION "no_such_run/diagnostics.jsonl: No such file")
+
+# The experiment plots from a CSV that is not what seil writes: a one-line error naming the
+# file, row, column and value (the whole command runs the script in apps_experiment_test).
+add_test(NAME scripts_plot_experiment_bad_csv
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/plot_experiment.py ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_experiment)
+set_tests_properties(scripts_plot_experiment_bad_csv PROPERTIES
+                     PASS_REGULAR_EXPRESSION "bad_experiment/cells.csv: row 2, column 'demos': expected int, got 'ten'")

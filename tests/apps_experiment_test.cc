@@ -110,8 +110,16 @@ TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
     if (f.path().extension() == ".png" && read_text(f.path().string()).substr(1, 3) == "PNG") ++pngs;
   }
   EXPECT_GE(pngs, 2);
+  // What the plots are drawn from: the cell's mean over its seeds, and its curve.
+  const std::string cells = read_text(out + "/cells.csv");
+  EXPECT_EQ(cells.substr(0, cells.find('\n')), "task,variant,demos,runs,finished,n,best_mean,best_se");
+  EXPECT_NE(cells.find("\nblock_in_bowl,cnn_bc,1,2,2,2,"), std::string::npos) << cells;
+  EXPECT_NE(read_text(out + "/curves.csv").find("\nblock_in_bowl,cnn_bc,1,4,"), std::string::npos)
+      << read_text(out + "/curves.csv");
   const nlohmann::json summary = nlohmann::json::parse(read_text(out + "/summary.json"));
   EXPECT_EQ(summary["finished"], 2);
+  EXPECT_EQ(summary["plots"].size(), static_cast<std::size_t>(pngs));
+  EXPECT_FALSE(summary.contains("plot_error")) << summary.dump();
   EXPECT_TRUE(fs::exists(out + "/grid.json"));
 
   // Nothing left: a third invocation runs nothing.
@@ -135,6 +143,19 @@ TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
   ASSERT_EQ(run_experiment(grid, out, {"--aggregate-only"}), 0);
   EXPECT_FALSE(fs::exists(out + "/plots/stale.png"));  // only this grid's plots
   EXPECT_EQ(nlohmann::json::parse(read_text(out + "/config.json"))["aggregate_only"], true);
+
+  // Without its plot script the experiment still aggregates, and says why it drew nothing.
+  setenv("SEIL_PLOT_SCRIPT", "/nonexistent/plot_experiment.py", 1);
+  const int code = run_experiment(grid, out, {"--aggregate-only"});
+  unsetenv("SEIL_PLOT_SCRIPT");
+  ASSERT_EQ(code, 0) << read_text(out + ".log");
+  EXPECT_NE(read_text(out + ".log").find("no plots: /nonexistent/plot_experiment.py: the plot script is missing"),
+            std::string::npos)
+      << read_text(out + ".log");
+  const nlohmann::json without = nlohmann::json::parse(read_text(out + "/summary.json"));
+  EXPECT_EQ(without["plot_error"], "/nonexistent/plot_experiment.py: the plot script is missing");
+  EXPECT_TRUE(without["plots"].empty());
+  EXPECT_TRUE(fs::exists(out + "/results.csv"));
 }
 
 TEST(Experiment, AnInterruptedRunResumesFromItsCheckpoint) {

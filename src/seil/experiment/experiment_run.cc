@@ -199,13 +199,16 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
                       (paper.empty() ? ""
                                      : "\nThe paper's Table I for the same cells (paper protocol, mean of four "
                                        "runs; \"-\": not in the paper):\n\n" + paper));
-  const std::vector<std::string> plots = write_experiment_plots(grid, cells, convergence_curves(results),
-                                                                o.out + "/plots");
+  write_text_file(o.out + "/cells.csv", cells_csv(cells));
+  write_text_file(o.out + "/curves.csv", curves_csv(convergence_curves(results)));
+  const PlotOutcome plots = draw_experiment_plots(o.out);
+  if (!plots.error.empty()) spdlog::warn("experiment: no plots: {}", plots.error);
   int finished = 0;
   for (const RunResult& r : results) finished += r.status == "done";
-  const nlohmann::json summary = {{"runs", results.size()},  {"finished", finished},
-                                  {"failed", failed},        {"interrupted", interrupted},
-                                  {"seconds", clock.seconds()}, {"plots", plots}};
+  nlohmann::json summary = {{"runs", results.size()},  {"finished", finished},
+                            {"failed", failed},        {"interrupted", interrupted},
+                            {"seconds", clock.seconds()}, {"plots", plots.written}};
+  if (!plots.error.empty()) summary["plot_error"] = plots.error;
   write_json(o.out + "/summary.json", summary);
   spdlog::info("experiment: {}/{} runs finished; best success rate (%), mean ± standard error over seeds:\n{}",
                finished, results.size(), table);

@@ -1,74 +1,48 @@
 #include "seil/experiment/plots.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
-#include <set>
 
-#include "seil/imageio/line_plot.h"
+#include "seil/core/error.h"
+#include "seil/experiment/child_process.h"
 
 namespace seil {
 
-std::vector<std::string> write_experiment_plots(const Grid& grid, const std::vector<CellSummary>& cells,
-                                                const std::vector<Curve>& curves, const std::string& dir) {
-  std::filesystem::create_directories(dir);
-  // The folder holds this grid's plots only: one left by an earlier, other grid would pass for its.
-  for (const auto& f : std::filesystem::directory_iterator(dir)) {
-    if (f.path().extension() == ".png") std::filesystem::remove(f.path());
+PlotOutcome draw_experiment_plots(const std::string& dir) {
+  namespace fs = std::filesystem;
+  const char* from_env = std::getenv("SEIL_PLOT_SCRIPT");
+  const std::string script = from_env != nullptr && *from_env != '\0' ? from_env : SEIL_PLOT_SCRIPT;
+  const std::string python = "/usr/bin/python3";
+  PlotOutcome outcome;
+  const std::string log = dir + "/plots/plot.log";
+  std::error_code ec;
+  fs::create_directories(dir + "/plots", ec);
+  fs::remove(log, ec);
+  if (!fs::exists(python)) {
+    outcome.error = python + " is missing (scripts/setup.sh installs it with python3-matplotlib)";
+    return outcome;
   }
-  std::vector<std::string> written;
-  for (const std::string& task : grid.tasks) {
-    LinePlot by_demos;
-    by_demos.title = task + ": best success rate, mean over seeds (bars: standard error)";
-    by_demos.x_label = "expert demonstrations";
-    by_demos.y_label = "success rate (%)";
-    by_demos.y_min = 0.0;
-    by_demos.y_max = 100.0;
-    std::set<int> counts;
-    for (const CellSummary& c : cells) {
-      if (c.task == task) counts.insert(c.demos);
-    }
-    for (const std::string& variant : grid.variants) {
-      PlotSeries s;
-      s.name = variant;
-      for (const CellSummary& c : cells) {
-        if (c.task != task || c.variant != variant || c.best.n == 0) continue;
-        s.x.push_back(c.demos);
-        s.y.push_back(100.0 * c.best.mean);
-        s.y_error.push_back(100.0 * c.best.se);
-      }
-      if (!s.x.empty()) by_demos.series.push_back(std::move(s));
-    }
-    by_demos.x_log = counts.size() > 2 && *counts.rbegin() >= 10 * *counts.begin();  // 1, 5, 10, 100 spread out
-    by_demos.x_tick_values.assign(counts.begin(), counts.end());
-    written.push_back(dir + "/" + task + "_success_vs_demos.png");
-    write_plot_png(written.back(), by_demos);
-
-    for (int n : counts) {
-      LinePlot convergence;
-      convergence.title = task + ", " + std::to_string(n) + " demonstration" + (n == 1 ? "" : "s") +
-                          ": success rate during training, mean over seeds";
-      convergence.x_label = "training step";
-      convergence.y_label = "success rate (%)";
-      convergence.y_min = 0.0;
-      convergence.y_max = 100.0;
-      for (const std::string& variant : grid.variants) {
-        for (const Curve& curve : curves) {
-          if (curve.task != task || curve.variant != variant || curve.demos != n || curve.points.empty()) continue;
-          PlotSeries s;
-          s.name = variant;
-          for (std::size_t i = 0; i < curve.points.size(); ++i) {
-            s.x.push_back(curve.points[i].step);
-            s.y.push_back(100.0 * curve.points[i].success_rate);
-            s.y_error.push_back(100.0 * curve.se[i]);
-          }
-          convergence.series.push_back(std::move(s));
-        }
-      }
-      written.push_back(dir + "/" + task + "_demos" + std::to_string(n) + "_convergence.png");
-      write_plot_png(written.back(), convergence);
-    }
+  if (!fs::exists(script)) {
+    outcome.error = script + ": the plot script is missing";
+    return outcome;
   }
-  return written;
+  int code = 0;
+  try {
+    code = wait_child(start_process({python, script, dir}, log));
+  } catch (const Error& e) {
+    outcome.error = e.what();
+    return outcome;
+  }
+  if (code != 0) {
+    outcome.error = script + " failed with exit code " + std::to_string(code) + " (see " + log + ")";
+    return outcome;
+  }
+  for (const auto& f : fs::directory_iterator(dir + "/plots")) {
+    if (f.path().extension() == ".png") outcome.written.push_back(f.path().string());
+  }
+  std::sort(outcome.written.begin(), outcome.written.end());
+  return outcome;
 }
 
 }  // namespace seil

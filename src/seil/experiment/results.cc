@@ -279,4 +279,28 @@ std::vector<Curve> convergence_curves(const std::vector<RunResult>& results) {
   return curves;
 }
 
+std::string cells_csv(const std::vector<CellSummary>& cells) {
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "task,variant,demos,runs,finished,n,best_mean,best_se\n";
+  for (const CellSummary& c : cells) {
+    csv << c.task << "," << c.variant << "," << c.demos << "," << c.runs << "," << c.finished << "," << c.best.n << ","
+        << c.best.mean << "," << c.best.se << "\n";
+  }
+  return csv.str();
+}
+
+std::string curves_csv(const std::vector<Curve>& curves) {
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "task,variant,demos,step,success_rate,se\n";
+  for (const Curve& c : curves) {
+    for (std::size_t i = 0; i < c.points.size(); ++i) {
+      csv << c.task << "," << c.variant << "," << c.demos << "," << c.points[i].step << ","
+          << c.points[i].success_rate << "," << c.se[i] << "\n";
+    }
+  }
+  return csv.str();
+}
+
 }  // namespace seil

@@ -85,4 +85,10 @@ struct Curve {
 };
 std::vector<Curve> convergence_curves(const std::vector<RunResult>& results);
 
+// cells.csv and curves.csv, what scripts/plot_experiment.py draws: one row per cell
+// (task, variant, demos, runs, finished, n, best_mean, best_se), and one per point of each
+// cell's curve (task, variant, demos, step, success_rate, se); rates as fractions.
+std::string cells_csv(const std::vector<CellSummary>& cells);
+std::string curves_csv(const std::vector<Curve>& curves);
+
 }  // namespace seil
