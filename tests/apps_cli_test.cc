@@ -180,16 +180,15 @@ TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile
   o.demos = 0;
   o.config_file = dir + "/device.json";  // an override file has no demonstrations of its own
   EXPECT_EQ(train_setup_of(o).max_demos, 0);
-  // A max_demos that is not a count is an error naming it, unless --demos makes it irrelevant.
+  // A max_demos that is not a count is an error naming it, --demos or not: the file is damaged.
   for (const char* bad : {"null", "1.5", "-1", "3000000000", "\"2\""}) {
     std::ofstream(dir + "/bad_demos.json") << R"({"train": {"steps": 5}, "max_demos": )" << bad << "}";
     o.config_file = dir + "/bad_demos.json";
-    o.demos = 0;
-    EXPECT_EQ(error_of(o).rfind(dir + "/bad_demos.json: field 'max_demos': expected an integer from 0 to", 0), 0u)
-        << bad << ": " << error_of(o);
-    EXPECT_NE(error_of(o).find(std::string("got ") + bad), std::string::npos) << error_of(o);
-    o.demos = 3;
-    EXPECT_EQ(train_setup_of(o).max_demos, 3) << bad;
+    for (const int demos : {0, 3}) {
+      o.demos = demos;
+      EXPECT_EQ(error_of(o).rfind(dir + "/bad_demos.json: field 'max_demos': expected an integer from 0 to 2147483647, got " + bad, 0), 0u)
+          << bad << ": " << error_of(o);
+    }
   }
   o.demos = 0;
   // A run's whole config.json: every key beside 'train' must be one such a file has.

@@ -176,6 +176,9 @@ TEST(DemoFile, RoundTripsEverything) {
   EXPECT_EQ(header.env_args["env_kwargs"]["num_objects"], 2);
   EXPECT_EQ(header.env_args["env_kwargs"]["action_limits"]["dpos_m"], kLimits.dpos_m);
   EXPECT_EQ(header.env_args["seil"]["git"], "test");
+  EXPECT_EQ(header.seeds, (std::vector<std::uint64_t>{episodes[0].seed, episodes[1].seed}));
+  EXPECT_EQ(header.limits.dpos_m, kLimits.dpos_m);
+  EXPECT_EQ(header.limits.drot_rad, kLimits.drot_rad);
 
   const std::vector<Episode> read = read_demos(path);
   ASSERT_EQ(read.size(), episodes.size());

@@ -223,6 +223,10 @@ TEST(Trainer, InterruptedAndResumedRunEndsWithTheSameWeights) {
     const nlohmann::json summary = run(c, parts);  // resumes at step 3 from parts/last.ckpt
     EXPECT_EQ(summary["steps"], 6);
     EXPECT_TRUE(torch::equal(flat_weights(whole + "/last.ckpt"), flat_weights(parts + "/last.ckpt"))) << method;
+    // The checkpoint and the summary name the demonstrations, as the file's header does.
+    const std::vector<std::uint64_t> seeds = read_demo_header(demo_file()).seeds;
+    EXPECT_EQ(load_checkpoint(parts + "/last.ckpt", torch::kCPU).meta.demo_seeds, seeds);
+    EXPECT_EQ(summary["demo_seeds"].get<std::vector<std::uint64_t>>(), seeds);
   }
 }
 

@@ -309,12 +309,12 @@ class DemoReader {
  public:
   explicit DemoReader(const std::string& path) : file_(h5::open_file(path)), data_(h5::open_group(file_, "data")) {
     header_.env_args = parse_env_args();
-    limits_ = parse_limits();
+    header_.limits = parse_limits();
     count_demos();
   }
 
   const DemoFileHeader& header() const { return header_; }
-  const ActionLimits& limits() const { return limits_; }
+  const ActionLimits& limits() const { return header_.limits; }
 
   Node open_demo(int index) const {
     if (index < 0 || index >= header_.num_demos) {
@@ -416,7 +416,9 @@ class DemoReader {
     header_.num_demos = static_cast<int>(indices.size());
     long sum = 0;
     for (int i = 0; i < header_.num_demos; ++i) {
-      sum += static_cast<long>(num_samples(h5::open_group(data_, demo_name(i))));
+      const Node demo = h5::open_group(data_, demo_name(i));
+      sum += static_cast<long>(num_samples(demo));
+      header_.seeds.push_back(h5::read_attr<std::uint64_t>(demo, "seed"));
     }
     header_.total_samples = h5::read_attr<std::int64_t>(data_, "total");
     if (header_.total_samples != sum) {
@@ -445,7 +447,7 @@ class DemoReader {
       actions[t] = Action{a[0], a[1], a[2], a[3], a[4]};
       // The two datasets are one fact twice; a file where they disagree was edited by hand
       // or written with other limits, and training on it would be silently wrong.
-      const NormalizedAction expected = normalize(actions[t], limits_);
+      const NormalizedAction expected = normalize(actions[t], header_.limits);
       for (hsize_t k = 0; k < kActionSize; ++k) {
         const float got = normalized[kActionSize * t + k];
         if (!(std::abs(got - expected[k]) <= 1e-5f)) {
@@ -462,7 +464,6 @@ class DemoReader {
   Node file_;
   Node data_;
   DemoFileHeader header_;
-  ActionLimits limits_;
 };
 
 }  // namespace

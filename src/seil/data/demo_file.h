@@ -23,13 +23,15 @@ namespace seil {
 inline constexpr int kDemoFormatVersion = 1;
 inline constexpr double kDepthScaleM = 1e-4;  // metres per stored depth unit
 
-// What data/@env_args holds, plus counts.
+// What data/@env_args holds, the counts, each demo's seed and the action limits.
 struct DemoFileHeader {
   // {"env_name": task, "type": 1, "env_kwargs": {..., "action_limits": {"dpos_m", "drot_rad"}},
   //  "format_version": 1, "seil": {...}}
   nlohmann::json env_args;
   int num_demos = 0;
   long total_samples = 0;  // sum of num_samples (number of actions) over demos
+  std::vector<std::uint64_t> seeds;  // every demo's @seed, in demo order
+  ActionLimits limits;               // those the normalised actions were made with
 };
 
 // Writes a demonstration file atomically: everything goes to PATH + ".partial", finish()

@@ -58,13 +58,11 @@ ReuseSource read_reuse_source(const std::string& dir) {
   return {dir, std::move(grid), std::move(results)};
 }
 
-// The seeds of the first `count` demonstrations of `path`, in order. Reading one loads its
-// images, and many runs share a file, so each file's seeds are read once into `known`.
-std::vector<std::uint64_t> demo_seeds(const std::string& path, int count,
-                                      std::map<std::string, std::vector<std::uint64_t>>* known) {
-  std::vector<std::uint64_t>& seeds = (*known)[path];
-  while (static_cast<int>(seeds.size()) < count) seeds.push_back(read_demo(path, static_cast<int>(seeds.size())).seed);
-  return {seeds.begin(), seeds.begin() + count};
+// The seeds of the first `count` demonstrations of `path`, in order (its header holds them).
+std::vector<std::uint64_t> demo_seeds(const std::string& path, int count) {
+  std::vector<std::uint64_t> seeds = read_demo_header(path).seeds;
+  seeds.resize(std::min<std::size_t>(seeds.size(), static_cast<std::size_t>(count)));
+  return seeds;
 }
 
 // Copies a finished run's folder (the text files and whatever checkpoints it kept) over
@@ -138,7 +136,6 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
 
     std::deque<Job> train;
     int done = 0, reused = 0;
-    std::map<std::string, std::vector<std::uint64_t>> seeds_by_file;
     for (std::size_t i = 0; i < grid.runs.size() && !interrupted; ++i) {
       const GridRun& run = grid.runs[i];
       if (before[i].status == "done") {
@@ -147,7 +144,7 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
       }
       if (!has_demos(o.out + "/" + run.data, run.demos)) continue;  // its collection failed
       if (!sources.empty()) {
-        const std::vector<std::uint64_t> seeds = demo_seeds(o.out + "/" + run.data, run.demos, &seeds_by_file);
+        const std::vector<std::uint64_t> seeds = demo_seeds(o.out + "/" + run.data, run.demos);
         bool copied = false;
         for (const ReuseSource& source : sources) {
           const int k = find_reusable_run(run, seeds, source.grid, source.results);

@@ -16,35 +16,6 @@
 namespace seil {
 namespace {
 
-std::vector<EvalPoint> evals_from_summary(const nlohmann::json& s) {
-  std::vector<EvalPoint> out;
-  for (const auto& e : s.at("evals")) out.push_back({e.at("step").get<int>(), e.at("success_rate").get<double>()});
-  return out;
-}
-
-// Evaluations logged so far by an unfinished run (one JSON object per line; a torn last
-// line from an interruption is skipped).
-std::vector<EvalPoint> evals_from_metrics(const std::string& path) {
-  std::vector<EvalPoint> out;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    const nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (j.is_discarded() || !j.contains("eval")) continue;
-    const auto& e = j["eval"];
-    if (e.contains("step") && e.contains("success_rate")) {
-      out.push_back({e["step"].get<int>(), e["success_rate"].get<double>()});
-    }
-  }
-  // An evaluation logged just before a kill is logged again when the run resumes from the
-  // checkpoint before it: keep the last entry per step.
-  std::map<int, double> by_step;
-  for (const EvalPoint& p : out) by_step[p.step] = p.success_rate;
-  out.clear();
-  for (const auto& [step, rate] : by_step) out.push_back({step, rate});
-  return out;
-}
-
 std::string percent(double rate) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.1f", 100.0 * rate);
@@ -74,28 +45,26 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
     r.status = "pending";
     const std::string dir = experiment_dir + "/" + run.dir;
     try {
-      std::ifstream config_in(dir + "/config.json");
-      if (config_in) {
-        const nlohmann::json c = nlohmann::json::parse(config_in);
-        if (c.contains("train")) {
-          r.mismatch = config_mismatch(saved_train_config_from_json(c["train"], run.config, dir + "/config.json"), run.config);
+      if (std::filesystem::exists(dir + "/config.json")) {
+        const RunConfig c = read_run_config(dir + "/config.json");
+        if (!c.train.empty()) {
+          r.mismatch = config_mismatch(saved_train_config_from_json(c.train, run.config, dir + "/config.json"), run.config);
         }
       }
     } catch (const std::exception& e) {
       r.mismatch = std::string("/(unreadable config.json: ") + e.what() + ")";
     }
     try {
-      std::ifstream in(dir + "/summary.json");
-      if (in) {
-        const nlohmann::json s = nlohmann::json::parse(in);
-        r.steps_done = s.at("steps").get<int>();
-        r.evals = evals_from_summary(s);
-        r.train_seconds = s.value("train_seconds", 0.0);
-        r.eval_seconds = s.value("eval_seconds", 0.0);
+      if (std::filesystem::exists(dir + "/summary.json")) {
+        const TrainSummary s = read_train_summary(dir + "/summary.json");
+        r.steps_done = s.steps;
+        r.evals = s.evals;
+        r.train_seconds = s.train_seconds;
+        r.eval_seconds = s.eval_seconds;
         r.status = r.steps_done >= r.steps ? "done" : "partial";
-        if (s.contains("demo_seeds")) r.demo_seeds = s["demo_seeds"].get<std::vector<std::uint64_t>>();
+        r.demo_seeds = s.demo_seeds;
       } else {
-        r.evals = evals_from_metrics(dir + "/metrics.jsonl");
+        for (const EvalRecord& e : read_metrics_evals(dir + "/metrics.jsonl")) r.evals.push_back({e.step, e.success_rate});
         if (!r.evals.empty()) {
           r.status = "partial";
           r.steps_done = r.evals.back().step;

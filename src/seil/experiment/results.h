@@ -9,13 +9,9 @@
 #include <vector>
 
 #include "seil/experiment/grid.h"
+#include "seil/train/run_files.h"  // EvalPoint
 
 namespace seil {
-
-struct EvalPoint {
-  int step = 0;
-  double success_rate = 0.0;
-};
 
 struct RunResult {
   std::string task, variant, method;

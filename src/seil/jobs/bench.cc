@@ -16,6 +16,7 @@
 #include "seil/core/error.h"
 #include "seil/nn/precision.h"
 #include "seil/perf/pipeline_bench.h"
+#include "seil/train/run_files.h"
 
 namespace seil {
 namespace {
@@ -81,7 +82,7 @@ double training_peak_rss_mb(const BenchOptions& o, const std::string& demos, con
   if (code != 0) throw Error("bench: the " + protocol + "-protocol training run failed (exit " +
                              std::to_string(code) + "); see " + log);
   // The run's own figure: a forked child's ru_maxrss would include this (larger) process.
-  return read_json_file(dir + "/run/summary.json", "the training run's summary").at("peak_rss_mb").get<double>();
+  return read_train_summary(dir + "/run/summary.json").peak_rss_mb;
 }
 
 }  // namespace

@@ -31,7 +31,7 @@ nlohmann::json options_json(const CollectOptions& o, const SimulationConfig& sim
 
 }  // namespace
 
-nlohmann::json run_collect(const CollectOptions& options) {
+CollectSummary run_collect(const CollectOptions& options) {
   if (options.episodes <= 0) throw Error("--episodes must be positive, got " + std::to_string(options.episodes));
   if (options.workers < 0) {
     throw Error("--workers must be 0 (one per hardware thread) or positive, got " + std::to_string(options.workers));
@@ -103,19 +103,17 @@ nlohmann::json run_collect(const CollectOptions& options) {
   writer.finish();
   write_json(options.out + "/config.json", config);
 
-  const nlohmann::json summary = {
-      {"task", options.task},
-      {"episodes", successes},
-      {"attempts", attempts},
-      {"successes", successes},
-      {"failures", attempts - successes},
-      {"success_rate", static_cast<double>(successes) / attempts},
-      {"mean_steps", static_cast<double>(all_steps) / attempts},
-      {"mean_steps_stored", static_cast<double>(stored_steps) / successes},
-      {"seconds", clock.seconds()},
-      {"file", path},
-      {"file_bytes", static_cast<std::uintmax_t>(std::filesystem::file_size(path))},
-  };
+  const CollectSummary summary{options.task,
+                               successes,
+                               attempts,
+                               successes,
+                               attempts - successes,
+                               static_cast<double>(successes) / attempts,
+                               static_cast<double>(all_steps) / attempts,
+                               static_cast<double>(stored_steps) / successes,
+                               clock.seconds(),
+                               path,
+                               static_cast<std::uint64_t>(std::filesystem::file_size(path))};
   write_json(options.out + "/summary.json", summary);
   spdlog::info("collect {}: {} demonstrations ({} attempts) in {:.1f} s -> {}", options.task, successes, attempts,
                clock.seconds(), path);

@@ -23,7 +23,7 @@
 
 namespace seil {
 
-nlohmann::json run_eval(const EvalRunOptions& o) {
+EvalSummary run_eval(const EvalRunOptions& o) {
   if (o.episodes <= 0) throw Error("--episodes must be positive, got " + std::to_string(o.episodes));
   const bool random = o.policy == "random";
   if (!o.policy.empty() && !random) throw Error("--policy must be 'random', got '" + o.policy + "'");
@@ -45,11 +45,16 @@ nlohmann::json run_eval(const EvalRunOptions& o) {
     if (!checkpoint->meta.simulation.empty()) {
       sim_config = simulation_config_from_json(checkpoint->meta.simulation, o.checkpoint);
     }
-    // Never evaluate on a demonstrated initial state (when the demonstrations are at hand).
-    if (!checkpoint->meta.data.empty() && std::filesystem::exists(checkpoint->meta.data)) {
-      for (const Episode& e : read_demos(checkpoint->meta.data)) options.excluded_seeds.insert(e.seed);
+    // Never evaluate on a demonstrated initial state.
+    const std::vector<std::uint64_t>& seeds = checkpoint->meta.demo_seeds;
+    if (!seeds.empty()) {
+      options.excluded_seeds.insert(seeds.begin(), seeds.end());
+    } else if (!checkpoint->meta.data.empty() && std::filesystem::exists(checkpoint->meta.data)) {
+      const std::vector<std::uint64_t> in_file = read_demo_header(checkpoint->meta.data).seeds;  // an older checkpoint
+      options.excluded_seeds.insert(in_file.begin(), in_file.end());
     } else {
-      spdlog::warn("eval: the demonstrations of {} ({}) are not at hand: their initial states cannot be skipped",
+      spdlog::warn("eval: {} records neither its demonstrations' seeds nor a file at hand ({}): their initial "
+                   "states cannot be skipped",
                    o.checkpoint, checkpoint->meta.data.empty() ? "not recorded" : checkpoint->meta.data);
     }
   }
@@ -97,13 +102,8 @@ nlohmann::json run_eval(const EvalRunOptions& o) {
     throw_if_interrupted();
   };
   const EvalResult r = evaluate(envs.envs(), policy, options);
-  nlohmann::json episodes = nlohmann::json::array();
-  for (int i = 0; i < r.episodes; ++i) {
-    episodes.push_back({{"seed", r.seeds[i]}, {"success", static_cast<bool>(r.success[i])}, {"steps", r.steps[i]}});
-  }
-  const nlohmann::json summary = {{"task", task},           {"episodes", r.episodes},   {"successes", r.successes},
-                                  {"success_rate", r.success_rate}, {"mean_steps", r.mean_steps},
-                                  {"seconds", r.seconds},   {"per_episode", episodes}};
+  EvalSummary summary{task, r.episodes, r.successes, r.success_rate, r.mean_steps, r.seconds, {}};
+  for (int i = 0; i < r.episodes; ++i) summary.per_episode.push_back({r.seeds[i], static_cast<bool>(r.success[i]), r.steps[i]});
   write_json(o.out + "/summary.json", summary);
   spdlog::info("eval {}: {}/{} successes ({:.0f} %)", task, r.successes, r.episodes, 100 * r.success_rate);
   return summary;

@@ -2,8 +2,10 @@
 // `seil eval (--checkpoint FILE | --policy random --task T) --episodes N --seed S --out DIR [--video]
 //  [--workers W]`
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
+
+#include "seil/data/json_fields.h"
 
 namespace seil {
 
@@ -19,6 +21,37 @@ struct EvalRunOptions {
   int workers = 0;  // episodes in parallel threads (0: one per hardware thread)
 };
 
-nlohmann::json run_eval(const EvalRunOptions& options);
+// OUT/summary.json of an evaluation.
+struct EpisodeOutcome {
+  std::uint64_t seed = 0;
+  bool success = false;
+  int steps = 0;
+};
+struct EvalSummary {
+  std::string task;
+  int episodes = 0, successes = 0;
+  double success_rate = 0.0, mean_steps = 0.0, seconds = 0.0;
+  std::vector<EpisodeOutcome> per_episode;
+};
+template <class F>
+void fields(EpisodeOutcome& s, F&& f) {
+  f("seed", s.seed);
+  f("success", s.success);
+  f("steps", s.steps);
+}
+template <class F>
+void fields(EvalSummary& s, F&& f) {
+  f("task", s.task);
+  f("episodes", s.episodes);
+  f("successes", s.successes);
+  f("success_rate", s.success_rate);
+  f("mean_steps", s.mean_steps);
+  f("seconds", s.seconds);
+  f("per_episode", s.per_episode);
+}
+SEIL_JSON_FIELDS(EpisodeOutcome)
+SEIL_JSON_FIELDS(EvalSummary)
+
+EvalSummary run_eval(const EvalRunOptions& options);
 
 }  // namespace seil

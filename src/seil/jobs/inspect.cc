@@ -15,6 +15,7 @@
 #include "seil/imageio/png_writer.h"
 #include "seil/sim/config_json.h"
 #include "seil/train/checkpoint.h"
+#include "seil/train/run_files.h"
 #include "seil/eval/policy_fit.h"
 
 namespace seil {
@@ -168,19 +169,15 @@ nlohmann::json inspect_fit(const InspectFitOptions& o) {
   std::string source = "--demos";
   const std::string run_config = (std::filesystem::path(o.checkpoint).parent_path() / "config.json").string();
   if (count == 0 && std::filesystem::exists(run_config)) {
-    const nlohmann::json j = read_json_file(run_config, "the run's config.json");
-    if (j.is_object() && j.contains("max_demos") && j["max_demos"].is_number_integer()) {
-      count = j["max_demos"];
-      source = run_config + "'s max_demos";
-    }
+    count = read_run_config(run_config).max_demos;
+    source = run_config + "'s max_demos";
   }
   if (count < 0 || count > static_cast<int>(demos.size())) {
     throw Error(data + ": " + source + " " + std::to_string(count) + " but the file holds " +
                 std::to_string(demos.size()) + " demonstrations");
   }
   if (count > 0) demos.resize(count);
-  ActionLimits limits;
-  read_demo(data, 0, &limits);
+  const ActionLimits limits = read_demo_header(data).limits;
   // The demonstrations' own steps, projected as the run saw them, without TS.
   BufferConfig buffer_config = checkpoint.meta.config.buffer;
   buffer_config.transition_simulation = false;

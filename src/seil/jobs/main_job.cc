@@ -17,7 +17,7 @@
 
 namespace seil {
 
-nlohmann::json run_main_job(const RunOptions& o) {
+MainJobSummary run_main_job(const RunOptions& o) {
   TrainOptions train;
   train.method = o.method;
   train.protocol = o.protocol;
@@ -54,7 +54,10 @@ nlohmann::json run_main_job(const RunOptions& o) {
                                       {"steps", o.steps},
                                       {"out", o.out}});
   Stopwatch clock;
-  nlohmann::json summary = {{"task", o.task}, {"method", o.method}, {"protocol", o.protocol}};
+  MainJobSummary summary;
+  summary.task = o.task;
+  summary.method = o.method;
+  summary.protocol = o.protocol;
 
   if (std::filesystem::exists(demos)) {
     spdlog::info("run: reusing {}", demos);
@@ -64,23 +67,23 @@ nlohmann::json run_main_job(const RunOptions& o) {
     collect.episodes = o.demos;
     collect.seed = o.seed;
     collect.out = o.out + "/collect";
-    summary["collect"] = run_collect(collect);
+    summary.collect = run_collect(collect);
   }
 
   train.data = demos;
-  summary["train"] = run_train(train);
+  summary.train = run_train(train);
 
   EvalRunOptions eval;
   eval.checkpoint = o.out + "/train/best.ckpt";
   eval.episodes = o.eval_episodes;
   eval.seed = o.seed + 2000003;  // fresh initial states: neither the demonstrations' nor training's evaluations'
   eval.out = o.out + "/eval";
-  summary["eval"] = run_eval(eval);
-  summary["success_rate"] = summary["eval"]["success_rate"];
-  summary["seconds"] = clock.seconds();
+  summary.eval = run_eval(eval);
+  summary.success_rate = summary.eval.success_rate;
+  summary.seconds = clock.seconds();
   write_json(o.out + "/summary.json", summary);
   spdlog::info("run: {} on {} from {} demonstrations: success rate {:.0f} % over {} episodes ({:.0f} s in all)",
-               o.method, o.task, o.demos, 100 * summary["success_rate"].get<double>(), o.eval_episodes,
+               o.method, o.task, o.demos, 100 * summary.success_rate, o.eval_episodes,
                clock.seconds());
   return summary;
 }

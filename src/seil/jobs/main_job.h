@@ -3,8 +3,12 @@
 // demonstrations, trains SEIL with the cpu protocol (evaluating as it goes), then evaluates
 // the best checkpoint on 50 fresh episodes and prints the success rate.
 #include <cstdint>
-#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+
+#include "seil/jobs/collect.h"
+#include "seil/jobs/eval.h"
+#include "seil/train/run_files.h"
 
 namespace seil {
 
@@ -19,6 +23,28 @@ struct RunOptions {
   std::string out;
 };
 
-nlohmann::json run_main_job(const RunOptions& options);
+// OUT/summary.json of the main job: each stage's summary and the final success rate.
+struct MainJobSummary {
+  std::string task, method, protocol;
+  std::optional<CollectSummary> collect;  // absent when a resumed run reused its demonstrations
+  TrainSummary train;
+  EvalSummary eval;
+  double success_rate = 0.0;  // the final evaluation's
+  double seconds = 0.0;
+};
+template <class F>
+void fields(MainJobSummary& s, F&& f) {
+  f("task", s.task);
+  f("method", s.method);
+  f("protocol", s.protocol);
+  f("collect", s.collect);
+  f("train", s.train);
+  f("eval", s.eval);
+  f("success_rate", s.success_rate);
+  f("seconds", s.seconds);
+}
+SEIL_JSON_FIELDS(MainJobSummary)
+
+MainJobSummary run_main_job(const RunOptions& options);
 
 }  // namespace seil

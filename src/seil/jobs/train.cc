@@ -2,10 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
-#include <limits>
 #include <memory>
 #include <optional>
-#include <set>
 #include <utility>
 
 #include "seil/core/interrupt.h"
@@ -13,6 +11,7 @@
 #include "seil/data/json_file.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "seil/train/run_files.h"
 #include "seil/train/trainer.h"
 
 namespace seil {
@@ -23,7 +22,7 @@ namespace {
 struct ConfigFile {
   nlohmann::json train;
   bool saved_run = false;
-  std::optional<nlohmann::json> max_demos;  // a saved run records how many demonstrations it trained on
+  std::optional<int> max_demos;  // a saved run records how many demonstrations it trained on
 };
 
 ConfigFile read_config_file(const std::string& path) {
@@ -34,16 +33,9 @@ ConfigFile read_config_file(const std::string& path) {
     file.train = std::move(j);
     return file;
   }
-  static const std::set<std::string> kRunKeys = {"command", "data", "out", "max_demos", "task", "train",
-                                                 "simulation"};
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    if (!kRunKeys.count(it.key())) {
-      throw Error(path + ": field '" + it.key() +
-                  "' is not a key of a run's config.json (training settings go inside 'train')");
-    }
-  }
-  if (j.contains("max_demos")) file.max_demos = j["max_demos"];
-  file.train = std::move(j["train"]);
+  RunConfig run = run_config_of(j, path);
+  if (j.contains("max_demos")) file.max_demos = run.max_demos;
+  file.train = std::move(run.train);
   return file;
 }
 
@@ -92,17 +84,16 @@ TrainSetup train_setup_of(const TrainOptions& o) {
   // A run's own config.json trains on as many demonstrations as that run did, unless --demos
   // says otherwise.
   if (o.demos <= 0 && file.max_demos) {
-    const nlohmann::json& n = *file.max_demos;
-    if (!n.is_number_integer() || n.get<long long>() < 0 || n.get<long long>() > std::numeric_limits<int>::max()) {
-      throw Error(o.config_file + ": field 'max_demos': expected an integer from 0 to " +
-                  std::to_string(std::numeric_limits<int>::max()) + ", got " + n.dump());
+    if (*file.max_demos < 0) {
+      throw Error(o.config_file + ": field 'max_demos': expected 0 (all) or a positive count, got " +
+                  std::to_string(*file.max_demos));
     }
-    setup.max_demos = n.get<int>();
+    setup.max_demos = *file.max_demos;
   }
   return setup;
 }
 
-nlohmann::json run_train(const TrainOptions& o) {
+TrainSummary run_train(const TrainOptions& o) {
   if (o.data.empty()) throw Error("train needs --data FILE");
   TrainSetup setup = train_setup_of(o);
   TrainRequest request;
@@ -120,11 +111,11 @@ nlohmann::json run_train(const TrainOptions& o) {
                 std::to_string(held) + " demonstrations");
   }
   prepare_out_dir(o.out);
-  const nlohmann::json summary = train(request);
+  const TrainSummary summary = train(request);
   spdlog::info("train {}: best success rate {:.2f} at step {}, last {}, {:.0f} s training + {:.0f} s evaluation",
-               o.method, summary["best_success_rate"].get<double>(), summary["best_step"].get<int>(),
-               summary["last_success_rate"].dump(), summary["train_seconds"].get<double>(),
-               summary["eval_seconds"].get<double>());
+               o.method, summary.best_success_rate, summary.best_step,
+               summary.last_success_rate ? std::to_string(*summary.last_success_rate).substr(0, 4) : "none",
+               summary.train_seconds, summary.eval_seconds);
   return summary;
 }
 

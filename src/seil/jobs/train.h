@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "seil/train/run_files.h"
 #include "seil/train/train_config.h"
 
 namespace seil {
@@ -29,6 +30,6 @@ struct TrainSetup {
   int max_demos = 0;   // demonstrations to train on (0: all): --demos, else a run's own config.json's
 };
 TrainSetup train_setup_of(const TrainOptions& options);
-nlohmann::json run_train(const TrainOptions& options);
+TrainSummary run_train(const TrainOptions& options);
 
 }  // namespace seil

@@ -17,6 +17,7 @@ nlohmann::json checkpoint_meta_json(const CheckpointMeta& m) {
            {{"size_px", m.config.buffer.observation.size_px}, {"extent_m", m.config.buffer.observation.extent_m}}},
           {"task", m.task},
           {"data", m.data},
+          {"demo_seeds", m.demo_seeds},
           {"simulation", m.simulation},
           {"step", m.step},
           {"evals", m.evals},
@@ -92,7 +93,8 @@ LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) 
     m.data = j.value("data", std::string());
     m.simulation = j.value("simulation", nlohmann::json::object());
     m.step = j.at("step").get<int>();
-    m.evals = j.at("evals");
+    m.demo_seeds = j.value("demo_seeds", std::vector<std::uint64_t>());
+    m.evals = parse_fields<std::vector<EvalRecord>>(j.at("evals"), path + ": meta/evals");
     m.best_success_rate = j.at("best_success_rate").get<double>();
     m.best_step = j.at("best_step").get<int>();
     m.batch_rng_state = j.value("batch_rng_state", std::string());

@@ -1,7 +1,7 @@
 #pragma once
 // Self-contained checkpoints: the weights, the full training config (so the policy, its
 // group, the observation settings and the buffer can be rebuilt from the file alone), the
-// action limits, the task, the step, the evaluations so far, and for resuming, the
+// action limits, the task, the demonstrations' seeds, the step, the evaluations so far, and for resuming, the
 // optimiser and both random streams. Written atomically (PATH.partial, then rename).
 #include <cstdint>
 #include <memory>
@@ -11,6 +11,7 @@
 
 #include "seil/core/action.h"
 #include "seil/nn/policy.h"
+#include "seil/train/run_files.h"
 #include "seil/train/train_config.h"
 
 namespace seil {
@@ -22,9 +23,10 @@ struct CheckpointMeta {
   ActionLimits limits;
   std::string task;
   std::string data;            // the demonstration file it was trained on
+  std::vector<std::uint64_t> demo_seeds;  // of the demonstrations it was trained on, in order (empty: not recorded)
   nlohmann::json simulation;   // the simulation (cameras, workspace, gripper) of the demonstrations
   int step = 0;                // gradient steps taken
-  nlohmann::json evals = nlohmann::json::array();  // [{step, success_rate, ...}]
+  std::vector<EvalRecord> evals;  // in step order
   double best_success_rate = -1.0;
   int best_step = -1;
   std::string batch_rng_state;  // seil::Rng::state() of the batch stream

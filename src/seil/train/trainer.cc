@@ -40,7 +40,7 @@ torch::Tensor to_tensor(std::vector<float>& data, std::vector<int64_t> shape, co
 
 }  // namespace
 
-nlohmann::json train(const TrainRequest& request) {
+TrainSummary train(const TrainRequest& request) {
   const TrainConfig& config = request.config;
   auto log = [&request](const std::string& line) {
     if (request.log) request.log(line);
@@ -63,8 +63,7 @@ nlohmann::json train(const TrainRequest& request) {
                 std::to_string(demos.size()) + " demonstrations");
   }
   if (request.max_demos > 0) demos.resize(request.max_demos);
-  ActionLimits limits;
-  read_demo(request.data, 0, &limits);
+  const ActionLimits limits = header.limits;
   const std::string task = header.env_args.at("env_name").get<std::string>();
   const SimulationConfig sim_config = simulation_config_of_env_args(header.env_args, request.data);
   std::set<std::uint64_t> demo_seeds;
@@ -95,6 +94,7 @@ nlohmann::json train(const TrainRequest& request) {
     policy = saved->policy;
     meta = saved->meta;
     meta.config = config;
+    meta.demo_seeds.clear();  // a checkpoint older than the key has none: set below
     batch_rng.set_state(meta.batch_rng_state);
     if (saved->torch_rng_state.defined()) set_torch_rng_state(saved->torch_rng_state);
     log("resuming from " + last_path + " at step " + std::to_string(meta.step));
@@ -104,14 +104,19 @@ nlohmann::json train(const TrainRequest& request) {
     std::filesystem::remove(metrics_path);
     std::filesystem::remove(diagnostics_path);
   }
+  for (const Episode& e : demos) meta.demo_seeds.push_back(e.seed);
   torch::optim::Adam optimizer(policy->parameters(),
                                torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay));
   if (saved && saved->optimizer) optimizer.load(*saved->optimizer);
   saved.reset();
-  write_json(request.out + "/config.json",
-                  {{"command", "train"}, {"data", request.data}, {"out", request.out},
-                   {"max_demos", request.max_demos}, {"task", task}, {"train", to_json(config)},
-                   {"simulation", simulation_config_json(sim_config)}});
+  RunConfig run_config;
+  run_config.data = request.data;
+  run_config.out = request.out;
+  run_config.max_demos = request.max_demos;
+  run_config.task = task;
+  run_config.train = to_json(config);
+  run_config.simulation = simulation_config_json(sim_config);
+  write_json(request.out + "/config.json", run_config);
 
   const auto build_start = Clock::now();
   const TrainingBuffer buffer(demos, config.buffer, limits, sim_config.workspace);
@@ -151,11 +156,9 @@ nlohmann::json train(const TrainRequest& request) {
     const EvalResult r = evaluate(eval_envs.envs(), [&runner](const Observation& o) { return runner(o); }, eval_options);
     policy->train();
     set_torch_rng_state(rng_state);
-    const nlohmann::json e = {{"step", meta.step},          {"success_rate", r.success_rate},
-                              {"successes", r.successes},  {"episodes", r.episodes},
-                              {"mean_steps", r.mean_steps}, {"seconds", r.seconds}};
+    const EvalRecord e{meta.step, r.success_rate, r.successes, r.episodes, r.mean_steps, r.seconds};
     meta.evals.push_back(e);
-    append_line(metrics_path, {{"eval", e}});
+    append_line(metrics_path, metrics_eval_line(e));
     char line[200];
     std::snprintf(line, sizeof(line), "eval at step %d: %d/%d successes (%.0f %%), %.1f steps, %.0f s", meta.step,
                   r.successes, r.episodes, 100 * r.success_rate, r.mean_steps, r.seconds);
@@ -194,7 +197,7 @@ nlohmann::json train(const TrainRequest& request) {
     if (meta.step % config.log_every == 0 || meta.step == config.steps) {
       const double elapsed = seconds_since(train_start);
       const double per_step = elapsed / (meta.step - start_step);
-      append_line(metrics_path, {{"step", meta.step}, {"loss", loss_sum / loss_count}});
+      append_line(metrics_path, metrics_loss_line(meta.step, loss_sum / loss_count));
       char line[200];
       std::snprintf(line, sizeof(line), "step %d/%d  loss %.5f  %.0f ms/step  %.0f s elapsed", meta.step,
                     config.steps, loss_sum / loss_count, 1000 * per_step, elapsed);
@@ -208,41 +211,27 @@ nlohmann::json train(const TrainRequest& request) {
     }
   }
   const double train_seconds = seconds_before + seconds_since(train_start);
-  double eval_seconds = 0.0;
-  nlohmann::json evals = nlohmann::json::array();
-  for (const auto& e : meta.evals) {
-    evals.push_back({{"step", e["step"]}, {"success_rate", e["success_rate"]}});
-    eval_seconds += e["seconds"].get<double>();
-  }
   const SimulationCounts& c = buffer.counts();
-  nlohmann::json seeds_in_order = nlohmann::json::array();  // which demonstrations: lets a grid reuse the run
-  for (const Episode& e : demos) seeds_in_order.push_back(e.seed);
-  const nlohmann::json summary = {
-      {"method", config.method},
-      {"protocol", config.protocol},
-      {"task", task},
-      {"demos", demos.size()},
-      {"demo_seeds", seeds_in_order},
-      {"steps", meta.step},
-      {"evals", evals},
-      {"best_success_rate", meta.best_success_rate},
-      {"best_step", meta.best_step},
-      {"last_success_rate", meta.evals.empty() ? nlohmann::json() : meta.evals.back()["success_rate"]},
-      {"train_seconds", train_seconds},
-      {"eval_seconds", eval_seconds},
-      {"peak_rss_mb", peak_resident_mb()},
-      {"cpu", describe(cpu)},  // this process's (a resumed run: its last one): timings compare only on one processor
-      {"buffer", {{"samples", buffer.size()},
-                  {"expert", c.expert},
-                  {"simulated", c.simulated},
-                  {"balanced", c.balanced},
-                  {"rejected_workspace", c.rejected_workspace},
-                  {"rejected_collision", c.rejected_collision},
-                  {"rejected_holding", c.rejected_holding},
-                  {"build_seconds", build_seconds},
-                  {"bytes", buffer.memory_bytes()}}},
-      {"checkpoints", {{"best", best_path}, {"last", last_path}}},
-  };
+  TrainSummary summary;
+  summary.method = config.method;
+  summary.protocol = config.protocol;
+  summary.task = task;
+  summary.demos = static_cast<int>(demos.size());
+  summary.demo_seeds = meta.demo_seeds;
+  summary.steps = meta.step;
+  for (const EvalRecord& e : meta.evals) {
+    summary.evals.push_back({e.step, e.success_rate});
+    summary.eval_seconds += e.seconds;
+  }
+  summary.best_success_rate = meta.best_success_rate;
+  summary.best_step = meta.best_step;
+  if (!meta.evals.empty()) summary.last_success_rate = meta.evals.back().success_rate;
+  summary.train_seconds = train_seconds;
+  summary.peak_rss_mb = peak_resident_mb();
+  summary.cpu = describe(cpu);
+  summary.buffer = {buffer.size(), c.expert, c.simulated, c.balanced, c.rejected_workspace, c.rejected_collision,
+                    c.rejected_holding, build_seconds, buffer.memory_bytes()};
+  summary.checkpoints = {best_path, last_path};
   write_json(request.out + "/summary.json", summary);
   return summary;
 }

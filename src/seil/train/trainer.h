@@ -2,11 +2,13 @@
 // Training one method on one demonstration file: the buffer (TS + augmentation), MSE or
 // InfoNCE with Adam, closed-loop evaluation every eval_every steps, best and last
 // checkpoints, resuming from OUT/last.ckpt after an interruption. Writes OUT/config.json,
-// OUT/metrics.jsonl (losses and evaluations as they happen) and OUT/summary.json.
+// OUT/metrics.jsonl (losses and evaluations as they happen) and OUT/summary.json
+// (train/run_files.h).
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "seil/train/run_files.h"
 #include "seil/train/train_config.h"
 
 namespace seil {
@@ -23,6 +25,6 @@ struct TrainRequest {
 
 // Runs (or resumes) the training; returns the summary written to OUT/summary.json. A stop
 // request saves OUT/last.ckpt and throws seil::Error saying how to resume.
-nlohmann::json train(const TrainRequest& request);
+TrainSummary train(const TrainRequest& request);
 
 }  // namespace seil
