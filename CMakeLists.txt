@@ -192,6 +192,7 @@ target_link_libraries(seil_jobs PUBLIC seil_experiment seil_perf seil_viz spdlog
 add_executable(seil
   apps/bench_command.cc
   apps/collect_command.cc
+  apps/config_command.cc
   apps/eval_command.cc
   apps/experiment_command.cc
   apps/inspect_command.cc

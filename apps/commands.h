@@ -13,5 +13,6 @@ void add_eval_command(CLI::App& app);
 void add_run_command(CLI::App& app);
 void add_experiment_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_config_command(CLI::App& app);
 
 }  // namespace seil::app

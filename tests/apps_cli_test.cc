@@ -402,5 +402,35 @@ TEST(Bench, QuickWritesEveryFigure) {
   EXPECT_FALSE(fs::exists(out + "/bad"));
 }
 
+// Runs the seil binary; returns its stdout (the exit status in `code`).
+std::string seil_output(const std::string& args, int* code) {
+  const std::string out_file = std::string(SEIL_TEST_TMP) + "/apps_cli/stdout_" +
+                               ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt";
+  const int status = std::system((std::string(SEIL_BINARY) + " " + args + " >" + out_file + " 2>/dev/null").c_str());
+  *code = WEXITSTATUS(status);
+  return read_bytes(out_file);
+}
+
+TEST(Config, TheSettingsReferenceIsDocsConfigMdAndARunsSettingsPrintAsJson) {
+  int code = -1;
+  const std::string reference = seil_output("config --reference", &code);
+  ASSERT_EQ(code, 0);
+  // docs/config.md is this output: regenerate it with `./build/seil config --reference > docs/config.md`.
+  EXPECT_EQ(read_bytes(std::string(SEIL_SOURCE_DIR) + "/docs/config.md"), reference);
+  EXPECT_NE(reference.find("| `steps` | `3000` | `20000` | at least 1 | gradient steps |"), std::string::npos);
+  EXPECT_NE(reference.find("| `cnn_bc` |"), std::string::npos);
+  const nlohmann::json settings = nlohmann::json::parse(seil_output("config --method cnn_bc --protocol paper", &code));
+  ASSERT_EQ(code, 0);
+  EXPECT_EQ(settings["method"], "cnn_bc");
+  EXPECT_EQ(settings["policy"]["architecture"], "cnn");
+  EXPECT_EQ(settings["steps"], 20000);
+  EXPECT_EQ(settings["buffer"]["transition_simulation"], false);
+  std::string err;
+  EXPECT_NE(run_seil("config --reference --method cnn_bc", &err), 0);
+  EXPECT_NE(err.find("excludes"), std::string::npos) << err;
+  EXPECT_NE(run_seil("config --method dqn", &err), 0);
+  EXPECT_NE(err.find("dqn"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace seil::app

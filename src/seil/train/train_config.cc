@@ -2,71 +2,103 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <sstream>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "seil/core/error.h"
+#include "seil/data/json_fields.h"
 #include "seil/nn/policy.h"
 #include "seil/nn/precision.h"
 
 namespace seil {
 namespace {
 
-// Every field once, by its JSON path: to_json and from_json both walk this list.
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// What a setting does and, for a number, the interval it must lie in.
+struct Setting {
+  const char* what;
+  double lo = -kInf, hi = kInf;
+  bool lo_open = false;  // lo itself is outside
+  Setting(const char* what) : what(what) {}  // NOLINT: a bare text means no range
+  Setting(const char* what, double lo, double hi = kInf, bool lo_open = false)
+      : what(what), lo(lo), hi(hi), lo_open(lo_open) {}
+  bool has_range() const { return lo != -kInf || hi != kInf; }
+};
+
+std::string number_text(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+// "must be at least 1", "must be a positive number", ...: how a setting's range reads.
+std::string range_text(const Setting& s, bool integral) {
+  if (s.hi != kInf) return "must be in [" + number_text(s.lo) + ", " + number_text(s.hi) + "]";
+  if (integral) return "must be at least " + number_text(s.lo_open ? s.lo + 1 : s.lo);
+  if (s.lo == 0) return s.lo_open ? "must be a positive number" : "must be a non-negative number";
+  return std::string("must be ") + (s.lo_open ? "above " : "at least ") + number_text(s.lo);
+}
+
+// Every field once, by its JSON path, with what it does and its range: to_json, from_json,
+// check_train_config and docs/config.md (settings_reference_markdown) all walk this list.
 template <typename Visit>
 void visit_fields(TrainConfig& c, Visit&& v) {
-  v("/method", c.method);
-  v("/protocol", c.protocol);
-  v("/steps", c.steps);
-  v("/batch_size", c.batch_size);
-  v("/lr", c.lr);
-  v("/weight_decay", c.weight_decay);
-  v("/lr_step_every", c.lr_step_every);
-  v("/lr_gamma", c.lr_gamma);
-  v("/lr_warmup", c.lr_warmup);
-  v("/eval_every", c.eval_every);
-  v("/eval_episodes", c.eval_episodes);
-  v("/seed", c.seed);
-  v("/eval_seed", c.eval_seed);
-  v("/threads", c.threads);
-  v("/device", c.device);
-  v("/precision", c.precision);
-  v("/log_every", c.log_every);
   nn::PolicyConfig& p = c.policy;
-  v("/policy/architecture", p.architecture);
-  v("/policy/input_size", p.input_size);
-  v("/policy/n_hidden", p.n_hidden);
-  v("/policy/dihedral", p.dihedral);
-  v("/policy/first_pool", p.first_pool);
-  v("/policy/field_norm", p.field_norm);
-  v("/policy/output", p.output);
-  v("/policy/ibc_negatives", p.ibc_negatives);
-  v("/policy/ibc_samples", p.ibc_samples);
-  v("/policy/ibc_iterations", p.ibc_iterations);
-  v("/policy/ibc_noise", p.ibc_noise);
-  v("/policy/ibc_bound", p.ibc_bound);
   BufferConfig& b = c.buffer;
-  v("/buffer/seed", b.seed);
-  v("/buffer/observation/size_px", b.observation.size_px);
-  v("/buffer/observation/extent_m", b.observation.extent_m);
-  v("/buffer/observation/rotate_with_yaw", b.observation.rotate_with_yaw);
-  v("/buffer/observation/crop_above_tip_m", b.observation.crop_above_tip_m);
-  v("/buffer/observation/crop_min_m", b.observation.crop_min_m);
-  v("/buffer/observation/draw_fingers", b.observation.draw_fingers);
-  v("/buffer/fusion/drop_gripper", b.fusion.drop_gripper);
-  v("/buffer/fusion/max_height_m", b.fusion.max_height_m);
-  v("/buffer/transition_simulation", b.transition_simulation);
-  v("/buffer/ts/breadth_n", b.ts.breadth_n);
-  v("/buffer/ts/depth_m", b.ts.depth_m);
-  v("/buffer/ts/sigma", b.ts.sigma);
-  v("/buffer/ts/validity_check", b.ts.validity_check);
-  v("/buffer/ts/data_balancing", b.ts.data_balancing);
-  v("/buffer/ts/reference_trigger", b.ts.reference_trigger);
-  v("/buffer/ts/reference_min_z_m", b.ts.reference_min_z_m);
-  v("/buffer/rotation/enabled", b.rotation.enabled);
-  v("/buffer/rotation/angles_per_sample", b.rotation.angles_per_sample);
-  v("/buffer/rotation/include_identity", b.rotation.include_identity);
-  v("/buffer/rotation/reproject", b.rotation.reproject);
+  v("/method", c.method, Setting{"the method: its architecture and switches (apply_method)"});
+  v("/protocol", c.protocol, Setting{"the protocol: sizes, steps and evaluations (apply_protocol)"});
+  v("/steps", c.steps, Setting{"gradient steps", 1});
+  v("/batch_size", c.batch_size, Setting{"samples per step", 1});
+  v("/lr", c.lr, Setting{"Adam learning rate", 0, kInf, true});
+  v("/weight_decay", c.weight_decay, Setting{"Adam's L2 weight decay", 0});
+  v("/lr_step_every", c.lr_step_every, Setting{"StepLR period in steps (0: a constant rate)", 0});
+  v("/lr_gamma", c.lr_gamma, Setting{"StepLR's factor per period", 0, kInf, true});
+  v("/lr_warmup", c.lr_warmup, Setting{"steps of linear warm-up from lr / lr_warmup to lr (0: none)", 0});
+  v("/eval_every", c.eval_every, Setting{"steps between closed-loop evaluations", 1});
+  v("/eval_episodes", c.eval_episodes, Setting{"episodes per evaluation (0: none)", 0});
+  v("/seed", c.seed, Setting{"seed of the network, the buffer and the batches (64-bit)"});
+  v("/eval_seed", c.eval_seed, Setting{"seed of the evaluations' initial states, never a demonstration's (64-bit)"});
+  v("/threads", c.threads, Setting{"CPU threads of the training steps and evaluation workers", 1});
+  v("/device", c.device, Setting{"cpu, cuda or cuda:N"});
+  v("/precision", c.precision, Setting{"fp32 or bf16 (docs/method.md, \"Precision\")"});
+  v("/log_every", c.log_every, Setting{"steps between progress lines", 1});
+  v("/policy/architecture", p.architecture, Setting{"equivariant, cnn or implicit"});
+  v("/policy/input_size", p.input_size, Setting{"the network's input side in pixels (the observation's, for the equivariant one)", 8});
+  v("/policy/n_hidden", p.n_hidden, Setting{"width: the equivariant network's fields, the CNNs' channels", 1});
+  v("/policy/dihedral", p.dihedral, Setting{"equivariant: D4 (true) or C4 (false)"});
+  v("/policy/first_pool", p.first_pool, Setting{"equivariant: the first max-pool (off for 64 x 64 inputs)"});
+  v("/policy/field_norm", p.field_norm, Setting{"equivariant: a batch norm of every stage's fields before its ReLU"});
+  v("/policy/output", p.output, Setting{"tanh (the reference's) or linear: how the head's output becomes the action"});
+  v("/policy/ibc_negatives", p.ibc_negatives, Setting{"implicit: counter-examples per sample for InfoNCE", 1});
+  v("/policy/ibc_samples", p.ibc_samples, Setting{"implicit: the derivative-free optimiser's population", 1});
+  v("/policy/ibc_iterations", p.ibc_iterations, Setting{"implicit: the optimiser's iterations", 1});
+  v("/policy/ibc_noise", p.ibc_noise, Setting{"implicit: resampling noise, halved every iteration", 0});
+  v("/policy/ibc_bound", p.ibc_bound, Setting{"implicit: samples live in [-bound, bound]^5", 0, kInf, true});
+  v("/buffer/seed", b.seed, Setting{"seed of Transition Simulation and the rotation angles (64-bit)"});
+  v("/buffer/observation/size_px", b.observation.size_px, Setting{"the observation image's side in pixels", 8});
+  v("/buffer/observation/extent_m", b.observation.extent_m, Setting{"the observation's side in metres", 0, kInf, true});
+  v("/buffer/observation/rotate_with_yaw", b.observation.rotate_with_yaw, Setting{"image axes follow the gripper's yaw (the reference: false)"});
+  v("/buffer/observation/crop_above_tip_m", b.observation.crop_above_tip_m, Setting{"drop points higher than this above the gripper's tip"});
+  v("/buffer/observation/crop_min_m", b.observation.crop_min_m, Setting{"but keep every point below this height", 0});
+  v("/buffer/observation/draw_fingers", b.observation.draw_fingers, Setting{"draw the fingers into the image at depth 0"});
+  v("/buffer/fusion/drop_gripper", b.fusion.drop_gripper, Setting{"remove the robot's own points from the cloud"});
+  v("/buffer/fusion/max_height_m", b.fusion.max_height_m, Setting{"drop points above this height", 0, kInf, true});
+  v("/buffer/transition_simulation", b.transition_simulation, Setting{"Transition Simulation on (seil, cnn_bc_ts)"});
+  v("/buffer/ts/breadth_n", b.ts.breadth_n, Setting{"TS: simulated transitions per expert step (n)", 0});
+  v("/buffer/ts/depth_m", b.ts.depth_m, Setting{"TS: chained steps per simulated transition (m)", 0});
+  v("/buffer/ts/sigma", b.ts.sigma, Setting{"TS: noise std in normalised action units", 0});
+  v("/buffer/ts/validity_check", b.ts.validity_check, Setting{"TS: the paper's check (in the workspace, fingers free, not holding)"});
+  v("/buffer/ts/data_balancing", b.ts.data_balancing, Setting{"TS: an invalid sample becomes a copy of the expert pair"});
+  v("/buffer/ts/reference_trigger", b.ts.reference_trigger, Setting{"TS: simulate only where the reference code does"});
+  v("/buffer/ts/reference_min_z_m", b.ts.reference_min_z_m, Setting{"TS: the reference's z clip, without the validity check"});
+  v("/buffer/rotation/enabled", b.rotation.enabled, Setting{"the SO(2) rotation augmentation"});
+  v("/buffer/rotation/angles_per_sample", b.rotation.angles_per_sample, Setting{"K: angles drawn once per sample, one chosen per batch", 1});
+  v("/buffer/rotation/include_identity", b.rotation.include_identity, Setting{"the unrotated sample is one more choice"});
+  v("/buffer/rotation/reproject", b.rotation.reproject, Setting{"rotate the cloud and re-project, instead of resampling the image"});
 }
 
 const char* rule_name(OutOfBoxRule r) { return r == OutOfBoxRule::kClip ? "clip" : "scale"; }
@@ -163,7 +195,7 @@ TrainConfig make_train_config(const std::string& method, const std::string& prot
 nlohmann::json to_json(const TrainConfig& config) {
   TrainConfig c = config;
   nlohmann::json j;
-  visit_fields(c, [&j](const char* path, auto& value) { j[nlohmann::json::json_pointer(path)] = value; });
+  visit_fields(c, [&j](const char* path, auto& value, const Setting&) { j[nlohmann::json::json_pointer(path)] = value; });
   j["buffer"]["rotation"]["out_of_box"] = rule_name(c.buffer.rotation.out_of_box);
   return j;
 }
@@ -199,7 +231,7 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
   if (!j.is_object()) throw Error(source + ": a training config must be a JSON object");
   TrainConfig c = base;
   std::vector<std::string> known = {"/buffer/rotation/out_of_box"};
-  visit_fields(c, [&known](const char* path, auto&) { known.emplace_back(path); });
+  visit_fields(c, [&known](const char* path, auto&, const Setting&) { known.emplace_back(path); });
   std::vector<std::string> present;
   leaf_paths(j, "", &present);
   for (const std::string& path : present) {
@@ -207,13 +239,13 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
       throw Error(source + ": field '" + path.substr(1) + "' is not a training setting");
     }
   }
-  visit_fields(c, [&j, &source](const char* path, auto& value) {
+  visit_fields(c, [&j, &source](const char* path, auto& value, const Setting&) {
     const nlohmann::json::json_pointer ptr(path);
     if (!j.contains(ptr)) return;
     try {
-      value = j.at(ptr).get<std::decay_t<decltype(value)>>();
-    } catch (const nlohmann::json::exception&) {
-      throw Error(source + ": field '" + std::string(path + 1) + "': wrong type, got " + j.at(ptr).dump());
+      json_fields::read_value(j.at(ptr), value, path + 1);
+    } catch (const json_fields::FieldError& e) {
+      throw Error(source + ": field '" + e.field + "': " + e.what);
     }
   });
   const nlohmann::json::json_pointer rule("/buffer/rotation/out_of_box");
@@ -232,32 +264,21 @@ void check_train_config(const TrainConfig& c, const std::string& source) {
   auto fail = [&source](const std::string& field, const std::string& rule, const std::string& got) {
     throw Error(source + ": field '" + field + "': " + rule + ", got " + got);
   };
-  auto at_least = [&fail](const std::string& field, long long value, long long min) {
-    if (value < min) fail(field, "must be at least " + std::to_string(min), std::to_string(value));
-  };
-  auto positive = [&fail](const std::string& field, double value) {
-    if (!(value > 0) || !std::isfinite(value)) fail(field, "must be a positive number", std::to_string(value));
-  };
-  auto non_negative = [&fail](const std::string& field, double value) {
-    if (!(value >= 0) || !std::isfinite(value)) fail(field, "must be a non-negative number", std::to_string(value));
-  };
   if (!is_one_of(method_names(), c.method)) {
     fail("method", "expected one of " + name_list(method_names()), "'" + c.method + "'");
   }
   if (!is_one_of(protocol_names(), c.protocol)) {
     fail("protocol", "expected one of " + name_list(protocol_names()), "'" + c.protocol + "'");
   }
-  at_least("steps", c.steps, 1);
-  at_least("batch_size", c.batch_size, 1);
-  positive("lr", c.lr);
-  non_negative("weight_decay", c.weight_decay);
-  at_least("lr_step_every", c.lr_step_every, 0);
-  positive("lr_gamma", c.lr_gamma);
-  at_least("lr_warmup", c.lr_warmup, 0);
-  at_least("eval_every", c.eval_every, 1);
-  at_least("eval_episodes", c.eval_episodes, 0);
-  at_least("threads", c.threads, 1);
-  at_least("log_every", c.log_every, 1);
+  TrainConfig copy = c;
+  visit_fields(copy, [&fail](const char* path, const auto& value, const Setting& s) {
+    using T = std::decay_t<decltype(value)>;
+    if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+      const double v = static_cast<double>(value);
+      const bool ok = std::isfinite(v) && (s.lo_open ? v > s.lo : v >= s.lo) && v <= s.hi;
+      if (!ok) fail(path + 1, range_text(s, std::is_integral_v<T>), std::to_string(value));
+    }
+  });
   try {
     nn::check_device_name(c.device);
   } catch (const Error& e) {
@@ -273,17 +294,11 @@ void check_train_config(const TrainConfig& c, const std::string& source) {
   } catch (const std::invalid_argument& e) {
     throw Error(source + ": " + e.what());
   }
-  at_least("buffer/observation/size_px", c.buffer.observation.size_px, 8);
   if (c.policy.architecture == "equivariant" && c.policy.input_size != c.buffer.observation.size_px) {
     fail("policy/input_size", "the equivariant network takes the observation's size (buffer/observation/size_px " +
                                   std::to_string(c.buffer.observation.size_px) + ")",
          std::to_string(c.policy.input_size));
   }
-  positive("buffer/observation/extent_m", c.buffer.observation.extent_m);
-  at_least("buffer/ts/breadth_n", c.buffer.ts.breadth_n, 0);
-  at_least("buffer/ts/depth_m", c.buffer.ts.depth_m, 0);
-  non_negative("buffer/ts/sigma", c.buffer.ts.sigma);
-  at_least("buffer/rotation/angles_per_sample", c.buffer.rotation.angles_per_sample, 1);
 }
 
 TrainConfig saved_train_config_from_json(const nlohmann::json& j, const TrainConfig& base, const std::string& source) {
@@ -306,6 +321,48 @@ double learning_rate_at(const TrainConfig& config, int step) {
   if (config.lr_warmup > 0 && step < config.lr_warmup) lr *= (step + 1.0) / config.lr_warmup;
   if (config.lr_step_every > 0) lr *= std::pow(config.lr_gamma, step / config.lr_step_every);
   return lr;
+}
+
+std::string settings_reference_markdown() {
+  std::ostringstream md;
+  md << "# Training settings\n\n"
+        "Every setting of `seil train`, with its default under each protocol (for `--method seil`), its\n"
+        "range and what it does. A `--config FILE` sets any subset of them by the same JSON paths\n"
+        "(`{\"policy\": {\"n_hidden\": 32}}`); `seil config --method M --protocol P` prints them all as\n"
+        "a run would use them. This page is generated by `seil config --reference` from the list the\n"
+        "program reads settings with (src/seil/train/train_config.cc), and a test keeps it current.\n\n";
+  const TrainConfig cpu = make_train_config("seil", "cpu"), paper = make_train_config("seil", "paper");
+  const nlohmann::json cpu_j = to_json(cpu), paper_j = to_json(paper);
+  md << "| setting | cpu | paper | range | what it does |\n|---|---|---|---|---|\n";
+  TrainConfig walk = cpu;
+  visit_fields(walk, [&](const char* path, const auto& value, const Setting& s) {
+    using T = std::decay_t<decltype(value)>;
+    const nlohmann::json::json_pointer ptr(path);
+    std::string range;
+    if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+      if (s.has_range()) range = range_text(s, std::is_integral_v<T>).substr(8);  // without "must be "
+    }
+    md << "| `" << (path + 1) << "` | `" << cpu_j.at(ptr).dump() << "` | `" << paper_j.at(ptr).dump() << "` | "
+       << range << " | " << s.what << " |\n";
+  });
+  md << "| `buffer/rotation/out_of_box` | `\"" << rule_name(cpu.buffer.rotation.out_of_box) << "\"` | `\""
+     << rule_name(paper.buffer.rotation.out_of_box)
+     << "\"` | scale or clip | a rotated (dx, dy) outside the unit box: scaled back into it, or clipped |\n";
+  md << "\n## What each method sets\n\n"
+        "The settings in which a method's defaults differ from `seil`'s under the cpu protocol:\n\n"
+        "| method | settings |\n|---|---|\n";
+  for (const std::string& method : method_names()) {
+    if (method == "seil") continue;
+    const nlohmann::json diff = nlohmann::json::diff(cpu_j, to_json(make_train_config(method, "cpu")));
+    std::string list;
+    for (const auto& d : diff) {
+      if (d.value("path", std::string()) == "/method") continue;
+      list += (list.empty() ? "" : ", ") + std::string("`") + d["path"].get<std::string>().substr(1) + "` = `" +
+              d["value"].dump() + "`";
+    }
+    md << "| `" << method << "` | " << list << " |\n";
+  }
+  return md.str();
 }
 
 }  // namespace seil

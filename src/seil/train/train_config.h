@@ -58,6 +58,10 @@ void check_train_config(const TrainConfig& config, const std::string& source);
 // `base`'s, so an old run is not mistaken for one made with today's default.
 TrainConfig saved_train_config_from_json(const nlohmann::json& j, const TrainConfig& base, const std::string& source);
 
+// docs/config.md: every setting with its defaults under both protocols, its range and what it
+// does, and what each method sets differently.
+std::string settings_reference_markdown();
+
 const std::vector<std::string>& method_names();
 const std::vector<std::string>& protocol_names();
 // "a, b, c" (or "a, b or c" with last_separator " or "): how messages and help texts list names.
