@@ -2,11 +2,14 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test program per module file under test: seil_add_test(NAME LIBS...) builds NAME.cc.
+# The statistical checks over 100 seeds (*Of100Seeds) carry the label "slow": a developer runs
+# the rest alone with `ctest --test-dir build -LE slow`.
 function(seil_add_test name)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main PkgConfig::TCMALLOC)
   target_compile_definitions(${name} PRIVATE SEIL_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-*Of100Seeds" PROPERTIES TIMEOUT 900)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "*Of100Seeds" PROPERTIES TIMEOUT 900 LABELS slow)
 endfunction()
 
 seil_add_test(core_action_test seil_core)
