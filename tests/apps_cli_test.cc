@@ -13,6 +13,12 @@
 #include "seil/core/cpu_info.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "seil/augment/rotation_augmentation.h"
+#include "seil/core/camera_frame.h"
+#include "seil/data/training_buffer.h"
+#include "seil/imageio/png_writer.h"
+#include "seil/obs/projection.h"
+#include "seil/viz/observation_picture.h"
 #include "seil/jobs/train.h"
 
 namespace seil::app {
@@ -288,6 +294,32 @@ TEST(Inspect, DrawsTheStepsSamplesAndRejectsBadIndices) {
   EXPECT_EQ(ts, 4);
   EXPECT_EQ(rotated, o.rotations);
   EXPECT_EQ(read_json(o.out + "/index.json").size(), 5u + o.rotations);
+  // The pictures show the step's own observation: drawn again from the demonstration (the
+  // projection of its fused cloud, its expert action), pixel for pixel; the sheet's first
+  // picture is that one (inside a 6-pixel white margin), and the quarter turn is that image turned.
+  ActionLimits limits;
+  const Episode episode = read_demo(o.data, o.episode, &limits);
+  const Observation& obs = episode.observations[o.step];
+  const BufferConfig config;
+  const ObservationImage image = project(fuse_frames(obs.frames, config.fusion), obs.robot, config.observation);
+  const float max_depth = static_cast<float>(obs.robot.pose.z + 0.02);
+  RgbImage expected = observation_picture(image, 3, max_depth);
+  draw_action(&expected, normalize(episode.actions[o.step], limits), obs.robot.holding);
+  const RgbImage shown = read_png(o.out + "/observation.png");
+  ASSERT_EQ(shown.width, expected.width);
+  ASSERT_EQ(shown.height, expected.height);
+  EXPECT_EQ(shown.rgb, expected.rgb);
+  const RgbImage sheet = read_png(o.out + "/sheet.png");
+  ASSERT_GE(sheet.width, shown.width + 12);
+  ASSERT_GE(sheet.height, shown.height + 12);
+  for (int r = 0; r < shown.height; ++r) {
+    ASSERT_TRUE(std::equal(shown.pixel(r, 0), shown.pixel(r, 0) + 3 * shown.width, sheet.pixel(r + 6, 6))) << "row " << r;
+  }
+  EXPECT_EQ(std::count(sheet.pixel(0, 0), sheet.pixel(6, 0), 255), 6 * 3 * sheet.width);  // the margin is white
+  RgbImage turned = observation_picture(rotate_image(image, M_PI / 2), 3, max_depth);
+  draw_action(&turned, rotate_action(normalize(episode.actions[o.step], limits), M_PI / 2, config.rotation.out_of_box),
+              obs.robot.holding);
+  EXPECT_EQ(read_png(o.out + "/rotated_00.png").rgb, turned.rgb);
   o.episode = 2;
   EXPECT_THROW(inspect_step(o), Error);
   o.episode = 0;
