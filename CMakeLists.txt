@@ -20,6 +20,7 @@ find_package(mujoco REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)
 find_package(GIF REQUIRED)
@@ -56,7 +57,7 @@ add_library(seil_sim
   src/seil/sim/mjcf_scene.cc
   src/seil/sim/simulation.cc
 )
-target_link_libraries(seil_sim PUBLIC seil_core mujoco::mujoco nlohmann_json::nlohmann_json)
+target_link_libraries(seil_sim PUBLIC seil_core mujoco::mujoco nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 
 # render: headless OpenGL (EGL, falling back to OSMesa) pictures of a scene, for videos.
 add_library(seil_render
@@ -110,7 +111,7 @@ add_library(seil_viz
   src/seil/viz/episode_video.cc
   src/seil/viz/observation_picture.cc
 )
-target_link_libraries(seil_viz PUBLIC seil_imageio seil_render seil_sim)
+target_link_libraries(seil_viz PUBLIC seil_imageio seil_render seil_sim PRIVATE fmt::fmt)
 
 # data: demonstration files (HDF5, robomimic layout) and the training buffer.
 add_library(seil_data
@@ -156,7 +157,7 @@ add_library(seil_train
   src/seil/train/trainer.cc
   src/seil/train/training_diagnostics.cc
 )
-target_link_libraries(seil_train PUBLIC seil_eval nlohmann_json::nlohmann_json)
+target_link_libraries(seil_train PUBLIC seil_eval nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 
 # experiment: grids of training runs in child processes, their results, tables and plots.
 add_library(seil_experiment
@@ -168,14 +169,14 @@ add_library(seil_experiment
   src/seil/experiment/plots.cc
   src/seil/experiment/results.cc
 )
-target_link_libraries(seil_experiment PUBLIC seil_train spdlog::spdlog)
+target_link_libraries(seil_experiment PUBLIC seil_train spdlog::spdlog fmt::fmt)
 target_compile_definitions(seil_experiment PRIVATE SEIL_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_experiment.py")
 
 # perf: the pipeline benchmark behind `seil bench`.
 add_library(seil_perf
   src/seil/perf/pipeline_bench.cc
 )
-target_link_libraries(seil_perf PUBLIC seil_train)
+target_link_libraries(seil_perf PUBLIC seil_train PRIVATE fmt::fmt)
 
 # jobs: what each command does, as one library call (options in; files and a summary out).
 add_library(seil_jobs
@@ -186,7 +187,7 @@ add_library(seil_jobs
   src/seil/jobs/main_job.cc
   src/seil/jobs/train.cc
 )
-target_link_libraries(seil_jobs PUBLIC seil_experiment seil_perf seil_viz spdlog::spdlog)
+target_link_libraries(seil_jobs PUBLIC seil_experiment seil_perf seil_viz spdlog::spdlog fmt::fmt)
 
 # The program: flags -> an options struct -> one library call.
 add_executable(seil

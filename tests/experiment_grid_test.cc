@@ -205,11 +205,11 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
   const std::vector<RunResult> results = read_results(g, out);
   ASSERT_EQ(results.size(), 8u);
   for (const RunResult& r : results) EXPECT_EQ(r.mismatch, "");
-  EXPECT_EQ(results[0].status, "done");
+  EXPECT_EQ(results[0].status, RunStatus::kDone);
   EXPECT_DOUBLE_EQ(results[0].best_success_rate(), 0.5);
-  EXPECT_EQ(results[5].status, "partial");
+  EXPECT_EQ(results[5].status, RunStatus::kPartial);
   EXPECT_EQ(results[5].steps_done, 100);
-  EXPECT_EQ(results[6].status, "pending");
+  EXPECT_EQ(results[6].status, RunStatus::kPending);
 
   const std::vector<CellSummary> cells = summarise(results);
   ASSERT_EQ(cells.size(), 4u);
@@ -271,7 +271,7 @@ TEST(ExperimentResults, ARunIsReusableOnlyWithTheSameTaskDemonstrationsSettingsA
   ASSERT_EQ(source.runs.size(), 4u);  // equi_bc 1, equi_bc 5, seil 1, seil 5
   std::vector<RunResult> done(source.runs.size());
   for (RunResult& r : done) {
-    r.status = "done";
+    r.status = RunStatus::kDone;
     r.demo_seeds = {11, 12, 13, 14, 15};
   }
   done[0].demo_seeds = {11};
@@ -297,7 +297,7 @@ TEST(ExperimentResults, ARunIsReusableOnlyWithTheSameTaskDemonstrationsSettingsA
   EXPECT_EQ(find_reusable_run(seed1.runs[0], {11, 12, 13, 14, 15}, source, done), -1);
   // A source run that is unfinished, differs from its own grid, or never recorded its
   // demonstrations is not reused.
-  for (auto spoil : {+[](RunResult& r) { r.status = "partial"; }, +[](RunResult& r) { r.mismatch = "/lr"; },
+  for (auto spoil : {+[](RunResult& r) { r.status = RunStatus::kPartial; }, +[](RunResult& r) { r.mismatch = "/lr"; },
                      +[](RunResult& r) { r.demo_seeds.clear(); }}) {
     std::vector<RunResult> spoiled = done;
     spoil(spoiled[1]);

@@ -138,7 +138,7 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
     int done = 0, reused = 0;
     for (std::size_t i = 0; i < grid.runs.size() && !interrupted; ++i) {
       const GridRun& run = grid.runs[i];
-      if (before[i].status == "done") {
+      if (before[i].status == RunStatus::kDone) {
         ++done;
         continue;
       }
@@ -201,7 +201,7 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
   const PlotOutcome plots = draw_experiment_plots(o.out);
   if (!plots.error.empty()) spdlog::warn("experiment: no plots: {}", plots.error);
   int finished = 0;
-  for (const RunResult& r : results) finished += r.status == "done";
+  for (const RunResult& r : results) finished += r.status == RunStatus::kDone;
   nlohmann::json summary = {{"runs", results.size()},  {"finished", finished},
                             {"failed", failed},        {"interrupted", interrupted},
                             {"seconds", clock.seconds()}, {"plots", plots.written}};

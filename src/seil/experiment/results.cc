@@ -1,8 +1,8 @@
 #include "seil/experiment/results.h"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -17,12 +17,19 @@ namespace seil {
 namespace {
 
 std::string percent(double rate) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.1f", 100.0 * rate);
-  return buf;
+  return fmt::format("{:.1f}", 100.0 * rate);
 }
 
 }  // namespace
+
+const char* status_name(RunStatus status) {
+  switch (status) {
+    case RunStatus::kPending: return "pending";
+    case RunStatus::kPartial: return "partial";
+    case RunStatus::kDone: return "done";
+  }
+  return "?";
+}
 
 EvalPoint RunResult::best_eval() const {
   EvalPoint best{-1, -1.0};
@@ -42,7 +49,7 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
     r.demos = run.demos;
     r.seed = run.seed;
     r.steps = run.config.steps;
-    r.status = "pending";
+    r.status = RunStatus::kPending;
     const std::string dir = experiment_dir + "/" + run.dir;
     try {
       if (std::filesystem::exists(dir + "/config.json")) {
@@ -61,17 +68,17 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
         r.evals = s.evals;
         r.train_seconds = s.train_seconds;
         r.eval_seconds = s.eval_seconds;
-        r.status = r.steps_done >= r.steps ? "done" : "partial";
+        r.status = r.steps_done >= r.steps ? RunStatus::kDone : RunStatus::kPartial;
         r.demo_seeds = s.demo_seeds;
       } else {
         for (const EvalRecord& e : read_metrics_evals(dir + "/metrics.jsonl")) r.evals.push_back({e.step, e.success_rate});
         if (!r.evals.empty()) {
-          r.status = "partial";
+          r.status = RunStatus::kPartial;
           r.steps_done = r.evals.back().step;
         }
       }
     } catch (const std::exception&) {
-      r = RunResult{r.task, r.variant, r.method, r.demos, r.seed, "pending", 0, r.steps, {}, 0.0, 0.0, r.mismatch, {}};
+      r = RunResult{r.task, r.variant, r.method, r.demos, r.seed, RunStatus::kPending, 0, r.steps, {}, 0.0, 0.0, r.mismatch, {}};
     }
     out.push_back(std::move(r));
   }
@@ -85,7 +92,7 @@ int find_reusable_run(const GridRun& run, const std::vector<std::uint64_t>& demo
     const RunResult& r = source_results[i];
     // The source run's folder must hold what its own grid asked for, and have recorded
     // which demonstrations it used: without that, sameness cannot be checked.
-    if (r.status != "done" || !r.mismatch.empty() || r.demo_seeds.empty()) continue;
+    if (r.status != RunStatus::kDone || !r.mismatch.empty() || r.demo_seeds.empty()) continue;
     if (s.task != run.task || s.demos != run.demos || s.config.steps != run.config.steps) continue;
     if (!config_mismatch(s.config, run.config).empty() || r.demo_seeds != demo_seeds) continue;
     return static_cast<int>(i);
@@ -121,7 +128,7 @@ std::vector<CellSummary> summarise(const std::vector<RunResult>& results) {
     }
     CellSummary& c = cells[it->second];
     ++c.runs;
-    if (r.status == "done") ++c.finished;
+    if (r.status == RunStatus::kDone) ++c.finished;
     if (!r.evals.empty()) values[it->second].push_back(r.best_success_rate());
   }
   for (auto& [i, v] : values) cells[i].best = mean_and_se(v);
@@ -209,11 +216,11 @@ std::string results_csv(const std::vector<RunResult>& results) {
          "evaluations,train_seconds,eval_seconds\n";
   for (const RunResult& r : results) {
     const EvalPoint best = r.best_eval();
-    char tail[160];
-    std::snprintf(tail, sizeof(tail), "%s,%d,%s,%zu,%.1f,%.1f",
-                  r.evals.empty() ? "" : std::to_string(best.success_rate).c_str(), best.step, r.evals.empty() ? "" : std::to_string(r.evals.back().success_rate).c_str(),
-                  r.evals.size(), r.train_seconds, r.eval_seconds);
-    csv << r.task << "," << r.variant << "," << r.method << "," << r.demos << "," << r.seed << "," << r.status << ","
+    const std::string tail =
+        fmt::format("{},{},{},{},{:.1f},{:.1f}", r.evals.empty() ? "" : std::to_string(best.success_rate), best.step,
+                    r.evals.empty() ? "" : std::to_string(r.evals.back().success_rate), r.evals.size(),
+                    r.train_seconds, r.eval_seconds);
+    csv << r.task << "," << r.variant << "," << r.method << "," << r.demos << "," << r.seed << "," << status_name(r.status) << ","
         << r.steps_done << "," << r.steps << "," << tail << "\n";
   }
   return csv.str();

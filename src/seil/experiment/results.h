@@ -13,11 +13,16 @@
 
 namespace seil {
 
+// A run folder's state: finished, with evaluations but unfinished, or nothing to show yet.
+enum class RunStatus { kPending, kPartial, kDone };
+// "pending", "partial", "done": results.csv's words.
+const char* status_name(RunStatus status);
+
 struct RunResult {
   std::string task, variant, method;
   int demos = 0;
   std::uint64_t seed = 0;
-  std::string status;            // "done", "partial" (has evaluations, not finished) or "pending"
+  RunStatus status = RunStatus::kPending;
   int steps_done = 0, steps = 0;
   std::vector<EvalPoint> evals;  // in step order
   double train_seconds = 0.0, eval_seconds = 0.0;

@@ -1,9 +1,9 @@
 #include "seil/jobs/bench.h"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 #include <torch/cuda.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
@@ -45,11 +45,9 @@ std::string comparison_markdown(const nlohmann::json& s) {
   std::ostringstream md;
   md << "| figure | seil (ms) | reference (ms) | reference / seil | what the reference figure is |\n"
      << "|---|---:|---:|---:|---|\n";
-  char row[512];
   for (const ReferenceFigure& r : kReference) {
     const double ours = s.at(nlohmann::json::json_pointer(r.path)).get<double>();
-    std::snprintf(row, sizeof(row), "| `%s` | %.3f | %.1f | %.1fx | %s |\n", r.path + 1, ours, r.ms, r.ms / ours, r.what);
-    md << row;
+    md << fmt::format("| `{}` | {:.3f} | {:.1f} | {:.1f}x | {} |\n", r.path + 1, ours, r.ms, r.ms / ours, r.what);
   }
   md << "\nthreads " << s["threads"] << ", device " << s["device"].get<std::string>() << ", precision "
      << s["precision"].get<std::string>() << ", libtorch " << s["libtorch"].get<std::string>()

@@ -1,5 +1,6 @@
 #include "seil/jobs/inspect.h"
 
+#include <fmt/format.h>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -22,25 +23,19 @@ namespace seil {
 
 std::string describe_demo_file(const std::string& path) {
   const DemoFileHeader header = read_demo_header(path);
-  std::string text;
-  char line[256];
-  auto add = [&text, &line] { text += line; };
-  std::snprintf(line, sizeof(line), "%s: %lld bytes, format version %d\n", path.c_str(),
-                static_cast<long long>(std::filesystem::file_size(path)),
-                header.env_args.value("format_version", 0));
-  add();
-  std::snprintf(line, sizeof(line), "task %s, %d demonstrations, %ld samples (steps)\n",
-                header.env_args.value("env_name", std::string("?")).c_str(), header.num_demos, header.total_samples);
-  add();
+  std::string text = fmt::format("{}: {} bytes, format version {}\n", path, std::filesystem::file_size(path),
+                                 header.env_args.value("format_version", 0));
+  text += fmt::format("task {}, {} demonstrations, {} samples (steps)\n",
+                      header.env_args.value("env_name", std::string("?")), header.num_demos, header.total_samples);
   const nlohmann::json& kwargs = header.env_args["env_kwargs"];
   if (kwargs.contains("simulation")) {
     try {
       for (const auto& c : kwargs.at("simulation").at("cameras")) {
-        std::snprintf(line, sizeof(line), "camera %s: %d x %d px, fovy %.2f deg, at (%.3f, %.3f, %.3f)\n",
-                      c.at("name").get<std::string>().c_str(), c.at("resolution").get<int>(),
-                      c.at("resolution").get<int>(), c.at("fovy_deg").get<double>(), c.at("eye_W").at(0).get<double>(),
-                      c.at("eye_W").at(1).get<double>(), c.at("eye_W").at(2).get<double>());
-        add();
+        text += fmt::format("camera {}: {} x {} px, fovy {:.2f} deg, at ({:.3f}, {:.3f}, {:.3f})\n",
+                            c.at("name").get<std::string>(), c.at("resolution").get<int>(),
+                            c.at("resolution").get<int>(), c.at("fovy_deg").get<double>(),
+                            c.at("eye_W").at(0).get<double>(), c.at("eye_W").at(1).get<double>(),
+                            c.at("eye_W").at(2).get<double>());
       }
     } catch (const nlohmann::json::exception& e) {
       throw Error(path + ": field 'env_args/env_kwargs/simulation/cameras' is damaged (" + e.what() + ")");
@@ -49,10 +44,9 @@ std::string describe_demo_file(const std::string& path) {
   for (int i = 0; i < header.num_demos; ++i) {
     const Episode e = read_demo(path, i);
     const Pose& p0 = e.observations.front().robot.pose;
-    std::snprintf(line, sizeof(line), "demo_%d: %zu steps, seed %llu, %s, start (%.3f, %.3f, %.3f), %zu cameras\n", i,
-                  e.num_steps(), static_cast<unsigned long long>(e.seed), e.success ? "success" : "failure", p0.x,
-                  p0.y, p0.z, e.observations.front().frames.size());
-    add();
+    text += fmt::format("demo_{}: {} steps, seed {}, {}, start ({:.3f}, {:.3f}, {:.3f}), {} cameras\n", i,
+                        e.num_steps(), e.seed, e.success ? "success" : "failure", p0.x, p0.y, p0.z,
+                        e.observations.front().frames.size());
   }
   return text;
 }
@@ -108,12 +102,8 @@ nlohmann::json inspect_step(const InspectStepOptions& o) {
     if (s.step != o.step) continue;
     RgbImage picture = observation_picture(s.image, scale, max_depth);
     draw_action(&picture, s.action, s.image.holding > 0.5f);
-    char name[64];
-    if (s.origin == SampleOrigin::kExpert) {
-      std::snprintf(name, sizeof(name), "observation.png");
-    } else {
-      std::snprintf(name, sizeof(name), "ts_%02d_%s.png", k++, origin_name(s.origin));
-    }
+    std::string name =
+        s.origin == SampleOrigin::kExpert ? "observation.png" : fmt::format("ts_{:02d}_{}.png", k++, origin_name(s.origin));
     write_png(o.out + "/" + name, picture);
     samples_row.push_back(picture);
     index.push_back({{"file", name}, {"origin", origin_name(s.origin)}, {"pose", pose_json(s.robot.pose)},
@@ -134,7 +124,7 @@ nlohmann::json inspect_step(const InspectStepOptions& o) {
       }
       RgbImage rotated = observation_picture(turned.image, scale, max_depth);
       draw_action(&rotated, turned.action, turned.image.holding > 0.5f);
-      std::snprintf(name, sizeof(name), "rotated_%02d.png", r);
+      name = fmt::format("rotated_{:02d}.png", r);
       write_png(o.out + "/" + name, rotated);
       rotations_row.push_back(rotated);
       index.push_back({{"file", name}, {"origin", "rotated expert"}, {"angle_rad", theta},
@@ -200,23 +190,17 @@ nlohmann::json inspect_fit(const InspectFitOptions& o) {
 }
 
 std::string describe_fit(const nlohmann::json& fit) {
-  std::string text;
-  char line[256];
-  std::snprintf(line, sizeof(line), "%s (%s, step %d) on %d expert steps of %d demonstrations in %s:\n",
-                fit["checkpoint"].get<std::string>().c_str(), fit["method"].get<std::string>().c_str(),
-                fit["step"].get<int>(), fit["samples"].get<int>(), fit["demos"].get<int>(),
-                fit["data"].get<std::string>().c_str());
-  text += line;
+  std::string text = fmt::format("{} ({}, step {}) on {} expert steps of {} demonstrations in {}:\n",
+                                 fit["checkpoint"].get<std::string>(), fit["method"].get<std::string>(),
+                                 fit["step"].get<int>(), fit["samples"].get<int>(), fit["demos"].get<int>(),
+                                 fit["data"].get<std::string>());
   text += "dimension  mse      label variance  explained\n";
   for (const auto& d : fit["dims"]) {
     const std::string explained = d["explained"].is_null() ? "-" : std::to_string(d["explained"].get<double>()).substr(0, 6);
-    std::snprintf(line, sizeof(line), "%-9s  %.5f  %.5f         %s\n", d["name"].get<std::string>().c_str(),
-                  d["mse"].get<double>(), d["label_variance"].get<double>(), explained.c_str());
-    text += line;
+    text += fmt::format("{:<9}  {:.5f}  {:.5f}         {}\n", d["name"].get<std::string>(), d["mse"].get<double>(),
+                        d["label_variance"].get<double>(), explained);
   }
-  std::snprintf(line, sizeof(line), "mean mse %.5f (normalised action units, unrotated, without TS)\n",
-                fit["mse"].get<double>());
-  text += line;
+  text += fmt::format("mean mse {:.5f} (normalised action units, unrotated, without TS)\n", fit["mse"].get<double>());
   return text;
 }
 

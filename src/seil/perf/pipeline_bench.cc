@@ -1,13 +1,13 @@
 #include "seil/core/cpu_info.h"
 #include "seil/perf/pipeline_bench.h"
 
+#include <fmt/format.h>
 #include <torch/cuda.h>
 #include <torch/torch.h>
 #include <torch/version.h>
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <memory>
 #include <vector>
 
@@ -169,11 +169,7 @@ nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
   nlohmann::json out = nlohmann::json::object();
   auto record = [&](nlohmann::json* where, const std::string& key, double value, const char* unit) {
     (*where)[key] = value;
-    if (o.log) {
-      char line[160];
-      std::snprintf(line, sizeof(line), "%-28s %10.3f %s", key.c_str(), value, unit);
-      o.log(line);
-    }
+    if (o.log) o.log(fmt::format("{:<28} {:10.3f} {}", key, value, unit));
   };
   const Timing fast = timing(o, false);
 

@@ -1,6 +1,6 @@
 #include "seil/sim/mjcf_scene.h"
 
-#include <cstdio>
+#include <fmt/format.h>
 #include <vector>
 
 #include "seil/core/error.h"
@@ -10,11 +10,9 @@ namespace seil {
 
 std::string mjcf_numbers(std::initializer_list<double> values) {
   std::string out;
-  char buffer[32];
   for (double v : values) {
-    std::snprintf(buffer, sizeof(buffer), "%.10g", v);
     if (!out.empty()) out += ' ';
-    out += buffer;
+    out += fmt::format("{:.10g}", v);
   }
   return out;
 }

@@ -1,7 +1,7 @@
 #include "seil/train/trainer.h"
 
+#include <fmt/format.h>
 #include <chrono>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -123,12 +123,9 @@ TrainSummary train(const TrainRequest& request) {
   const double build_seconds = seconds_since(build_start);
   {
     const SimulationCounts& c = buffer.counts();
-    char line[256];
-    std::snprintf(line, sizeof(line),
-                  "buffer: %zu samples from %zu demos (%d expert, %d simulated, %d balanced) in %.1f s, %.0f MB",
-                  buffer.size(), demos.size(), c.expert, c.simulated, c.balanced, build_seconds,
-                  buffer.memory_bytes() / 1e6);
-    log(line);
+    log(fmt::format("buffer: {} samples from {} demos ({} expert, {} simulated, {} balanced) in {:.1f} s, {:.0f} MB",
+                    buffer.size(), demos.size(), c.expert, c.simulated, c.balanced, build_seconds,
+                    buffer.memory_bytes() / 1e6));
   }
 
   Environment env(make_task(task), sim_config);
@@ -159,10 +156,8 @@ TrainSummary train(const TrainRequest& request) {
     const EvalRecord e{meta.step, r.success_rate, r.successes, r.episodes, r.mean_steps, r.seconds};
     meta.evals.push_back(e);
     append_line(metrics_path, metrics_eval_line(e));
-    char line[200];
-    std::snprintf(line, sizeof(line), "eval at step %d: %d/%d successes (%.0f %%), %.1f steps, %.0f s", meta.step,
-                  r.successes, r.episodes, 100 * r.success_rate, r.mean_steps, r.seconds);
-    log(line);
+    log(fmt::format("eval at step {}: {}/{} successes ({:.0f} %), {:.1f} steps, {:.0f} s", meta.step, r.successes,
+                    r.episodes, 100 * r.success_rate, r.mean_steps, r.seconds));
     if (r.success_rate > meta.best_success_rate) {
       meta.best_success_rate = r.success_rate;
       meta.best_step = meta.step;
@@ -198,10 +193,8 @@ TrainSummary train(const TrainRequest& request) {
       const double elapsed = seconds_since(train_start);
       const double per_step = elapsed / (meta.step - start_step);
       append_line(metrics_path, metrics_loss_line(meta.step, loss_sum / loss_count));
-      char line[200];
-      std::snprintf(line, sizeof(line), "step %d/%d  loss %.5f  %.0f ms/step  %.0f s elapsed", meta.step,
-                    config.steps, loss_sum / loss_count, 1000 * per_step, elapsed);
-      log(line);
+      log(fmt::format("step {}/{}  loss {:.5f}  {:.0f} ms/step  {:.0f} s elapsed", meta.step, config.steps,
+                      loss_sum / loss_count, 1000 * per_step, elapsed));
       loss_sum = 0.0;
       loss_count = 0;
     }

@@ -1,6 +1,6 @@
 #include "seil/viz/episode_video.h"
 
-#include <cstdio>
+#include <fmt/format.h>
 #include <filesystem>
 
 #include "seil/core/output_dir.h"
@@ -16,9 +16,7 @@ EpisodeVideo::EpisodeVideo(const Simulation& sim, std::string dir, int size_px)
 void EpisodeVideo::add_frame(const Simulation& sim) { frames_.push_back(renderer_.render(sim.data(), ViewPoint{})); }
 
 std::string EpisodeVideo::finish_episode(int index, bool success) {
-  char name[64];
-  std::snprintf(name, sizeof(name), "/episode_%03d_%s.gif", index, success ? "success" : "failure");
-  const std::string path = dir_ + name;
+  const std::string path = dir_ + fmt::format("/episode_{:03d}_{}.gif", index, success ? "success" : "failure");
   GifWriter gif(path, size_px_, size_px_, 20);
   for (RgbImage& frame : frames_) {
     if (success) {
