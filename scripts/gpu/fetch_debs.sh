@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Downloads into .gpu-debs/ (git-ignored) the Debian 12 packages that a CUDA machine with a
-# pip-installed PyTorch lacks to build and run seil (../shared/spec/gpu-runbook.md): the headers
+# pip-installed PyTorch lacks to build and run seil (docs/gpu.md): the headers
 # and CMake files seil builds against, and the shared libraries seil loads that are not PyTorch's
 # or the C library's. scripts/gpu/device_run.sh unpacks them into a private prefix there.
 #

@@ -26,7 +26,7 @@ struct TransitionSimulationConfig {
   bool reference_trigger = false;  // simulate only where the reference code does (t >= 2, s_{t-1} not holding, not last)
   double reference_min_z_m = 0.08; // the reference's z clip, used when validity_check is off
 
-  // The reference code as it runs (reference-implementation.md section 4): no validity
+  // The reference code as it runs (docs/method.md, "Transition Simulation"): no validity
   // check (clipped poses kept with unchanged labels), no data balancing, its trigger.
   static TransitionSimulationConfig reference();
 };

@@ -1,6 +1,6 @@
 #pragma once
-// Which processor a measurement ran on. The development machines are not all alike (one
-// session's had AMX tile units, which oneDNN uses for bf16 convolutions), so timings are
+// Which processor a measurement ran on. The development machines are not all alike (some
+// have AMX tile units, which oneDNN uses for bf16 convolutions), so timings are
 // comparable only between runs that name the same processor and extensions.
 #include <string>
 #include <vector>

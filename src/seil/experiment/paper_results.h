@@ -1,7 +1,7 @@
 #pragma once
 // The paper's Table I (simulation success rates in %, each the mean of four runs, trained
 // with the paper protocol), so an experiment's table can be read beside it. Jia et al.,
-// ../shared/paper/seil-paper.tex, table "sim_result".
+// "SEIL: Simulation-augmented Equivariant Imitation Learning" (ICRA 2023), Table I.
 #include <optional>
 #include <string>
 

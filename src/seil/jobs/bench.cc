@@ -22,7 +22,7 @@ namespace seil {
 namespace {
 
 // The public reference implementation's costs on the development machine
-// (../shared/spec/platform-facts.md, "the figures to beat"), in ms.
+// measured on the development machine (docs/performance.md), in ms.
 struct ReferenceFigure {
   const char* path;  // JSON pointer into summary.json
   double ms;

@@ -1,5 +1,5 @@
 #pragma once
-// CNN BC (the reference's `Actor`, reference-implementation.md 5b): 3x3 convolutions
+// CNN BC (the reference code's `Actor`, docs/method.md): 3x3 convolutions
 // 32-64-128-256-512 (scaled by n_hidden / 64) with ReLU and 2x2 max pools after the first
 // four, a spatial soft-argmax, Linear(2C, 5), then PolicyConfig::output (tanh in the
 // reference). Trained with MSE.

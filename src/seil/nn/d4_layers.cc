@@ -424,7 +424,7 @@ torch::Tensor FieldBatchNormImpl::forward(const torch::Tensor& x) {
 ActionHeadImpl::ActionHeadImpl(const ActionHeadOptions& opts) : options(opts), group_(opts.dihedral()) {
   const int64_t fields = options.in_fields(), n = group_.order();
   if (fields <= 0) throw std::invalid_argument("ActionHead: in_fields must be positive");
-  // e2cnn's normalization of these maps (equivariant-layers.md section 4): sums over g scaled by
+  // e2cnn's normalization of these maps: sums over g scaled by
   // 1/sqrt(|G|) (vector: sqrt(2/|G|)), so one weight moves an output no faster than in a plain
   // linear layer. The weights start at 0.1 x e2cnn's init, N(0, 0.01/F) (vector: 0.01/(2F)):
   // the trivial outputs see the large positive mean of the ReLU features, and at full scale they

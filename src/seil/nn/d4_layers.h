@@ -1,7 +1,7 @@
 #pragma once
 // Exactly C4- / D4-equivariant layers on the pixel grid (plain group convolution, p4 / p4m).
 //
-// Conventions (see /work/shared/spec/equivariant-layers.md sections 0 and 2a):
+// Conventions (e2cnn's, so that weights and results compare with the reference code):
 //  - Group element (j, k) = r^k f^j: first the left-right (column) flip if j = 1, then k
 //    counter-clockwise quarter turns. Its element index is j * 4 + k (C4: j = 0, index k).
 //    On an image it acts as torch::rot90(flip_LR^j(x), k, {-2, -1}), which is exactly

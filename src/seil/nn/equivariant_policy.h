@@ -1,5 +1,5 @@
 #pragma once
-// The SEIL policy (reference-implementation.md section 5(a)): an exactly D4- (or C4-) equivariant
+// The SEIL policy (the reference code's network, docs/method.md): an exactly D4- (or C4-) equivariant
 // CNN from the B x 2 x S x S observation to the action [p_open, dx, dy, dz, dyaw] in [-1, 1].
 //
 // Under g in D4 acting on the image (seil::D4Element::apply_image on every channel), the output

@@ -1,5 +1,5 @@
 #pragma once
-// Implicit BC (reference-implementation.md 5c): an energy model E(image, action) with the
+// Implicit BC (the reference code's, docs/method.md): an energy model E(image, action) with the
 // reference's trunk (32-64-128-256 convs, each pooled, spatial soft-argmax) and an MLP on
 // [features, action] -> 512 (ReLU) -> 1. Trained with InfoNCE against uniform negatives in
 // [-1.1, 1.1]^5; acts by derivative-free optimisation (sample, softmax(-E), resample,

@@ -25,7 +25,7 @@ struct PolicyConfig {
   // pushes z without bound, and once a step throws a sample to the wrong side, MSE through the
   // flat tanh has no gradient to bring it back (docs/results.md, "the training collapse").
   std::string output = "tanh";
-  // Implicit BC (reference-implementation.md section 5c).
+  // Implicit BC (the reference code's settings, docs/method.md).
   int ibc_negatives = 2048;      // uniform counter-examples per sample for InfoNCE
   int ibc_samples = 2048;        // derivative-free optimiser population
   int ibc_iterations = 3;

@@ -17,7 +17,7 @@ namespace seil {
 std::string gripper_mjcf_body(const Pose& at);
 std::string gripper_mjcf_extras();
 
-// Settings of the per-step motion (platform-facts.md: ramping the target over 20 mj_steps
+// Settings of the per-step motion (measured: ramping the target over 20 mj_steps
 // and holding until settled is what kept grasped cubes in the fingers).
 struct GripperControl {
   int ramp_steps = 20;

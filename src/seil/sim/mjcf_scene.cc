@@ -18,7 +18,7 @@ std::string mjcf_numbers(std::initializer_list<double> values) {
 }
 
 std::string scene_xml(const SceneObjects& objects) {
-  // Contact settings measured reliable for grasping (platform-facts.md): elliptic cone,
+  // Contact settings measured reliable for grasping (docs/tasks.md): elliptic cone,
   // impratio 10, friction 1 / 0.005 / 0.0001, timestep 0.002 with Euler.
   std::string xml = R"(<mujoco model="seil">
   <compiler angle="radian" autolimits="true"/>

@@ -149,7 +149,7 @@ void apply_method(const std::string& method, TrainConfig* c) {
 void apply_protocol(const std::string& protocol, TrainConfig* c) {
   c->protocol = protocol;
   if (protocol == "paper") {
-    // The reference's numbers (reference-implementation.md section 1).
+    // The reference code's numbers (docs/method.md, "The two protocols").
     c->steps = 20000;
     c->batch_size = 128;
     c->precision = "fp32";
