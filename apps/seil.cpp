@@ -6,8 +6,8 @@
 #include <exception>
 
 #include "commands.h"
-#include "seil/core/interrupt.h"
 #include "seil/core/error.h"
+#include "seil/core/interrupt.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"seil: sample-efficient equivariant imitation learning for robot manipulation"};

@@ -15,8 +15,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--config", o->config_file, "JSON file overriding any training setting");
   cmd->add_option("--out", o->out, "output folder (resumes from OUT/last.ckpt if present)")->required();
   cmd->add_option("--steps", o->steps, "gradient steps (default: the protocol's)")->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", o->seed, "seed of the network, the buffer and the batches")
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", o->seed, "seed of the network, the buffer and the batches")->check(CLI::NonNegativeNumber);
   cmd->add_option("--demos", o->demos, "use only the first N demonstrations")->check(CLI::PositiveNumber);
   cmd->add_option("--eval-episodes", o->eval_episodes, "episodes per evaluation")->check(CLI::NonNegativeNumber);
   cmd->add_option("--eval-every", o->eval_every, "steps between evaluations")->check(CLI::PositiveNumber);

@@ -37,8 +37,8 @@ struct Options {
   bool init_only = false;  // only count each stage's live fields at initialisation
   std::string data, method = "seil", precision = "fp32";
   int seeds = 8, batch = 8, steps = 400, threads = 2;
-  double lr = 0;    // 0: the protocol's
-  int warmup = 0;   // steps of linear learning-rate warm-up from lr / warmup
+  double lr = 0;   // 0: the protocol's
+  int warmup = 0;  // steps of linear learning-rate warm-up from lr / warmup
 };
 
 struct Fit {
@@ -99,8 +99,8 @@ int run(const Options& o) {
   read_demo(o.data, 0, &limits);
   const SimulationConfig sim = simulation_config_of_env_args(read_demo_header(o.data).env_args, o.data);
   const TrainingBuffer buffer(read_demos(o.data), c.buffer, limits, sim.workspace);
-  std::printf("%s: %zu buffer samples, batch %d, %d steps, %s %s, lr %g, warm-up %d\n", o.data.c_str(),
-              buffer.size(), o.batch, o.steps, o.method.c_str(), o.precision.c_str(), c.lr, o.warmup);
+  std::printf("%s: %zu buffer samples, batch %d, %d steps, %s %s, lr %g, warm-up %d\n", o.data.c_str(), buffer.size(),
+              o.batch, o.steps, o.method.c_str(), o.precision.c_str(), c.lr, o.warmup);
   if (o.init_only) {
     Rng rng(derive_seed(1000, 7));
     Batch batch = buffer.batch(o.batch, rng);
@@ -109,8 +109,7 @@ int run(const Options& o) {
     std::printf("seed  live fields per stage (of");
     const nn::EquivariantPolicyOptions layout{static_cast<int>(s), 2, c.policy.n_hidden, c.policy.dihedral,
                                               c.policy.first_pool};
-    for (const auto& st : nn::equivariant_layout(layout))
-      std::printf(" %lld", static_cast<long long>(st.out_fields));
+    for (const auto& st : nn::equivariant_layout(layout)) std::printf(" %lld", static_cast<long long>(st.out_fields));
     std::printf(")\n");
     int dead = 0;
     for (int seed = 0; seed < o.seeds; ++seed) {
@@ -160,26 +159,38 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     try {
-      if (a == "--data") o.data = value();
-      else if (a == "--init-only") o.init_only = true;
-      else if (a == "--method") o.method = value();
-      else if (a == "--precision") o.precision = value();
-      else if (a == "--seeds") o.seeds = std::stoi(value());
-      else if (a == "--batch") o.batch = std::stoi(value());
-      else if (a == "--steps") o.steps = std::stoi(value());
-      else if (a == "--threads") o.threads = std::stoi(value());
-      else if (a == "--lr") o.lr = std::stod(value());
-      else if (a == "--warmup") o.warmup = std::stoi(value());
-      else throw std::invalid_argument("unknown argument " + a);
+      if (a == "--data")
+        o.data = value();
+      else if (a == "--init-only")
+        o.init_only = true;
+      else if (a == "--method")
+        o.method = value();
+      else if (a == "--precision")
+        o.precision = value();
+      else if (a == "--seeds")
+        o.seeds = std::stoi(value());
+      else if (a == "--batch")
+        o.batch = std::stoi(value());
+      else if (a == "--steps")
+        o.steps = std::stoi(value());
+      else if (a == "--threads")
+        o.threads = std::stoi(value());
+      else if (a == "--lr")
+        o.lr = std::stod(value());
+      else if (a == "--warmup")
+        o.warmup = std::stoi(value());
+      else
+        throw std::invalid_argument("unknown argument " + a);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "seil_collapse_probe: %s\n", e.what());
       return 2;
     }
   }
   if (o.data.empty() || o.seeds < 1 || o.batch < 1 || o.steps < 1 || o.warmup < 0) {
-    std::fprintf(stderr, "usage: seil_collapse_probe --data DEMOS.h5 [--seeds N] [--batch N] [--steps N] "
-                         "[--method seil|equi_bc|cnn_bc|cnn_bc_ts] [--precision fp32|bf16] [--threads N] [--lr X] "
-                         "[--warmup N] [--init-only]\n");
+    std::fprintf(stderr,
+                 "usage: seil_collapse_probe --data DEMOS.h5 [--seeds N] [--batch N] [--steps N] "
+                 "[--method seil|equi_bc|cnn_bc|cnn_bc_ts] [--precision fp32|bf16] [--threads N] [--lr X] "
+                 "[--warmup N] [--init-only]\n");
     return 2;
   }
   try {

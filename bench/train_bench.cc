@@ -44,7 +44,7 @@ void BM_Act(benchmark::State& state, const std::string& method, const std::strin
   for (auto _ : state) benchmark::DoNotOptimize(policy->act(x).data_ptr());
 }
 
-#define SEIL_POLICY_BENCH(method, protocol)                                                                 \
+#define SEIL_POLICY_BENCH(method, protocol)                                                                    \
   BENCHMARK_CAPTURE(BM_TrainStep, method##_##protocol, #method, #protocol, "")->Unit(benchmark::kMillisecond); \
   BENCHMARK_CAPTURE(BM_Act, method##_##protocol, #method, #protocol, "")->Unit(benchmark::kMillisecond)
 

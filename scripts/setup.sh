@@ -13,7 +13,7 @@ PACKAGES=(
   libtorch-dev
   libegl-dev libegl-mesa0 libgl-dev libosmesa6-dev
   libpng-dev libgif-dev zlib1g-dev
-  python3-matplotlib
+  python3-matplotlib clang-format
 )
 
 missing=()

@@ -67,3 +67,12 @@ add_test(NAME scripts_plot_experiment_bad_csv
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/plot_experiment.py ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_experiment)
 set_tests_properties(scripts_plot_experiment_bad_csv PROPERTIES
                      PASS_REGULAR_EXPRESSION "bad_experiment/cells.csv: row 2, column 'demos': expected int, got 'ten'")
+
+# The tree keeps the style of .clang-format (Debian's clang-format 14): run
+# `clang-format -i $(git ls-files '*.h' '*.cc' '*.cpp')` after an edit.
+file(GLOB_RECURSE seil_sources RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/*.h ${PROJECT_SOURCE_DIR}/src/*.cc ${PROJECT_SOURCE_DIR}/apps/*.h
+     ${PROJECT_SOURCE_DIR}/apps/*.cc ${PROJECT_SOURCE_DIR}/apps/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.h
+     ${PROJECT_SOURCE_DIR}/tests/*.cc ${PROJECT_SOURCE_DIR}/bench/*.cc)
+add_test(NAME style_clang_format COMMAND clang-format --dry-run --Werror ${seil_sources}
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

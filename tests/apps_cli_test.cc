@@ -5,21 +5,21 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <vector>
 #include <nlohmann/json.hpp>
+#include <vector>
 
-#include "seil/jobs/collect.h"
-#include "seil/jobs/inspect.h"
+#include "seil/augment/rotation_augmentation.h"
+#include "seil/core/camera_frame.h"
 #include "seil/core/cpu_info.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
-#include "seil/augment/rotation_augmentation.h"
-#include "seil/core/camera_frame.h"
 #include "seil/data/training_buffer.h"
 #include "seil/imageio/png_writer.h"
+#include "seil/jobs/collect.h"
+#include "seil/jobs/inspect.h"
+#include "seil/jobs/train.h"
 #include "seil/obs/projection.h"
 #include "seil/viz/observation_picture.h"
-#include "seil/jobs/train.h"
 
 namespace seil::app {
 namespace {
@@ -171,8 +171,7 @@ TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile
   EXPECT_EQ(error_of(o).rfind(dir + "/method.json: field 'method': unknown method 'foo'", 0), 0u) << error_of(o);
   std::ofstream(dir + "/protocol.json") << R"({"method": "cnn_bc", "protocol": "gpu"})";
   o.config_file = dir + "/protocol.json";
-  EXPECT_EQ(error_of(o).rfind(dir + "/protocol.json: field 'protocol': unknown protocol 'gpu'", 0), 0u)
-      << error_of(o);
+  EXPECT_EQ(error_of(o).rfind(dir + "/protocol.json: field 'protocol': unknown protocol 'gpu'", 0), 0u) << error_of(o);
   // Both wrong: the method is reported first, as check_train_config and the flags report them.
   std::ofstream(dir + "/both.json") << R"({"method": "foo", "protocol": "gpu"})";
   o.config_file = dir + "/both.json";
@@ -192,7 +191,10 @@ TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile
     o.config_file = dir + "/bad_demos.json";
     for (const int demos : {0, 3}) {
       o.demos = demos;
-      EXPECT_EQ(error_of(o).rfind(dir + "/bad_demos.json: field 'max_demos': expected an integer from 0 to 2147483647, got " + bad, 0), 0u)
+      EXPECT_EQ(
+          error_of(o).rfind(
+              dir + "/bad_demos.json: field 'max_demos': expected an integer from 0 to 2147483647, got " + bad, 0),
+          0u)
           << bad << ": " << error_of(o);
     }
   }
@@ -235,7 +237,7 @@ TEST(Cli, OutOfRangeFlagsAndFilesAreOneLineErrorsThatWriteNothing) {
   fs::copy(dir + "/two", dir + "/run/collect", fs::copy_options::recursive);
   const std::string quick_run = " --steps 1 --eval-episodes 1 --out " + dir + "/run";
   for (const char* flags : {"--task block_in_bowl --demos 2 --seed 5", "--task block_stacking --demos 3 --seed 5",
-                                   "--task block_stacking --demos 2 --seed 6"}) {
+                            "--task block_stacking --demos 2 --seed 6"}) {
     EXPECT_EQ(run_seil(std::string("run ") + flags + quick_run, &err), 1) << flags;
     EXPECT_NE(err.find("holds 2 demonstrations of block_stacking from seed 5, not the "), std::string::npos)
         << flags << ": " << err;
@@ -313,7 +315,8 @@ TEST(Inspect, DrawsTheStepsSamplesAndRejectsBadIndices) {
   ASSERT_GE(sheet.width, shown.width + 12);
   ASSERT_GE(sheet.height, shown.height + 12);
   for (int r = 0; r < shown.height; ++r) {
-    ASSERT_TRUE(std::equal(shown.pixel(r, 0), shown.pixel(r, 0) + 3 * shown.width, sheet.pixel(r + 6, 6))) << "row " << r;
+    ASSERT_TRUE(std::equal(shown.pixel(r, 0), shown.pixel(r, 0) + 3 * shown.width, sheet.pixel(r + 6, 6)))
+        << "row " << r;
   }
   EXPECT_EQ(std::count(sheet.pixel(0, 0), sheet.pixel(6, 0), 255), 6 * 3 * sheet.width);  // the margin is white
   RgbImage turned = observation_picture(rotate_image(image, M_PI / 2), 3, max_depth);
@@ -375,9 +378,9 @@ TEST(Inspect, ACheckpointsFitCoversTheDemonstrationsItsRunTrainedOn) {
 
 TEST(Cli, InterruptedCollectLeavesNoFilePosingAsComplete) {
   const std::string out = tmp_dir("interrupt");
-  const std::string script = "(" + std::string(SEIL_BINARY) + " collect --task block_stacking --episodes 200 --out " +
-                             out + " >/dev/null 2>" + out + "/stderr.txt & pid=$!; sleep 2; kill -INT $pid; wait $pid;" +
-                             " echo $? > " + out + "/status.txt)";
+  const std::string script =
+      "(" + std::string(SEIL_BINARY) + " collect --task block_stacking --episodes 200 --out " + out + " >/dev/null 2>" +
+      out + "/stderr.txt & pid=$!; sleep 2; kill -INT $pid; wait $pid;" + " echo $? > " + out + "/status.txt)";
   ASSERT_EQ(std::system(script.c_str()), 0);
   EXPECT_NE(std::stoi(read_bytes(out + "/status.txt")), 0);
   EXPECT_NE(read_bytes(out + "/stderr.txt").find("interrupted"), std::string::npos) << read_bytes(out + "/stderr.txt");

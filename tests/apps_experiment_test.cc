@@ -61,19 +61,18 @@ int run_experiment(const std::string& grid, const std::string& out, const std::v
 // Two tiny CNN BC runs (seeds 0 and 1) on one Block in Bowl demonstration each.
 std::string write_grid(const std::string& dir, int steps, int eval_every, int eval_episodes) {
   const std::string path = dir + "/grid.json";
-  std::ofstream(path) << nlohmann::json{
-      {"tasks", {"block_in_bowl"}},
-      {"methods", {"cnn_bc"}},
-      {"demos", {1}},
-      {"seeds", {0, 1}},
-      {"threads_per_run", 1},
-      {"config",
-       {{"steps", steps},
-        {"batch_size", 4},
-        {"eval_every", eval_every},
-        {"eval_episodes", eval_episodes},
-        {"precision", "fp32"},
-        {"policy", {{"n_hidden", 4}}}}}};
+  std::ofstream(path) << nlohmann::json{{"tasks", {"block_in_bowl"}},
+                                        {"methods", {"cnn_bc"}},
+                                        {"demos", {1}},
+                                        {"seeds", {0, 1}},
+                                        {"threads_per_run", 1},
+                                        {"config",
+                                         {{"steps", steps},
+                                          {"batch_size", 4},
+                                          {"eval_every", eval_every},
+                                          {"eval_episodes", eval_episodes},
+                                          {"precision", "fp32"},
+                                          {"policy", {{"n_hidden", 4}}}}}};
   return path;
 }
 
@@ -91,7 +90,8 @@ TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
 
   ASSERT_EQ(run_experiment(grid, out), 0) << read_text(out + ".log");
   EXPECT_EQ(fs::last_write_time(first), first_time);  // not run again
-  EXPECT_NE(read_text(out + ".log").find("1 finished before, 0 reused from other experiments, 1 to run now"), std::string::npos);
+  EXPECT_NE(read_text(out + ".log").find("1 finished before, 0 reused from other experiments, 1 to run now"),
+            std::string::npos);
   // Progress: each finished run with its time, the count and an estimate of what is left.
   EXPECT_NE(read_text(out + ".log").find("finished runs/block_in_bowl/cnn_bc/demos1/seed1 in "), std::string::npos);
   EXPECT_NE(read_text(out + ".log").find("(1/1 of this invocation's jobs; about 0.0 h left)"), std::string::npos)
@@ -124,7 +124,8 @@ TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
 
   // Nothing left: a third invocation runs nothing.
   ASSERT_EQ(run_experiment(grid, out), 0);
-  EXPECT_NE(read_text(out + ".log").find("2 finished before, 0 reused from other experiments, 0 to run now"), std::string::npos);
+  EXPECT_NE(read_text(out + ".log").find("2 finished before, 0 reused from other experiments, 0 to run now"),
+            std::string::npos);
   const nlohmann::json config = nlohmann::json::parse(read_text(out + "/config.json"));  // this invocation's options
   EXPECT_EQ(config["parallel"], 1);
   EXPECT_EQ(config["threads_per_run"], 1);
@@ -210,17 +211,20 @@ TEST(Experiment, AnotherFoldersFinishedRunIsCopiedNotTrainedAgain) {
 
   // The same CNN BC run under another name, and one with other settings.
   const std::string grid = dir + "/second.json";
-  std::ofstream(grid) << nlohmann::json{
-      {"tasks", {"block_in_bowl"}},
-      {"variants",
-       {{{"name", "baseline"}, {"method", "cnn_bc"}},
-        {{"name", "slower"}, {"method", "cnn_bc"}, {"config", {{"lr", 1e-4}}}}}},
-      {"demos", {1}},
-      {"seeds", {0}},
-      {"threads_per_run", 1},
-      {"config",
-       {{"steps", 4}, {"batch_size", 4}, {"eval_every", 2}, {"eval_episodes", 1}, {"precision", "fp32"},
-        {"policy", {{"n_hidden", 4}}}}}};
+  std::ofstream(grid) << nlohmann::json{{"tasks", {"block_in_bowl"}},
+                                        {"variants",
+                                         {{{"name", "baseline"}, {"method", "cnn_bc"}},
+                                          {{"name", "slower"}, {"method", "cnn_bc"}, {"config", {{"lr", 1e-4}}}}}},
+                                        {"demos", {1}},
+                                        {"seeds", {0}},
+                                        {"threads_per_run", 1},
+                                        {"config",
+                                         {{"steps", 4},
+                                          {"batch_size", 4},
+                                          {"eval_every", 2},
+                                          {"eval_episodes", 1},
+                                          {"precision", "fp32"},
+                                          {"policy", {{"n_hidden", 4}}}}}};
   const std::string second = dir + "/second";
   ASSERT_EQ(run_experiment(grid, second, {"--reuse", first}), 0) << read_text(second + ".log");
   EXPECT_NE(read_text(second + ".log").find("0 finished before, 1 reused from other experiments, 1 to run now"),
@@ -232,8 +236,7 @@ TEST(Experiment, AnotherFoldersFinishedRunIsCopiedNotTrainedAgain) {
   EXPECT_TRUE(fs::exists(copied + "/reused.json"));
   EXPECT_FALSE(fs::exists(second + "/runs/block_in_bowl/slower/demos1/seed0/reused.json"));
   EXPECT_TRUE(fs::exists(second + "/runs/block_in_bowl/slower/demos1/seed0/summary.json"));
-  EXPECT_NE(read_text(second + "/results.csv").find("block_in_bowl,baseline,cnn_bc,1,0,done,4,4,"),
-            std::string::npos)
+  EXPECT_NE(read_text(second + "/results.csv").find("block_in_bowl,baseline,cnn_bc,1,0,done,4,4,"), std::string::npos)
       << read_text(second + "/results.csv");
 
   // A folder that is no experiment is named, and nothing is written.
@@ -269,14 +272,18 @@ TEST(Experiment, ASecondInterruptStopsAtOnceAndKillsTheRun) {
   const std::string dir = tmp_dir("force");
   const std::string grid = dir + "/grid.json";
   // One step, then an evaluation of 20 episodes of a policy that fails them all (seconds).
-  std::ofstream(grid) << nlohmann::json{
-      {"tasks", {"block_in_bowl"}},
-      {"methods", {"cnn_bc"}},
-      {"demos", {1}},
-      {"threads_per_run", 1},
-      {"config",
-       {{"steps", 2}, {"log_every", 1}, {"batch_size", 4}, {"eval_every", 1}, {"eval_episodes", 20},
-        {"precision", "fp32"}, {"policy", {{"n_hidden", 4}}}}}};
+  std::ofstream(grid) << nlohmann::json{{"tasks", {"block_in_bowl"}},
+                                        {"methods", {"cnn_bc"}},
+                                        {"demos", {1}},
+                                        {"threads_per_run", 1},
+                                        {"config",
+                                         {{"steps", 2},
+                                          {"log_every", 1},
+                                          {"batch_size", 4},
+                                          {"eval_every", 1},
+                                          {"eval_episodes", 20},
+                                          {"precision", "fp32"},
+                                          {"policy", {{"n_hidden", 4}}}}}};
   const std::string out = dir + "/exp";
   const std::string run = out + "/runs/block_in_bowl/cnn_bc/demos1/seed0";
   const pid_t pid = start_experiment(grid, out, {});
@@ -284,8 +291,9 @@ TEST(Experiment, ASecondInterruptStopsAtOnceAndKillsTheRun) {
                        std::chrono::minutes(3)))
       << read_text(out + ".log");
   kill(pid, SIGTERM);
-  ASSERT_TRUE(wait_for([&] { return read_text(out + ".log").find("stopping at the next safe point") != std::string::npos; },
-                       std::chrono::seconds(30)));
+  ASSERT_TRUE(
+      wait_for([&] { return read_text(out + ".log").find("stopping at the next safe point") != std::string::npos; },
+               std::chrono::seconds(30)));
   kill(pid, SIGTERM);
   EXPECT_EQ(wait_exit(pid), 128 + SIGTERM) << read_text(out + ".log");
   EXPECT_NE(read_text(out + ".log").find("second interrupt: stopped at once"), std::string::npos)

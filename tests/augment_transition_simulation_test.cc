@@ -179,7 +179,7 @@ TEST(TransitionSimulation, ReferenceSwitchesReproduceTheReferenceCounts) {
 
 TEST(GripperCollision, CountsPointsInsideThePadsAndPalm) {
   PointCloud cloud;
-  const Pose g{0.4, 0.1, 0.1, M_PI / 2};  // fingers separate along world y
+  const Pose g{0.4, 0.1, 0.1, M_PI / 2};                                   // fingers separate along world y
   cloud.push_back(Eigen::Vector3f(0.4f, 0.15f, 0.11f), kSegmentObject0);   // inside the +x pad (world +y)
   cloud.push_back(Eigen::Vector3f(0.4f, 0.103f, 0.11f), kSegmentObject0);  // between the open fingers: free
   cloud.push_back(Eigen::Vector3f(0.45f, 0.10f, 0.17f), kSegmentObject0);  // beside the palm (1.5 cm half width): free

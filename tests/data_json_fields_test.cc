@@ -1,11 +1,11 @@
 // Structs read and written through one field list: the round trip, and strict reading that
 // names the bad field.
-#include "seil/data/json_fields.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
+
+#include "seil/data/json_fields.h"
 
 namespace seil {
 namespace {

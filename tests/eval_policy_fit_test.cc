@@ -1,11 +1,10 @@
-#include "seil/eval/policy_fit.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numeric>
 
 #include "seil/core/error.h"
+#include "seil/eval/policy_fit.h"
 #include "seil/tasks/registry.h"
 #include "seil/tasks/rollout.h"
 

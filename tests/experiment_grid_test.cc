@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cmath>
@@ -87,38 +86,42 @@ TEST(ExperimentGrid, MistakesNameTheFileAndTheField) {
             std::string::npos);
   EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {0}}}).find("demos"),
             std::string::npos);
-  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}},
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}},
+                      {"methods", {"seil"}},
+                      {"demos", {1}},
                       {"config", {{"buffer", {{"ts", {{"balance", false}}}}}}}})
                 .find("buffer/ts/balance"),
             std::string::npos);
   EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"demos", {1}}}).find("'methods' or 'variants'"),
             std::string::npos);
-  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"demos", {1}},
-                      {"variants", {{{"name", "a/b"}, {"method", "seil"}}}}})
-                .find("plain folder name"),
-            std::string::npos);
-  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"demos", {1}},
-                      {"variants", {{{"name", "a,b"}, {"method", "seil"}}}}})
-                .find("plain folder name"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of({{"tasks", {"block_in_bowl"}}, {"demos", {1}}, {"variants", {{{"name", "a/b"}, {"method", "seil"}}}}})
+          .find("plain folder name"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of({{"tasks", {"block_in_bowl"}}, {"demos", {1}}, {"variants", {{{"name", "a,b"}, {"method", "seil"}}}}})
+          .find("plain folder name"),
+      std::string::npos);
   EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1.5}}}).find("integers"),
             std::string::npos);
-  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}},
-                      {"config", {{"precision", "bf61"}}}})
-                .find("precision"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(
+          {{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}}, {"config", {{"precision", "bf61"}}}})
+          .find("precision"),
+      std::string::npos);
   EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {4294967297LL}}})
                 .find("up to 2147483647, got 4294967297"),
             std::string::npos);
   // Every run's settings within their ranges before anything runs.
-  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}},
-                      {"config", {{"batch_size", 0}}}})
-                .find("field 'batch_size': must be at least 1, got 0"),
-            std::string::npos);
-  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}},
-                      {"config", {{"eval_episodes", -5}}}})
-                .find("field 'eval_episodes': must be at least 0, got -5"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}}, {"config", {{"batch_size", 0}}}})
+          .find("field 'batch_size': must be at least 1, got 0"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(
+          {{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}}, {"config", {{"eval_episodes", -5}}}})
+          .find("field 'eval_episodes': must be at least 0, got -5"),
+      std::string::npos);
   // The same folder from two sub-grids with different settings is ambiguous.
   EXPECT_NE(error_of(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "demos": [1], "methods": ["seil"],
       "grids": [{}, {"config": {"lr": 0.01}}]})"))
@@ -183,8 +186,10 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
   // cnn_bc demos1 seed1: interrupted after one evaluation (metrics only, torn last line).
   fs::create_directories(base + "cnn_bc/demos1/seed1");
   std::ofstream(base + "cnn_bc/demos1/seed1/metrics.jsonl")
-      << R"({"step":50,"loss":0.3})" << "\n"
-      << R"({"eval":{"step":100,"success_rate":0.4,"successes":2,"episodes":5}})" << "\n"
+      << R"({"step":50,"loss":0.3})"
+      << "\n"
+      << R"({"eval":{"step":100,"success_rate":0.4,"successes":2,"episodes":5}})"
+      << "\n"
       << R"({"step":150,"lo)";
   // cnn_bc demos10: nothing yet.
 

@@ -376,8 +376,7 @@ TEST_P(LayerEquivariance, FieldBatchNorm) {
   const torch::Tensor x = randn({4, 3 * g.order(), 6, 6}) + 5.0;
   const torch::Tensor y = norm->forward(x);
   for (int e = 0; e < g.order(); ++e) {
-    EXPECT_LT(max_abs_diff(norm->forward(transform_regular(g, e, x)), transform_regular(g, e, y)),
-              10 * GetParam().tol)
+    EXPECT_LT(max_abs_diff(norm->forward(transform_regular(g, e, x)), transform_regular(g, e, y)), 10 * GetParam().tol)
         << "train, element " << e;
   }
   norm->eval();
@@ -509,7 +508,8 @@ TEST(FieldBatchNormTest, TheFusedPassesAndTheGenericOpsAgree) {
   const torch::Tensor strided = wide.narrow(3, 0, 5).requires_grad_(false);  // neither layout: generic ops
   ASSERT_FALSE(strided.is_contiguous() || strided.is_contiguous(torch::MemoryFormat::ChannelsLast));
   std::vector<torch::Tensor> outputs, grads;
-  for (const torch::Tensor& input : {strided, strided.contiguous(), strided.contiguous(torch::MemoryFormat::ChannelsLast)}) {
+  for (const torch::Tensor& input :
+       {strided, strided.contiguous(), strided.contiguous(torch::MemoryFormat::ChannelsLast)}) {
     const torch::Tensor x = input.detach().requires_grad_();
     const torch::Tensor y = norm->forward(x);
     (y * probe).sum().backward();

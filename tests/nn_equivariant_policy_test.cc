@@ -256,7 +256,8 @@ TEST(EquivariantPolicyTest, TheLinearHeadsActionIsD4EquivariantWithItsClip) {
     torch::NoGradGuard no_grad;
     for (auto& p : policy->named_parameters()) {
       if (p.key().find("bias") != std::string::npos) p.value().normal_(0.0, 0.1);
-      if (p.key().find("head.") != std::string::npos && p.key().find("weight") != std::string::npos) p.value().mul_(30.0);
+      if (p.key().find("head.") != std::string::npos && p.key().find("weight") != std::string::npos)
+        p.value().mul_(30.0);
     }
   }
   policy->to(torch::kFloat64);

@@ -1,10 +1,9 @@
+#include <ATen/autocast_mode.h>
 #include <gtest/gtest.h>
 
-#include <ATen/autocast_mode.h>
-
 #include "seil/core/error.h"
-#include "seil/nn/policy.h"
 #include "seil/nn/d4_layers.h"
+#include "seil/nn/policy.h"
 #include "seil/nn/precision.h"
 #include "seil/nn/train_step.h"
 

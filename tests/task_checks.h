@@ -24,8 +24,8 @@ inline int random_successes(const std::string& task, int episodes, std::uint64_t
   options.capture = false;
   int successes = 0;
   for (int k = 0; k < episodes; ++k) {
-    successes += rollout(env, derive_seed(seed, k), random_policy(derive_seed(seed + 1, k), ActionLimits{}), options)
-                     .success;
+    successes +=
+        rollout(env, derive_seed(seed, k), random_policy(derive_seed(seed + 1, k), ActionLimits{}), options).success;
   }
   return successes;
 }

@@ -36,9 +36,7 @@ TEST_F(BlockInBowlStates, CubeRestingInTheBowlSucceeds) {
   EXPECT_NEAR(env.sim().object_position(0).z(), 0.031, 2e-3);
 }
 
-TEST_F(BlockInBowlStates, CubeBesideTheBowlFails) {
-  EXPECT_FALSE(cube_at(bowl + Eigen::Vector3d(0.13, 0, 0.025)));
-}
+TEST_F(BlockInBowlStates, CubeBesideTheBowlFails) { EXPECT_FALSE(cube_at(bowl + Eigen::Vector3d(0.13, 0, 0.025))); }
 
 TEST_F(BlockInBowlStates, CubeLeaningOnTheOutsideWallFails) {
   // Touching the bowl from outside: in contact, but too far from its centre.

@@ -54,8 +54,13 @@ TEST(EpisodeWorkers, EveryIndexRunsOnceOnItsWorkersEnvironment) {
   inits = 0;
   const std::thread::id caller = std::this_thread::get_id();
   int ran = 0;
-  for_each_episode({&env}, 2, [&](Environment&, int) { EXPECT_EQ(std::this_thread::get_id(), caller); ++ran; },
-                   [&] { ++inits; });
+  for_each_episode(
+      {&env}, 2,
+      [&](Environment&, int) {
+        EXPECT_EQ(std::this_thread::get_id(), caller);
+        ++ran;
+      },
+      [&] { ++inits; });
   EXPECT_EQ(ran, 2);
   EXPECT_EQ(inits, 0);
 }
@@ -108,7 +113,12 @@ TEST(Rollout, EpisodesEndAtTheStepLimit) {
   Environment env(make_task("block_in_bowl"));
   RolloutOptions options;
   options.capture = false;
-  const Episode e = rollout(env, 5, [](const Observation&) { return Action{1.0, 0, 0, 0, 0}; }, options);
+  const Episode e = rollout(
+      env, 5,
+      [](const Observation&) {
+        return Action{1.0, 0, 0, 0, 0};
+      },
+      options);
   EXPECT_FALSE(e.success);
   EXPECT_EQ(e.num_steps(), 100u);
   EXPECT_TRUE(e.observations.back().frames.empty());

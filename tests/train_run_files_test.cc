@@ -1,7 +1,5 @@
 // The files of a run's folder: what the trainer writes is what every reader reads, files
 // written before the contract still read, and damage is named.
-#include "seil/train/run_files.h"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -9,6 +7,7 @@
 
 #include "seil/core/error.h"
 #include "seil/data/json_file.h"
+#include "seil/train/run_files.h"
 
 namespace seil {
 namespace {
@@ -77,8 +76,9 @@ TEST(RunFiles, DamagedFilesNameTheFieldAndRunConfigsRefuseKeysTheyDoNotHave) {
   EXPECT_EQ(error_of([&] { read_train_summary(dir + "/summary.json"); }),
             dir + "/summary.json: field 'evals/0/step': expected an integer from -2147483648 to 2147483647, got \"x\"");
   std::ofstream(dir + "/config.json") << R"({"train": {}, "stepz": 5})";
-  EXPECT_EQ(error_of([&] { read_run_config(dir + "/config.json"); }),
-            dir + "/config.json: field 'stepz' is not a key of a run's config.json (training settings go inside 'train')");
+  EXPECT_EQ(
+      error_of([&] { read_run_config(dir + "/config.json"); }),
+      dir + "/config.json: field 'stepz' is not a key of a run's config.json (training settings go inside 'train')");
   std::ofstream(dir + "/config.json") << R"({"train": {"steps": 5}, "max_demos": 2, "task": "block_in_bowl"})";
   const RunConfig c = read_run_config(dir + "/config.json");
   EXPECT_EQ(c.max_demos, 2);
@@ -95,7 +95,7 @@ TEST(RunFiles, MetricsKeepTheLastEvaluationPerStepAndSkipATornLine) {
     out << metrics_eval_line({100, 0.25, 5, 20, 40.0, 3.0}).dump() << "\n";
     out << metrics_eval_line({200, 0.5, 10, 20, 30.0, 3.0}).dump() << "\n";
     out << metrics_eval_line({200, 0.75, 15, 20, 30.0, 3.0}).dump() << "\n";  // logged again after a resume
-    out << R"({"eval": {"step": 300, "succ)";                                   // torn by a kill
+    out << R"({"eval": {"step": 300, "succ)";                                 // torn by a kill
   }
   const std::vector<EvalRecord> evals = read_metrics_evals(path);
   ASSERT_EQ(evals.size(), 2u);

@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,15 +9,15 @@
 #include "seil/core/cpu_info.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "seil/eval/evaluator.h"
+#include "seil/eval/policy_runner.h"
 #include "seil/nn/implicit_policy.h"
 #include "seil/nn/sampling.h"
 #include "seil/sim/config_json.h"
+#include "seil/tasks/episode_workers.h"
 #include "seil/tasks/registry.h"
 #include "seil/tasks/rollout.h"
-#include "seil/tasks/episode_workers.h"
 #include "seil/train/checkpoint.h"
-#include "seil/eval/evaluator.h"
-#include "seil/eval/policy_runner.h"
 #include "seil/train/trainer.h"
 
 namespace seil {
@@ -172,7 +171,8 @@ TEST(TrainConfig, ASavedConfigWithoutTheOutputFieldWasATanhRun) {
   nlohmann::json old = to_json(linear);
   old["policy"].erase("output");  // as every config.json written before the field existed
   EXPECT_EQ(saved_train_config_from_json(old, linear, "config.json").policy.output, "tanh");
-  EXPECT_EQ(train_config_from_json(old, linear, "override.json").policy.output, "linear");  // an override keeps the base
+  EXPECT_EQ(train_config_from_json(old, linear, "override.json").policy.output,
+            "linear");  // an override keeps the base
   EXPECT_EQ(saved_train_config_from_json(to_json(linear), TrainConfig{}, "config.json").policy.output, "linear");
 }
 

@@ -19,10 +19,10 @@ enum class OutOfBoxRule : std::uint8_t {
 
 struct RotationAugmentationConfig {
   bool enabled = true;
-  int angles_per_sample = 64;   // K: fixed per-sample set of angles, drawn once, chosen at batch time
-  bool include_identity = true; // the unrotated sample is one more choice (the reference stores 1 + 64 copies)
+  int angles_per_sample = 64;    // K: fixed per-sample set of angles, drawn once, chosen at batch time
+  bool include_identity = true;  // the unrotated sample is one more choice (the reference stores 1 + 64 copies)
   OutOfBoxRule out_of_box = OutOfBoxRule::kScale;
-  bool reproject = false;       // rotate the point cloud and re-project instead of resampling the image
+  bool reproject = false;  // rotate the point cloud and re-project instead of resampling the image
 };
 
 // Angle k of a sample's fixed set, uniform in [0, 2 pi), a pure function of (seed, k).

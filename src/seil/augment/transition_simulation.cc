@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "seil/augment/gripper_collision.h"
 #include "seil/core/error.h"
 #include "seil/core/gripper_geometry.h"
-#include <cmath>
 
 namespace seil {
 
@@ -20,9 +20,12 @@ TransitionSimulationConfig TransitionSimulationConfig::reference() {
 
 const char* origin_name(SampleOrigin origin) {
   switch (origin) {
-    case SampleOrigin::kExpert: return "expert";
-    case SampleOrigin::kSimulated: return "simulated";
-    case SampleOrigin::kBalanced: return "balanced";
+    case SampleOrigin::kExpert:
+      return "expert";
+    case SampleOrigin::kSimulated:
+      return "simulated";
+    case SampleOrigin::kBalanced:
+      return "balanced";
   }
   return "?";
 }
@@ -70,7 +73,7 @@ std::vector<SampleSpec> TransitionSimulator::simulate(const Episode& episode, st
   const double scale[4] = {limits_.dpos_m, limits_.dpos_m, limits_.dpos_m, limits_.drot_rad};
 
   for (int j = 0; j < config_.breadth_n; ++j) {
-    Pose from = s_next.robot.pose;                        // p'
+    Pose from = s_next.robot.pose;                                 // p'
     std::array<double, 4> inverse = {-a[1], -a[2], -a[3], -a[4]};  // a^-1 on (x, y, z, yaw)
     for (int k = 0; k < config_.depth_m; ++k) {
       std::array<double, 4> u;

@@ -20,11 +20,12 @@ namespace seil {
 struct TransitionSimulationConfig {
   int breadth_n = 4;
   int depth_m = 1;
-  double sigma = 0.4;              // noise std in normalised action units (x, y, z, yaw)
-  bool validity_check = true;      // the paper's check: in the workspace, fingers free, not holding
-  bool data_balancing = true;      // an invalid sample is replaced by a copy of the expert pair
-  bool reference_trigger = false;  // simulate only where the reference code does (t >= 2, s_{t-1} not holding, not last)
-  double reference_min_z_m = 0.08; // the reference's z clip, used when validity_check is off
+  double sigma = 0.4;          // noise std in normalised action units (x, y, z, yaw)
+  bool validity_check = true;  // the paper's check: in the workspace, fingers free, not holding
+  bool data_balancing = true;  // an invalid sample is replaced by a copy of the expert pair
+  bool reference_trigger =
+      false;  // simulate only where the reference code does (t >= 2, s_{t-1} not holding, not last)
+  double reference_min_z_m = 0.08;  // the reference's z clip, used when validity_check is off
 
   // The reference code as it runs (docs/method.md, "Transition Simulation"): no validity
   // check (clipped poses kept with unchanged labels), no data balancing, its trigger.
@@ -37,12 +38,12 @@ const char* origin_name(SampleOrigin origin);
 // One (state, label) pair before rendering: the robot state to render the step's cloud
 // from, and the normalised action the policy should output there.
 struct SampleSpec {
-  int step = 0;          // index t of the real transition (its cloud is that of s_t)
-  RobotState robot;      // pose p~ (or p for expert and balanced copies), opening, holding
+  int step = 0;      // index t of the real transition (its cloud is that of s_t)
+  RobotState robot;  // pose p~ (or p for expert and balanced copies), opening, holding
   NormalizedAction action{};
   SampleOrigin origin = SampleOrigin::kExpert;
-  int chain = -1;        // breadth index j of a simulated sample (-1 otherwise)
-  int depth = -1;        // depth index k of a simulated sample
+  int chain = -1;  // breadth index j of a simulated sample (-1 otherwise)
+  int depth = -1;  // depth index k of a simulated sample
 };
 
 struct SimulationCounts {

@@ -25,7 +25,7 @@ struct CameraFrame {
   // X_WC: camera frame C in the world. C follows the optical convention: +z along the
   // viewing direction, +x to the image's right (columns), +y down (rows).
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
-  std::vector<float> depth_m;           // z-depth along C's +z, metres; 0 = no return. Row-major.
+  std::vector<float> depth_m;          // z-depth along C's +z, metres; 0 = no return. Row-major.
   std::vector<SegmentLabel> segments;  // per pixel, row-major
 
   // The point seen by pixel (row, col) at depth depth_m, in the camera frame.
@@ -33,8 +33,8 @@ struct CameraFrame {
 };
 
 struct FusionOptions {
-  bool drop_gripper = true;       // remove the robot by its segment label
-  double max_height_m = 0.25;     // points above this are dropped (the reference's crop of the scene)
+  bool drop_gripper = true;    // remove the robot by its segment label
+  double max_height_m = 0.25;  // points above this are dropped (the reference's crop of the scene)
 };
 
 // Unprojects every pixel with a return and concatenates the frames (in order).

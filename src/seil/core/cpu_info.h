@@ -8,11 +8,11 @@
 namespace seil {
 
 struct CpuInfo {
-  std::string model;                // "model name" of /proc/cpuinfo ("unknown" if unreadable)
+  std::string model;  // "model name" of /proc/cpuinfo ("unknown" if unreadable)
   int family = -1, model_number = -1;
   std::vector<std::string> extensions;  // of those that decide the kernels' speed: avx2, avx512f,
                                         // avx512_bf16, avx512_vnni, amx_tile, amx_bf16
-  int logical_cpus = 0;             // processors listed
+  int logical_cpus = 0;                 // processors listed
 };
 
 CpuInfo read_cpu_info();

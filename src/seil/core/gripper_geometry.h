@@ -8,10 +8,10 @@
 namespace seil {
 
 struct GripperGeometry {
-  static constexpr double kMaxFingerTravel_m = 0.045;  // per finger: 0.09 m opening when open
-  static constexpr double kPadHalfThickness_m = 0.005; // along G's x
-  static constexpr double kPadHalfWidth_m = 0.01;      // along G's y
-  static constexpr double kPadHalfLength_m = 0.03;     // along G's z: pads reach 0.06 m above the tips
+  static constexpr double kMaxFingerTravel_m = 0.045;   // per finger: 0.09 m opening when open
+  static constexpr double kPadHalfThickness_m = 0.005;  // along G's x
+  static constexpr double kPadHalfWidth_m = 0.01;       // along G's y
+  static constexpr double kPadHalfLength_m = 0.03;      // along G's z: pads reach 0.06 m above the tips
   // The palm the fingers hang from: a box right above the pads.
   static constexpr double kPalmHalfX_m = 0.06;
   static constexpr double kPalmHalfY_m = 0.015;

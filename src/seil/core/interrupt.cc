@@ -1,11 +1,11 @@
 #include "seil/core/interrupt.h"
 
+#include <signal.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <csignal>
 #include <cstddef>
-
-#include <signal.h>
-#include <unistd.h>
 
 #include "seil/core/error.h"
 
@@ -66,7 +66,8 @@ void untrack_child(pid_t pid) {
 }
 
 void throw_if_interrupted() {
-  if (g_signal != 0) throw Error("interrupted by signal " + std::to_string(g_signal.load()) + "; partial output removed");
+  if (g_signal != 0)
+    throw Error("interrupted by signal " + std::to_string(g_signal.load()) + "; partial output removed");
 }
 
 }  // namespace seil

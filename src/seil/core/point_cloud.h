@@ -10,7 +10,7 @@
 namespace seil {
 
 struct PointCloud {
-  std::vector<Eigen::Vector3f> p_W;     // positions, world frame, metres
+  std::vector<Eigen::Vector3f> p_W;    // positions, world frame, metres
   std::vector<SegmentLabel> segments;  // one per position
 
   std::size_t size() const { return p_W.size(); }

@@ -8,9 +8,9 @@ namespace seil {
 
 using SegmentLabel = std::uint8_t;
 
-inline constexpr SegmentLabel kSegmentNone = 0;     // no return (beyond the far plane)
-inline constexpr SegmentLabel kSegmentTable = 1;    // table / floor
-inline constexpr SegmentLabel kSegmentGripper = 2;  // the robot's own geometry
-inline constexpr SegmentLabel kSegmentObject0 = 10; // task object i is kSegmentObject0 + i
+inline constexpr SegmentLabel kSegmentNone = 0;      // no return (beyond the far plane)
+inline constexpr SegmentLabel kSegmentTable = 1;     // table / floor
+inline constexpr SegmentLabel kSegmentGripper = 2;   // the robot's own geometry
+inline constexpr SegmentLabel kSegmentObject0 = 10;  // task object i is kSegmentObject0 + i
 
 }  // namespace seil

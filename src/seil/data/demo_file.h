@@ -29,7 +29,7 @@ struct DemoFileHeader {
   //  "format_version": 1, "seil": {...}}
   nlohmann::json env_args;
   int num_demos = 0;
-  long total_samples = 0;  // sum of num_samples (number of actions) over demos
+  long total_samples = 0;            // sum of num_samples (number of actions) over demos
   std::vector<std::uint64_t> seeds;  // every demo's @seed, in demo order
   ActionLimits limits;               // those the normalised actions were made with
 };

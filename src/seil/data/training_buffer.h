@@ -34,7 +34,7 @@ struct TrainingSample {
   SampleOrigin origin = SampleOrigin::kExpert;
   int episode = 0;
   int step = 0;
-  RobotState robot;            // the (possibly simulated) state the image shows
+  RobotState robot;              // the (possibly simulated) state the image shows
   std::uint64_t angle_seed = 0;  // its K augmentation angles are sample_angle(angle_seed, k)
 };
 
@@ -43,9 +43,9 @@ struct Batch {
   int size = 0, height = 0, width = 0;
   std::vector<float> images;
   std::vector<float> actions;
-  std::vector<int> indices;     // which samples
-  std::vector<float> angles;    // the rotation each got (radians)
-  int out_of_box = 0;           // rotated (dx, dy) that left the box and were scaled or clipped
+  std::vector<int> indices;   // which samples
+  std::vector<float> angles;  // the rotation each got (radians)
+  int out_of_box = 0;         // rotated (dx, dy) that left the box and were scaled or clipped
 };
 
 class TrainingBuffer {

@@ -16,7 +16,7 @@ struct EvalOptions {
   int episodes = 50;
   std::uint64_t seed = 1000003;
   std::set<std::uint64_t> excluded_seeds;  // the demonstrations' initial-state seeds
-  StepObserver on_step;  // e.g. a video frame per step (one worker only)
+  StepObserver on_step;                    // e.g. a video frame per step (one worker only)
   // In the worker's thread before each episode, e.g. to seed a stochastic policy's sampler
   // from the episode's seed.
   std::function<void(std::uint64_t seed)> on_episode_start;

@@ -29,7 +29,8 @@ const std::array<const char*, 5>& action_dimension_names() {
 PolicyFit measure_policy_fit(nn::PolicyImpl& policy, const TrainingBuffer& buffer, const torch::Device& device,
                              const std::string& precision, int batch_size) {
   if (buffer.size() == 0) throw Error("measure_policy_fit: the buffer holds no samples");
-  if (batch_size < 1) throw Error("measure_policy_fit: batch_size must be at least 1, got " + std::to_string(batch_size));
+  if (batch_size < 1)
+    throw Error("measure_policy_fit: batch_size must be at least 1, got " + std::to_string(batch_size));
   nn::check_precision(precision);
   const bool was_training = policy.is_training();
   policy.eval();
@@ -48,8 +49,8 @@ PolicyFit measure_policy_fit(nn::PolicyImpl& policy, const TrainingBuffer& buffe
       std::copy(image.depth_m.begin(), image.depth_m.end(), depth);
       std::fill(depth + n * n, depth + 2 * n * n, image.holding);
     }
-    const torch::Tensor x =
-        torch::from_blob(images.data(), {b, 2, n, n}, torch::kFloat32).to(device, /*non_blocking=*/false, /*copy=*/true);
+    const torch::Tensor x = torch::from_blob(images.data(), {b, 2, n, n}, torch::kFloat32)
+                                .to(device, /*non_blocking=*/false, /*copy=*/true);
     const torch::Tensor a = policy.act(nn::to_input_layout(x, precision)).to(torch::kCPU, torch::kFloat64).contiguous();
     const auto acc = a.accessor<double, 2>();
     for (std::size_t i = start; i < end; ++i) {

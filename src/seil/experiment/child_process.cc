@@ -10,8 +10,8 @@
 #include <climits>
 #include <cstring>
 
-#include "seil/core/interrupt.h"
 #include "seil/core/error.h"
+#include "seil/core/interrupt.h"
 
 namespace seil {
 
@@ -57,7 +57,8 @@ int wait_child(pid_t pid) {
   do {
     done = waitpid(pid, &status, 0);
   } while (done < 0 && errno == EINTR);
-  if (done < 0) throw Error(std::string("cannot wait for process ") + std::to_string(pid) + ": " + std::strerror(errno));
+  if (done < 0)
+    throw Error(std::string("cannot wait for process ") + std::to_string(pid) + ": " + std::strerror(errno));
   untrack_child(pid);
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }

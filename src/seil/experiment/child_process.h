@@ -1,8 +1,9 @@
 #pragma once
 // Other seil processes started by this one (`seil experiment` runs each training in its own
 // process, so runs go in parallel and a crash or interruption stays inside its run).
-#include <string>
 #include <sys/types.h>
+
+#include <string>
 #include <vector>
 
 namespace seil {

@@ -13,15 +13,15 @@
 #include <map>
 #include <thread>
 
-#include "seil/experiment/child_process.h"
-#include "seil/experiment/job_pool.h"
+#include "seil/core/error.h"
 #include "seil/core/interrupt.h"
 #include "seil/core/output_dir.h"
 #include "seil/core/stopwatch.h"
-#include "seil/data/json_file.h"
-#include "seil/experiment/plots.h"
-#include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "seil/data/json_file.h"
+#include "seil/experiment/child_process.h"
+#include "seil/experiment/job_pool.h"
+#include "seil/experiment/plots.h"
 #include "seil/experiment/results.h"
 
 namespace seil {
@@ -70,8 +70,8 @@ std::vector<std::uint64_t> demo_seeds(const std::string& path, int count) {
 void copy_run(const std::string& from, const std::string& dir) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  for (const char* name : {"config.json", "run_config.json", "metrics.jsonl", "train.log", "best.ckpt",
-                           "last.ckpt", "summary.json"}) {  // summary.json last: it marks the run done
+  for (const char* name : {"config.json", "run_config.json", "metrics.jsonl", "train.log", "best.ckpt", "last.ckpt",
+                           "summary.json"}) {  // summary.json last: it marks the run done
     const std::string source = from + "/" + name;
     if (std::filesystem::exists(source)) std::filesystem::copy_file(source, dir + "/" + name);
   }
@@ -169,11 +169,11 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
       TrainConfig config = run.config;
       config.threads = threads;
       write_json(dir + "/run_config.json", to_json(config));
-      train.push_back({run.dir,
-                       {exe, "train", "--data", o.out + "/" + run.data, "--method", run.variant.method, "--config",
-                        dir + "/run_config.json", "--out", dir, "--demos", std::to_string(run.demos), "--device",
-                        config.device},
-                       dir + "/train.log"});
+      train.push_back(
+          {run.dir,
+           {exe, "train", "--data", o.out + "/" + run.data, "--method", run.variant.method, "--config",
+            dir + "/run_config.json", "--out", dir, "--demos", std::to_string(run.demos), "--device", config.device},
+           dir + "/train.log"});
       ++started;
     }
     spdlog::info(
@@ -195,16 +195,16 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
                   "Best success rate (%), mean ± standard error over seeds:\n\n" + table +
                       (paper.empty() ? ""
                                      : "\nThe paper's Table I for the same cells (paper protocol, mean of four "
-                                       "runs; \"-\": not in the paper):\n\n" + paper));
+                                       "runs; \"-\": not in the paper):\n\n" +
+                                           paper));
   write_text_file(o.out + "/cells.csv", cells_csv(cells));
   write_text_file(o.out + "/curves.csv", curves_csv(convergence_curves(results)));
   const PlotOutcome plots = draw_experiment_plots(o.out);
   if (!plots.error.empty()) spdlog::warn("experiment: no plots: {}", plots.error);
   int finished = 0;
   for (const RunResult& r : results) finished += r.status == RunStatus::kDone;
-  nlohmann::json summary = {{"runs", results.size()},  {"finished", finished},
-                            {"failed", failed},        {"interrupted", interrupted},
-                            {"seconds", clock.seconds()}, {"plots", plots.written}};
+  nlohmann::json summary = {{"runs", results.size()},     {"finished", finished},       {"failed", failed},
+                            {"interrupted", interrupted}, {"seconds", clock.seconds()}, {"plots", plots.written}};
   if (!plots.error.empty()) summary["plot_error"] = plots.error;
   write_json(o.out + "/summary.json", summary);
   spdlog::info("experiment: {}/{} runs finished; best success rate (%), mean ± standard error over seeds:\n{}",

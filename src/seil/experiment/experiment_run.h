@@ -14,8 +14,8 @@ namespace seil {
 struct ExperimentOptions {
   std::string grid;
   std::string out;
-  int parallel = 0;     // runs at once (0: the grid's "parallel")
-  int limit = 0;        // start at most N runs in this invocation (0: all)
+  int parallel = 0;  // runs at once (0: the grid's "parallel")
+  int limit = 0;     // start at most N runs in this invocation (0: all)
   bool aggregate_only = false;
   std::vector<std::string> reuse;  // other experiment folders whose finished runs may be copied
 };

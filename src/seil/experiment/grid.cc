@@ -14,8 +14,8 @@
 namespace seil {
 namespace {
 
-const std::set<std::string> kGridKeys = {"protocol", "tasks",    "methods",  "variants",        "demos",
-                                         "seeds",    "config",   "parallel", "threads_per_run", "grids"};
+const std::set<std::string> kGridKeys = {"protocol", "tasks",  "methods",  "variants",        "demos",
+                                         "seeds",    "config", "parallel", "threads_per_run", "grids"};
 
 // `key` of the sub-grid, else of its parent, else `fallback`.
 nlohmann::json lookup(const nlohmann::json& sub, const nlohmann::json& top, const char* key,
@@ -67,7 +67,8 @@ std::vector<GridVariant> variants_of(const nlohmann::json& sub, const nlohmann::
   const nlohmann::json variants = lookup(sub, top, "variants", none);
   if (methods.is_null() && variants.is_null()) throw Error(where + ": needs 'methods' or 'variants'");
   if (!methods.is_null()) {
-    for (const std::string& m : list_of<std::string>(methods, where + " field 'methods'")) out.push_back({m, m, nlohmann::json::object()});
+    for (const std::string& m : list_of<std::string>(methods, where + " field 'methods'"))
+      out.push_back({m, m, nlohmann::json::object()});
   }
   if (!variants.is_null()) {
     if (!variants.is_array()) throw Error(where + " field 'variants': expected a list, got " + variants.dump());
@@ -84,10 +85,9 @@ std::vector<GridVariant> variants_of(const nlohmann::json& sub, const nlohmann::
       }
       const std::string name = v["name"];
       // A folder name, a CSV field and a markdown cell at once.
-      const bool plain = !name.empty() && name[0] != '.' &&
-                         std::all_of(name.begin(), name.end(), [](char ch) {
-                           return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.';
-                         });
+      const bool plain = !name.empty() && name[0] != '.' && std::all_of(name.begin(), name.end(), [](char ch) {
+        return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.';
+      });
       if (!plain) throw Error(w + ": variant name '" + name + "' must be a plain folder name ([A-Za-z0-9_.-])");
       const nlohmann::json config = v.value("config", nlohmann::json::object());
       if (!config.is_object()) throw Error(w + ": 'config' of variant '" + name + "' must be an object");
@@ -138,8 +138,8 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
     const nlohmann::json none;
     const auto tasks = list_of<std::string>(lookup(sub, top, "tasks", none), where + " field 'tasks'");
     const auto demos = list_of<int>(lookup(sub, top, "demos", none), where + " field 'demos'");
-    const auto seeds = list_of<std::uint64_t>(lookup(sub, top, "seeds", nlohmann::json::array({0})),
-                                              where + " field 'seeds'");
+    const auto seeds =
+        list_of<std::uint64_t>(lookup(sub, top, "seeds", nlohmann::json::array({0})), where + " field 'seeds'");
     // Settings for every run: the top level's, then the sub-grid's on top.
     nlohmann::json common = top.value("config", nlohmann::json::object());
     if (!common.is_object()) throw Error(source + " field 'config': expected an object");
@@ -175,7 +175,8 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
             }
             run.config = train_config_from_json(run.overrides, base, what);
             run.config.seed = seed;
-            run.dir = "runs/" + task + "/" + variant.name + "/demos" + std::to_string(n) + "/seed" + std::to_string(seed);
+            run.dir =
+                "runs/" + task + "/" + variant.name + "/demos" + std::to_string(n) + "/seed" + std::to_string(seed);
             // Sub-grids may overlap; the same folder must then mean the same run.
             const auto [seen, added] = seen_configs.emplace(run.dir, run.config);
             if (!added) {
@@ -214,8 +215,6 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
   return grid;
 }
 
-Grid read_grid(const std::string& path) {
-  return parse_grid(read_json_file(path, "the grid file"), path);
-}
+Grid read_grid(const std::string& path) { return parse_grid(read_json_file(path, "the grid file"), path); }
 
 }  // namespace seil

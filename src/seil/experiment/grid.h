@@ -13,7 +13,7 @@
 namespace seil {
 
 struct GridVariant {
-  std::string name;       // the row label of the table and the run folder's name
+  std::string name;  // the row label of the table and the run folder's name
   std::string method;
   nlohmann::json config = nlohmann::json::object();  // training settings over the method's defaults
 };
@@ -24,10 +24,10 @@ struct GridRun {
   std::string protocol;
   int demos = 0;
   std::uint64_t seed = 0;
-  TrainConfig config;      // the full config the run trains with (protocol, method, overrides, seed)
+  TrainConfig config;        // the full config the run trains with (protocol, method, overrides, seed)
   nlohmann::json overrides;  // the grid's and the variant's settings, as written in the file
-  std::string dir;         // relative to the experiment folder: runs/TASK/VARIANT/demosN/seedS
-  std::string data;        // relative: data/TASK/seedS/demos.h5
+  std::string dir;           // relative to the experiment folder: runs/TASK/VARIANT/demosN/seedS
+  std::string data;          // relative: data/TASK/seedS/demos.h5
 };
 
 // The demonstrations one (task, seed) pair needs: enough for the largest count of any run.
@@ -39,7 +39,7 @@ struct GridData {
 };
 
 struct Grid {
-  std::vector<GridRun> runs;      // in file order: sub-grid, task, variant, demos, seed
+  std::vector<GridRun> runs;  // in file order: sub-grid, task, variant, demos, seed
   std::vector<GridData> data;
   std::vector<std::string> tasks;     // in the registry's order, for the table's column groups
   std::vector<std::string> variants;  // first-seen order, for the table's rows

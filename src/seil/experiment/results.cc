@@ -1,6 +1,7 @@
 #include "seil/experiment/results.h"
 
 #include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -16,17 +17,18 @@
 namespace seil {
 namespace {
 
-std::string percent(double rate) {
-  return fmt::format("{:.1f}", 100.0 * rate);
-}
+std::string percent(double rate) { return fmt::format("{:.1f}", 100.0 * rate); }
 
 }  // namespace
 
 const char* status_name(RunStatus status) {
   switch (status) {
-    case RunStatus::kPending: return "pending";
-    case RunStatus::kPartial: return "partial";
-    case RunStatus::kDone: return "done";
+    case RunStatus::kPending:
+      return "pending";
+    case RunStatus::kPartial:
+      return "partial";
+    case RunStatus::kDone:
+      return "done";
   }
   return "?";
 }
@@ -55,7 +57,8 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
       if (std::filesystem::exists(dir + "/config.json")) {
         const RunConfig c = read_run_config(dir + "/config.json");
         if (!c.train.empty()) {
-          r.mismatch = config_mismatch(saved_train_config_from_json(c.train, run.config, dir + "/config.json"), run.config);
+          r.mismatch =
+              config_mismatch(saved_train_config_from_json(c.train, run.config, dir + "/config.json"), run.config);
         }
       }
     } catch (const std::exception& e) {
@@ -71,14 +74,16 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
         r.status = r.steps_done >= r.steps ? RunStatus::kDone : RunStatus::kPartial;
         r.demo_seeds = s.demo_seeds;
       } else {
-        for (const EvalRecord& e : read_metrics_evals(dir + "/metrics.jsonl")) r.evals.push_back({e.step, e.success_rate});
+        for (const EvalRecord& e : read_metrics_evals(dir + "/metrics.jsonl"))
+          r.evals.push_back({e.step, e.success_rate});
         if (!r.evals.empty()) {
           r.status = RunStatus::kPartial;
           r.steps_done = r.evals.back().step;
         }
       }
     } catch (const std::exception&) {
-      r = RunResult{r.task, r.variant, r.method, r.demos, r.seed, RunStatus::kPending, 0, r.steps, {}, 0.0, 0.0, r.mismatch, {}};
+      r = RunResult{r.task, r.variant, r.method, r.demos,    r.seed, RunStatus::kPending, 0, r.steps,
+                    {},     0.0,       0.0,      r.mismatch, {}};
     }
     out.push_back(std::move(r));
   }
@@ -140,7 +145,8 @@ namespace {
 // The Table I layout: a row per labelled variant, a column group per task with a column per
 // demonstration count any of its cells has (ascending); `cell` gives each cell's text.
 std::string grid_table_markdown(
-    const Grid& grid, const std::vector<CellSummary>& cells, const std::vector<std::pair<std::string, std::string>>& rows,
+    const Grid& grid, const std::vector<CellSummary>& cells,
+    const std::vector<std::pair<std::string, std::string>>& rows,
     const std::function<std::string(const std::string& variant, const std::string& task, int demos)>& cell) {
   std::vector<std::pair<std::string, std::vector<int>>> columns;
   for (const std::string& task : grid.tasks) {
@@ -176,17 +182,20 @@ std::string grid_table_markdown(
 std::string results_table_markdown(const Grid& grid, const std::vector<CellSummary>& cells) {
   std::vector<std::pair<std::string, std::string>> rows;
   for (const std::string& variant : grid.variants) rows.emplace_back(variant, variant);
-  return grid_table_markdown(grid, cells, rows, [&cells](const std::string& variant, const std::string& task, int demos) {
-    const auto c = std::find_if(cells.begin(), cells.end(), [&](const CellSummary& c) {
-      return c.task == task && c.variant == variant && c.demos == demos;
-    });
-    if (c == cells.end()) return std::string();
-    if (c->best.n == 0) return std::string(c->finished == c->runs ? "no evaluations" : "pending");
-    std::string text = percent(c->best.mean);
-    if (c->best.n > 1) text += " ± " + percent(c->best.se);
-    if (c->finished < c->runs) text += " (" + std::to_string(c->finished) + "/" + std::to_string(c->runs) + " done)";
-    return text;
-  });
+  return grid_table_markdown(grid, cells, rows,
+                             [&cells](const std::string& variant, const std::string& task, int demos) {
+                               const auto c = std::find_if(cells.begin(), cells.end(), [&](const CellSummary& c) {
+                                 return c.task == task && c.variant == variant && c.demos == demos;
+                               });
+                               if (c == cells.end()) return std::string();
+                               if (c->best.n == 0)
+                                 return std::string(c->finished == c->runs ? "no evaluations" : "pending");
+                               std::string text = percent(c->best.mean);
+                               if (c->best.n > 1) text += " ± " + percent(c->best.se);
+                               if (c->finished < c->runs)
+                                 text += " (" + std::to_string(c->finished) + "/" + std::to_string(c->runs) + " done)";
+                               return text;
+                             });
 }
 
 std::string paper_table_markdown(const Grid& grid, const std::vector<CellSummary>& cells) {
@@ -195,8 +204,8 @@ std::string paper_table_markdown(const Grid& grid, const std::vector<CellSummary
   std::vector<std::pair<std::string, std::string>> rows;
   std::map<std::string, std::string> method_of;
   for (const std::string& variant : grid.variants) {
-    const auto run = std::find_if(grid.runs.begin(), grid.runs.end(),
-                                  [&](const GridRun& r) { return r.variant.name == variant; });
+    const auto run =
+        std::find_if(grid.runs.begin(), grid.runs.end(), [&](const GridRun& r) { return r.variant.name == variant; });
     if (run == grid.runs.end() || !run->variant.config.empty()) continue;
     const std::string name = paper_method_name(run->variant.method);
     if (name.empty()) continue;
@@ -218,10 +227,10 @@ std::string results_csv(const std::vector<RunResult>& results) {
     const EvalPoint best = r.best_eval();
     const std::string tail =
         fmt::format("{},{},{},{},{:.1f},{:.1f}", r.evals.empty() ? "" : std::to_string(best.success_rate), best.step,
-                    r.evals.empty() ? "" : std::to_string(r.evals.back().success_rate), r.evals.size(),
-                    r.train_seconds, r.eval_seconds);
-    csv << r.task << "," << r.variant << "," << r.method << "," << r.demos << "," << r.seed << "," << status_name(r.status) << ","
-        << r.steps_done << "," << r.steps << "," << tail << "\n";
+                    r.evals.empty() ? "" : std::to_string(r.evals.back().success_rate), r.evals.size(), r.train_seconds,
+                    r.eval_seconds);
+    csv << r.task << "," << r.variant << "," << r.method << "," << r.demos << "," << r.seed << ","
+        << status_name(r.status) << "," << r.steps_done << "," << r.steps << "," << tail << "\n";
   }
   return csv.str();
 }
@@ -272,8 +281,8 @@ std::string curves_csv(const std::vector<Curve>& curves) {
   csv << "task,variant,demos,step,success_rate,se\n";
   for (const Curve& c : curves) {
     for (std::size_t i = 0; i < c.points.size(); ++i) {
-      csv << c.task << "," << c.variant << "," << c.demos << "," << c.points[i].step << ","
-          << c.points[i].success_rate << "," << c.se[i] << "\n";
+      csv << c.task << "," << c.variant << "," << c.demos << "," << c.points[i].step << "," << c.points[i].success_rate
+          << "," << c.se[i] << "\n";
     }
   }
   return csv.str();

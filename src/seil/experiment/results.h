@@ -26,7 +26,7 @@ struct RunResult {
   int steps_done = 0, steps = 0;
   std::vector<EvalPoint> evals;  // in step order
   double train_seconds = 0.0, eval_seconds = 0.0;
-  std::string mismatch;          // the first setting in which the folder's run differs from the grid's ("" if none)
+  std::string mismatch;  // the first setting in which the folder's run differs from the grid's ("" if none)
   std::vector<std::uint64_t> demo_seeds;  // of the demonstrations it trained on (a finished run's summary)
 
   // The first evaluation with the highest success rate ({-1, -1} when it has none).
@@ -56,8 +56,8 @@ MeanSe mean_and_se(const std::vector<double>& values);
 struct CellSummary {
   std::string task, variant;
   int demos = 0;
-  MeanSe best;      // over the cell's runs with evaluations, of best_success_rate
-  int runs = 0;     // runs in the grid for this cell
+  MeanSe best;   // over the cell's runs with evaluations, of best_success_rate
+  int runs = 0;  // runs in the grid for this cell
   int finished = 0;
 };
 // One cell per (task, variant, demos) of the grid, in the grid's order.

@@ -7,13 +7,13 @@
 #include <filesystem>
 #include <sstream>
 
-#include "seil/experiment/child_process.h"
-#include "seil/jobs/collect.h"
+#include "seil/core/error.h"
 #include "seil/core/interrupt.h"
 #include "seil/core/output_dir.h"
 #include "seil/core/stopwatch.h"
 #include "seil/data/json_file.h"
-#include "seil/core/error.h"
+#include "seil/experiment/child_process.h"
+#include "seil/jobs/collect.h"
 #include "seil/nn/precision.h"
 #include "seil/perf/pipeline_bench.h"
 #include "seil/train/run_files.h"
@@ -32,7 +32,8 @@ const ReferenceFigure kReference[] = {
     {"/observation_ms", 106.2, "one real-step observation: depth images -> points -> projected image"},
     {"/projection_ms", 55.1, "projection to the 128 x 128 gripper image, hole filling included"},
     {"/simulated_observation_ms", 66.1, "one simulated (TS) observation from the cached cloud"},
-    {"/ts_transition_ms", 549.0, "inserting one transition with TS n = 4 (the reference also stores 64 rotations each)"},
+    {"/ts_transition_ms", 549.0,
+     "inserting one transition with TS n = 4 (the reference also stores 64 rotations each)"},
     {"/augment_ms", 0.72, "one rotated 128 x 128 image"},
     {"/train_step_ms/seil_paper_b128", 5706.0, "D4 policy (n_hidden 64) training step, batch 128"},
     {"/train_step_ms/seil_paper_b32", 1699.0, "the same, batch 32"},
@@ -66,19 +67,19 @@ double training_peak_rss_mb(const BenchOptions& o, const std::string& demos, con
   const std::string dir = o.out + "/work/train_" + protocol;
   std::filesystem::remove_all(dir + "/run");  // a run left by an earlier bench would resume, not train
   prepare_out_dir(dir);
-  nlohmann::json config = {{"protocol", protocol}, {"steps", o.quick ? 2 : 10}, {"eval_episodes", 0},
-                           {"log_every", 1}};
+  nlohmann::json config = {{"protocol", protocol}, {"steps", o.quick ? 2 : 10}, {"eval_episodes", 0}, {"log_every", 1}};
   if (protocol == "paper") config["precision"] = o.precision;
   if (o.quick) config["batch_size"] = 8;
   write_json(dir + "/bench_config.json", config);
   const std::string log = dir + "/train.log";
-  const pid_t pid = start_process({self_executable(), "train", "--data", demos, "--method", "seil", "--protocol",
-                                   protocol, "--config", dir + "/bench_config.json", "--out", dir + "/run",
-                                   "--device", o.device},
-                                  log);
+  const pid_t pid =
+      start_process({self_executable(), "train", "--data", demos, "--method", "seil", "--protocol", protocol,
+                     "--config", dir + "/bench_config.json", "--out", dir + "/run", "--device", o.device},
+                    log);
   const int code = wait_child(pid);
-  if (code != 0) throw Error("bench: the " + protocol + "-protocol training run failed (exit " +
-                             std::to_string(code) + "); see " + log);
+  if (code != 0)
+    throw Error("bench: the " + protocol + "-protocol training run failed (exit " + std::to_string(code) + "); see " +
+                log);
   // The run's own figure: a forked child's ru_maxrss would include this (larger) process.
   return read_train_summary(dir + "/run/summary.json").peak_rss_mb;
 }

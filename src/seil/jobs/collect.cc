@@ -6,25 +6,30 @@
 #include <filesystem>
 #include <memory>
 
+#include "seil/core/error.h"
 #include "seil/core/interrupt.h"
 #include "seil/core/output_dir.h"
 #include "seil/core/stopwatch.h"
-#include "seil/data/json_file.h"
-#include "seil/viz/episode_video.h"
-#include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "seil/data/json_file.h"
 #include "seil/sim/config_json.h"
 #include "seil/tasks/episode_workers.h"
 #include "seil/tasks/registry.h"
 #include "seil/tasks/rollout.h"
+#include "seil/viz/episode_video.h"
 
 namespace seil {
 namespace {
 
 nlohmann::json options_json(const CollectOptions& o, const SimulationConfig& sim, int max_attempts) {
-  return {{"command", "collect"},  {"task", o.task},           {"episodes", o.episodes},
-          {"seed", o.seed},        {"out", o.out},             {"video", o.video},
-          {"camera_resolution", o.camera_resolution},          {"max_attempts", max_attempts},
+  return {{"command", "collect"},
+          {"task", o.task},
+          {"episodes", o.episodes},
+          {"seed", o.seed},
+          {"out", o.out},
+          {"video", o.video},
+          {"camera_resolution", o.camera_resolution},
+          {"max_attempts", max_attempts},
           {"workers", o.workers},
           {"simulation", simulation_config_json(sim)}};
 }
@@ -55,8 +60,7 @@ CollectSummary run_collect(const CollectOptions& options) {
                                {"max_steps", env.max_steps()},
                                {"simulation", simulation_config_json(sim_config)}};
   const std::string path = options.out + "/demos.h5";
-  DemoWriter writer(path, {{"env_name", options.task}, {"env_kwargs", env_kwargs}}, sim_config.limits,
-                    env.sim().xml());
+  DemoWriter writer(path, {{"env_name", options.task}, {"env_kwargs", env_kwargs}}, sim_config.limits, env.sim().xml());
 
   std::unique_ptr<EpisodeVideo> video;
   if (options.video) video = std::make_unique<EpisodeVideo>(env.sim(), options.out + "/videos");
@@ -95,10 +99,10 @@ CollectSummary run_collect(const CollectOptions& options) {
   }
   throw_if_interrupted();
   if (successes < options.episodes) {
-    throw Error("collect " + options.task + ": only " + std::to_string(successes) + " of " +
-                std::to_string(options.episodes) + " expert episodes succeeded in " + std::to_string(attempts) +
-                " attempts; " +
-                (std::filesystem::exists(path) ? path + " (an earlier collection) is left unchanged" : "no demos.h5 written"));
+    throw Error(
+        "collect " + options.task + ": only " + std::to_string(successes) + " of " + std::to_string(options.episodes) +
+        " expert episodes succeeded in " + std::to_string(attempts) + " attempts; " +
+        (std::filesystem::exists(path) ? path + " (an earlier collection) is left unchanged" : "no demos.h5 written"));
   }
   writer.finish();
   write_json(options.out + "/config.json", config);

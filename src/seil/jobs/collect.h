@@ -10,13 +10,13 @@ namespace seil {
 
 struct CollectOptions {
   std::string task = "block_stacking";
-  int episodes = 10;             // successful demonstrations to keep
+  int episodes = 10;  // successful demonstrations to keep
   std::uint64_t seed = 0;
   std::string out;
-  bool video = false;            // DIR/videos/episode_K_{success,failure}.gif
+  bool video = false;  // DIR/videos/episode_K_{success,failure}.gif
   int camera_resolution = 256;
-  int max_attempts = 0;          // 0: 2 * episodes + 10
-  int workers = 0;               // expert episodes in parallel threads (0: one per hardware thread)
+  int max_attempts = 0;  // 0: 2 * episodes + 10
+  int workers = 0;       // expert episodes in parallel threads (0: one per hardware thread)
 };
 
 // OUT/summary.json of a collection.

@@ -6,20 +6,20 @@
 #include <memory>
 #include <optional>
 
+#include "seil/core/error.h"
 #include "seil/core/interrupt.h"
 #include "seil/core/output_dir.h"
 #include "seil/core/stopwatch.h"
-#include "seil/data/json_file.h"
-#include "seil/viz/episode_video.h"
-#include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "seil/data/json_file.h"
+#include "seil/eval/evaluator.h"
+#include "seil/eval/policy_runner.h"
 #include "seil/nn/precision.h"
 #include "seil/sim/config_json.h"
 #include "seil/tasks/episode_workers.h"
 #include "seil/tasks/registry.h"
 #include "seil/train/checkpoint.h"
-#include "seil/eval/evaluator.h"
-#include "seil/eval/policy_runner.h"
+#include "seil/viz/episode_video.h"
 
 namespace seil {
 
@@ -29,8 +29,8 @@ EvalSummary run_eval(const EvalRunOptions& o) {
   if (!o.policy.empty() && !random) throw Error("--policy must be 'random', got '" + o.policy + "'");
   if (random == !o.checkpoint.empty()) throw Error("eval needs exactly one of --checkpoint FILE or --policy random");
   if (random && o.task.empty()) throw Error("eval --policy random needs --task T");
-  if (o.workers < 0) throw Error("--workers must be 0 (one per hardware thread) or positive, got " +
-                                 std::to_string(o.workers));
+  if (o.workers < 0)
+    throw Error("--workers must be 0 (one per hardware thread) or positive, got " + std::to_string(o.workers));
 
   std::optional<LoadedCheckpoint> checkpoint;
   std::string task = o.task;
@@ -53,9 +53,10 @@ EvalSummary run_eval(const EvalRunOptions& o) {
       const std::vector<std::uint64_t> in_file = read_demo_header(checkpoint->meta.data).seeds;  // an older checkpoint
       options.excluded_seeds.insert(in_file.begin(), in_file.end());
     } else {
-      spdlog::warn("eval: {} records neither its demonstrations' seeds nor a file at hand ({}): their initial "
-                   "states cannot be skipped",
-                   o.checkpoint, checkpoint->meta.data.empty() ? "not recorded" : checkpoint->meta.data);
+      spdlog::warn(
+          "eval: {} records neither its demonstrations' seeds nor a file at hand ({}): their initial "
+          "states cannot be skipped",
+          o.checkpoint, checkpoint->meta.data.empty() ? "not recorded" : checkpoint->meta.data);
     }
   }
   Environment env(make_task(task), sim_config);
@@ -103,7 +104,8 @@ EvalSummary run_eval(const EvalRunOptions& o) {
   };
   const EvalResult r = evaluate(envs.envs(), policy, options);
   EvalSummary summary{task, r.episodes, r.successes, r.success_rate, r.mean_steps, r.seconds, {}};
-  for (int i = 0; i < r.episodes; ++i) summary.per_episode.push_back({r.seeds[i], static_cast<bool>(r.success[i]), r.steps[i]});
+  for (int i = 0; i < r.episodes; ++i)
+    summary.per_episode.push_back({r.seeds[i], static_cast<bool>(r.success[i]), r.steps[i]});
   write_json(o.out + "/summary.json", summary);
   spdlog::info("eval {}: {}/{} successes ({:.0f} %)", task, r.successes, r.episodes, 100 * r.success_rate);
   return summary;

@@ -11,8 +11,8 @@ namespace seil {
 
 struct EvalRunOptions {
   std::string checkpoint;
-  std::string policy;   // "random" for the uniformly random floor
-  std::string task;     // with --policy random
+  std::string policy;  // "random" for the uniformly random floor
+  std::string task;    // with --policy random
   int episodes = 50;
   std::uint64_t seed = 2000003;
   std::string out;

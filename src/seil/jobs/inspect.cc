@@ -1,23 +1,24 @@
 #include "seil/jobs/inspect.h"
 
 #include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 
-#include "seil/core/output_dir.h"
 #include "seil/core/error.h"
+#include "seil/core/output_dir.h"
 #include "seil/data/demo_file.h"
 #include "seil/data/json_file.h"
 #include "seil/data/training_buffer.h"
-#include "seil/viz/observation_picture.h"
+#include "seil/eval/policy_fit.h"
 #include "seil/imageio/png_writer.h"
 #include "seil/sim/config_json.h"
 #include "seil/train/checkpoint.h"
 #include "seil/train/run_files.h"
-#include "seil/eval/policy_fit.h"
+#include "seil/viz/observation_picture.h"
 
 namespace seil {
 
@@ -31,11 +32,10 @@ std::string describe_demo_file(const std::string& path) {
   if (kwargs.contains("simulation")) {
     try {
       for (const auto& c : kwargs.at("simulation").at("cameras")) {
-        text += fmt::format("camera {}: {} x {} px, fovy {:.2f} deg, at ({:.3f}, {:.3f}, {:.3f})\n",
-                            c.at("name").get<std::string>(), c.at("resolution").get<int>(),
-                            c.at("resolution").get<int>(), c.at("fovy_deg").get<double>(),
-                            c.at("eye_W").at(0).get<double>(), c.at("eye_W").at(1).get<double>(),
-                            c.at("eye_W").at(2).get<double>());
+        text += fmt::format(
+            "camera {}: {} x {} px, fovy {:.2f} deg, at ({:.3f}, {:.3f}, {:.3f})\n", c.at("name").get<std::string>(),
+            c.at("resolution").get<int>(), c.at("resolution").get<int>(), c.at("fovy_deg").get<double>(),
+            c.at("eye_W").at(0).get<double>(), c.at("eye_W").at(1).get<double>(), c.at("eye_W").at(2).get<double>());
       }
     } catch (const nlohmann::json::exception& e) {
       throw Error(path + ": field 'env_args/env_kwargs/simulation/cameras' is damaged (" + e.what() + ")");
@@ -44,9 +44,9 @@ std::string describe_demo_file(const std::string& path) {
   for (int i = 0; i < header.num_demos; ++i) {
     const Episode e = read_demo(path, i);
     const Pose& p0 = e.observations.front().robot.pose;
-    text += fmt::format("demo_{}: {} steps, seed {}, {}, start ({:.3f}, {:.3f}, {:.3f}), {} cameras\n", i,
-                        e.num_steps(), e.seed, e.success ? "success" : "failure", p0.x, p0.y, p0.z,
-                        e.observations.front().frames.size());
+    text +=
+        fmt::format("demo_{}: {} steps, seed {}, {}, start ({:.3f}, {:.3f}, {:.3f}), {} cameras\n", i, e.num_steps(),
+                    e.seed, e.success ? "success" : "failure", p0.x, p0.y, p0.z, e.observations.front().frames.size());
   }
   return text;
 }
@@ -71,23 +71,23 @@ nlohmann::json inspect_step(const InspectStepOptions& o) {
   ActionLimits limits;
   const Episode episode = read_demo(o.data, o.episode, &limits);
   if (o.step < 0 || o.step >= static_cast<int>(episode.num_steps())) {
-    throw Error(o.data + ": --step " + std::to_string(o.step) + " is out of range: demo " +
-                std::to_string(o.episode) + " has " + std::to_string(episode.num_steps()) + " steps");
+    throw Error(o.data + ": --step " + std::to_string(o.step) + " is out of range: demo " + std::to_string(o.episode) +
+                " has " + std::to_string(episode.num_steps()) + " steps");
   }
   prepare_out_dir(o.out);
   BufferConfig config;
   config.seed = o.seed;
-  write_json(o.out + "/config.json", {{"command", "inspect"},
-                                      {"data", o.data},
-                                      {"episode", o.episode},
-                                      {"step", o.step},
-                                      {"seed", o.seed},
-                                      {"rotations", o.rotations},
-                                      {"observation_size_px", config.observation.size_px},
-                                      {"observation_extent_m", config.observation.extent_m},
-                                      {"ts", {{"n", config.ts.breadth_n}, {"m", config.ts.depth_m},
-                                              {"sigma", config.ts.sigma}}},
-                                      {"angles_per_sample", config.rotation.angles_per_sample}});
+  write_json(o.out + "/config.json",
+             {{"command", "inspect"},
+              {"data", o.data},
+              {"episode", o.episode},
+              {"step", o.step},
+              {"seed", o.seed},
+              {"rotations", o.rotations},
+              {"observation_size_px", config.observation.size_px},
+              {"observation_extent_m", config.observation.extent_m},
+              {"ts", {{"n", config.ts.breadth_n}, {"m", config.ts.depth_m}, {"sigma", config.ts.sigma}}},
+              {"angles_per_sample", config.rotation.angles_per_sample}});
   // The workspace the file was recorded in, as the trainer builds its buffer (TS stays inside it).
   const TrainingBuffer buffer({episode}, config, limits,
                               simulation_config_of_env_args(header.env_args, o.data).workspace);
@@ -102,11 +102,13 @@ nlohmann::json inspect_step(const InspectStepOptions& o) {
     if (s.step != o.step) continue;
     RgbImage picture = observation_picture(s.image, scale, max_depth);
     draw_action(&picture, s.action, s.image.holding > 0.5f);
-    std::string name =
-        s.origin == SampleOrigin::kExpert ? "observation.png" : fmt::format("ts_{:02d}_{}.png", k++, origin_name(s.origin));
+    std::string name = s.origin == SampleOrigin::kExpert ? "observation.png"
+                                                         : fmt::format("ts_{:02d}_{}.png", k++, origin_name(s.origin));
     write_png(o.out + "/" + name, picture);
     samples_row.push_back(picture);
-    index.push_back({{"file", name}, {"origin", origin_name(s.origin)}, {"pose", pose_json(s.robot.pose)},
+    index.push_back({{"file", name},
+                     {"origin", origin_name(s.origin)},
+                     {"pose", pose_json(s.robot.pose)},
                      {"action", action_json(s.action, limits)}});
     if (s.origin != SampleOrigin::kExpert) continue;
     // Rotated copies of the expert sample: a quarter turn (exact), then the sample's own angles.
@@ -127,7 +129,9 @@ nlohmann::json inspect_step(const InspectStepOptions& o) {
       name = fmt::format("rotated_{:02d}.png", r);
       write_png(o.out + "/" + name, rotated);
       rotations_row.push_back(rotated);
-      index.push_back({{"file", name}, {"origin", "rotated expert"}, {"angle_rad", theta},
+      index.push_back({{"file", name},
+                       {"origin", "rotated expert"},
+                       {"angle_rad", theta},
                        {"action", action_json(turned.action, limits)}});
     }
   }
@@ -140,8 +144,10 @@ nlohmann::json inspect_step(const InspectStepOptions& o) {
   }
   write_png(o.out + "/sheet.png", sheet);
   write_json(o.out + "/index.json", index);
-  const nlohmann::json summary = {{"data", o.data},           {"episode", o.episode},
-                                  {"step", o.step},           {"pictures", index.size() + 1},
+  const nlohmann::json summary = {{"data", o.data},
+                                  {"episode", o.episode},
+                                  {"step", o.step},
+                                  {"pictures", index.size() + 1},
                                   {"samples_of_step", samples_row.size()}};
   write_json(o.out + "/summary.json", summary);
   return summary;
@@ -173,30 +179,35 @@ nlohmann::json inspect_fit(const InspectFitOptions& o) {
   buffer_config.transition_simulation = false;
   const TrainingBuffer buffer(demos, buffer_config, limits);
   if (buffer.size() == 0) throw Error(data + ": the demonstrations have no steps");
-  const PolicyFit fit =
-      measure_policy_fit(*checkpoint.policy, buffer, torch::kCPU, checkpoint.meta.config.precision);
+  const PolicyFit fit = measure_policy_fit(*checkpoint.policy, buffer, torch::kCPU, checkpoint.meta.config.precision);
   nlohmann::json dims = nlohmann::json::array();
   for (int d = 0; d < 5; ++d) {
     const DimensionFit& f = fit.dims[d];
-    dims.push_back({{"name", action_dimension_names()[d]},
-                    {"mse", f.mse},
-                    {"label_variance", f.label_variance},
-                    {"explained", std::isnan(f.explained()) ? nlohmann::json(nullptr) : nlohmann::json(f.explained())}});
+    dims.push_back(
+        {{"name", action_dimension_names()[d]},
+         {"mse", f.mse},
+         {"label_variance", f.label_variance},
+         {"explained", std::isnan(f.explained()) ? nlohmann::json(nullptr) : nlohmann::json(f.explained())}});
   }
-  return {{"checkpoint", o.checkpoint}, {"data", data},
-          {"demos", static_cast<int>(demos.size())}, {"step", checkpoint.meta.step},
-          {"method", checkpoint.meta.config.method}, {"samples", fit.samples},
-          {"mse", fit.mse()}, {"dims", dims}};
+  return {{"checkpoint", o.checkpoint},
+          {"data", data},
+          {"demos", static_cast<int>(demos.size())},
+          {"step", checkpoint.meta.step},
+          {"method", checkpoint.meta.config.method},
+          {"samples", fit.samples},
+          {"mse", fit.mse()},
+          {"dims", dims}};
 }
 
 std::string describe_fit(const nlohmann::json& fit) {
-  std::string text = fmt::format("{} ({}, step {}) on {} expert steps of {} demonstrations in {}:\n",
-                                 fit["checkpoint"].get<std::string>(), fit["method"].get<std::string>(),
-                                 fit["step"].get<int>(), fit["samples"].get<int>(), fit["demos"].get<int>(),
-                                 fit["data"].get<std::string>());
+  std::string text =
+      fmt::format("{} ({}, step {}) on {} expert steps of {} demonstrations in {}:\n",
+                  fit["checkpoint"].get<std::string>(), fit["method"].get<std::string>(), fit["step"].get<int>(),
+                  fit["samples"].get<int>(), fit["demos"].get<int>(), fit["data"].get<std::string>());
   text += "dimension  mse      label variance  explained\n";
   for (const auto& d : fit["dims"]) {
-    const std::string explained = d["explained"].is_null() ? "-" : std::to_string(d["explained"].get<double>()).substr(0, 6);
+    const std::string explained =
+        d["explained"].is_null() ? "-" : std::to_string(d["explained"].get<double>()).substr(0, 6);
     text += fmt::format("{:<9}  {:.5f}  {:.5f}         {}\n", d["name"].get<std::string>(), d["mse"].get<double>(),
                         d["label_variance"].get<double>(), explained);
   }

@@ -5,14 +5,14 @@
 #include <filesystem>
 #include <memory>
 
-#include "seil/jobs/collect.h"
+#include "seil/core/error.h"
 #include "seil/core/output_dir.h"
 #include "seil/core/stopwatch.h"
+#include "seil/data/demo_file.h"
 #include "seil/data/json_file.h"
+#include "seil/jobs/collect.h"
 #include "seil/jobs/eval.h"
 #include "seil/jobs/train.h"
-#include "seil/core/error.h"
-#include "seil/data/demo_file.h"
 #include "seil/tasks/registry.h"
 
 namespace seil {
@@ -83,8 +83,7 @@ MainJobSummary run_main_job(const RunOptions& o) {
   summary.seconds = clock.seconds();
   write_json(o.out + "/summary.json", summary);
   spdlog::info("run: {} on {} from {} demonstrations: success rate {:.0f} % over {} episodes ({:.0f} s in all)",
-               o.method, o.task, o.demos, 100 * summary.success_rate, o.eval_episodes,
-               clock.seconds());
+               o.method, o.task, o.demos, 100 * summary.success_rate, o.eval_episodes, clock.seconds());
   return summary;
 }
 

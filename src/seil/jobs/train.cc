@@ -6,11 +6,11 @@
 #include <optional>
 #include <utility>
 
+#include "seil/core/error.h"
 #include "seil/core/interrupt.h"
 #include "seil/core/output_dir.h"
-#include "seil/data/json_file.h"
-#include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "seil/data/json_file.h"
 #include "seil/train/run_files.h"
 #include "seil/train/trainer.h"
 
@@ -44,7 +44,7 @@ ConfigFile read_config_file(const std::string& path) {
 TrainConfig base_of(const nlohmann::json& train, const TrainOptions& o) {
   auto named = [&train](const char* key, const std::string& otherwise) {
     return train.is_object() && train.contains(key) && train[key].is_string() ? train[key].get<std::string>()
-                                                                               : otherwise;
+                                                                              : otherwise;
   };
   TrainConfig base;
   try {

@@ -14,14 +14,14 @@ struct TrainOptions {
   std::string protocol = "cpu";
   std::string config_file;  // JSON with any subset of the settings (see OUT/config.json of a run)
   std::string out;
-  int steps = 0;            // 0: the protocol's
-  long long seed = -1;      // -1: the default
-  int demos = 0;            // use the first N demonstrations (0: all)
+  int steps = 0;        // 0: the protocol's
+  long long seed = -1;  // -1: the default
+  int demos = 0;        // use the first N demonstrations (0: all)
   int eval_episodes = -1;
   int eval_every = 0;
   bool no_rotation_aug = false;
-  std::string device;       // empty: the config's (cpu unless a --config file says otherwise)
-  int diagnose_every = 0;   // OUT/diagnostics.jsonl every N steps (0: none)
+  std::string device;      // empty: the config's (cpu unless a --config file says otherwise)
+  int diagnose_every = 0;  // OUT/diagnostics.jsonl every N steps (0: none)
 };
 
 // What these options describe, from one read of the --config file.

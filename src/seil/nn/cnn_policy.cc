@@ -2,8 +2,7 @@
 
 namespace seil::nn {
 
-ConvTrunkImpl::ConvTrunkImpl(int in_channels, const std::vector<int>& channels, int pooled)
-    : pooled_blocks(pooled) {
+ConvTrunkImpl::ConvTrunkImpl(int in_channels, const std::vector<int>& channels, int pooled) : pooled_blocks(pooled) {
   convs = register_module("convs", torch::nn::ModuleList());
   int in = in_channels;
   for (int out : channels) {

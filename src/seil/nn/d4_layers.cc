@@ -15,13 +15,13 @@ namespace seil::nn {
 namespace {
 
 namespace F = torch::nn::functional;
-using torch::autograd::AutogradContext;
-using torch::autograd::variable_list;
 using detail::field_affine;
 using detail::field_gradient_sums;
 using detail::field_input_gradient;
 using detail::field_kernels_apply;
 using detail::field_moments;
+using torch::autograd::AutogradContext;
+using torch::autograd::variable_list;
 
 torch::Tensor long_tensor(const std::vector<int64_t>& values, torch::Device device = torch::kCPU) {
   return torch::tensor(values, torch::TensorOptions().dtype(torch::kLong)).to(device);
@@ -79,8 +79,8 @@ struct FieldNormFunction : torch::autograd::Function<FieldNormFunction> {
     // dx = weight rstd (dy - sum_dy / n - xhat sum_dy_xhat / n).
     const torch::Tensor a = weight * rstd;
     const torch::Tensor b = -a * rstd * sum_dy_xhat / n;
-    const torch::Tensor dx = torch::addcmul(torch::addcmul(expand(-a * sum_dy / n, order), centred, expand(b, order)),
-                                            dy, expand(a, order));
+    const torch::Tensor dx =
+        torch::addcmul(torch::addcmul(expand(-a * sum_dy / n, order), centred, expand(b, order)), dy, expand(a, order));
     return {dx, sum_dy_xhat, sum_dy, torch::Tensor(), torch::Tensor(), torch::Tensor()};
   }
 };

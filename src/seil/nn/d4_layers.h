@@ -191,7 +191,7 @@ class FieldBatchNormImpl : public torch::nn::Module {
   // x: B x fields*|G| x H x W (any memory format) -> the same shape and dtype.
   torch::Tensor forward(const torch::Tensor& x);
 
-  torch::Tensor weight, bias;                      // (fields)
+  torch::Tensor weight, bias;               // (fields)
   torch::Tensor running_mean, running_var;  // buffers
 
  private:

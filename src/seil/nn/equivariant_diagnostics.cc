@@ -6,8 +6,8 @@ namespace {
 // B x F*|G| [x H x W] -> B x F x 2 x 4 x (H*W): reflection and rotation indices apart.
 torch::Tensor by_element(const GroupSpec& group, const torch::Tensor& fields) {
   const int64_t n = group.order();
-  TORCH_CHECK((fields.dim() == 2 || fields.dim() == 4) && fields.size(1) % n == 0,
-              "regular fields must be B x fields*", n, " [x H x W], got ", fields.sizes());
+  TORCH_CHECK((fields.dim() == 2 || fields.dim() == 4) && fields.size(1) % n == 0, "regular fields must be B x fields*",
+              n, " [x H x W], got ", fields.sizes());
   const int64_t pixels = fields.dim() == 4 ? fields.size(2) * fields.size(3) : 1;
   return fields.to(torch::kFloat64).reshape({fields.size(0), fields.size(1) / n, n / 4, 4, pixels});
 }

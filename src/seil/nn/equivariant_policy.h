@@ -78,7 +78,7 @@ class EquivariantPolicyImpl : public torch::nn::Module {
   const std::vector<EquivariantStage>& stages() const { return stages_; }
 
   LiftingConv lift{nullptr};
-  std::vector<GroupConv> convs;  // stages 2..7, registered as conv2 .. conv7
+  std::vector<GroupConv> convs;       // stages 2..7, registered as conv2 .. conv7
   std::vector<FieldBatchNorm> norms;  // with field_norm: one per stage, registered as norm1 .. norm7
   ActionHead head{nullptr};
 

@@ -129,11 +129,11 @@ std::pair<torch::Tensor, torch::Tensor> field_moments(const torch::Tensor& x, in
                                       [](int64_t, scalar_t v, scalar_t) { return std::array<double, 1>{double(v)}; });
     mean = per_field(sums[0], fields) / n;
     const std::vector<acc> m = channel_values<scalar_t>(mean, w.channels);
-    const auto squares = channel_sums<1>(w, data, static_cast<const scalar_t*>(nullptr),
-                                         [&m](int64_t c, scalar_t v, scalar_t) {
-                                           const acc d = static_cast<acc>(v) - m[c];
-                                           return std::array<double, 1>{double(d * d)};
-                                         });
+    const auto squares =
+        channel_sums<1>(w, data, static_cast<const scalar_t*>(nullptr), [&m](int64_t c, scalar_t v, scalar_t) {
+          const acc d = static_cast<acc>(v) - m[c];
+          return std::array<double, 1>{double(d * d)};
+        });
     var = per_field(squares[0], fields) / n;
   });
   return {mean, var};
@@ -152,12 +152,11 @@ std::pair<torch::Tensor, torch::Tensor> field_gradient_sums(const torch::Tensor&
   SEIL_FIELD_DISPATCH(x, [&] {
     using acc = compute_t<scalar_t>;
     const auto m = channel_values<scalar_t>(mean, w.channels);
-    const auto sums = channel_sums<2>(w, x.data_ptr<scalar_t>(), dy.data_ptr<scalar_t>(),
-                                      [&m](int64_t c, scalar_t v, scalar_t g) {
-                                        const acc gf = static_cast<acc>(g);
-                                        return std::array<double, 2>{double(gf),
-                                                                     double(gf * (static_cast<acc>(v) - m[c]))};
-                                      });
+    const auto sums =
+        channel_sums<2>(w, x.data_ptr<scalar_t>(), dy.data_ptr<scalar_t>(), [&m](int64_t c, scalar_t v, scalar_t g) {
+          const acc gf = static_cast<acc>(g);
+          return std::array<double, 2>{double(gf), double(gf * (static_cast<acc>(v) - m[c]))};
+        });
     sum_dy = per_field(sums[0], fields);
     sum_dy_centred = per_field(sums[1], fields);
   });
@@ -181,11 +180,11 @@ torch::Tensor field_input_gradient(const torch::Tensor& dy, const torch::Tensor&
       return;
     }
     const auto ac = channel_values<scalar_t>(a, w.channels);
-    channel_map(w, x.data_ptr<scalar_t>(), dy.data_ptr<scalar_t>(), out.data_ptr<scalar_t>(),
-                [&](int64_t ch, scalar_t v, scalar_t g) {
-                  return static_cast<scalar_t>(ac[ch] * static_cast<acc>(g) +
-                                               bc[ch] * (static_cast<acc>(v) - m[ch]) + cc[ch]);
-                });
+    channel_map(
+        w, x.data_ptr<scalar_t>(), dy.data_ptr<scalar_t>(), out.data_ptr<scalar_t>(),
+        [&](int64_t ch, scalar_t v, scalar_t g) {
+          return static_cast<scalar_t>(ac[ch] * static_cast<acc>(g) + bc[ch] * (static_cast<acc>(v) - m[ch]) + cc[ch]);
+        });
   });
   return out;
 }

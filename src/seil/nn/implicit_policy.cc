@@ -21,15 +21,15 @@ torch::Tensor ImplicitPolicyImpl::features(const torch::Tensor& images) {
 
 torch::Tensor ImplicitPolicyImpl::energy(const torch::Tensor& features, const torch::Tensor& actions) {
   // Linear on the concatenation [f, a], computed as W_f f (once per image) + W_a a (per candidate).
-  const torch::Tensor h = torch::relu(hidden_features_->forward(features).unsqueeze(1) + hidden_action_->forward(actions));
+  const torch::Tensor h =
+      torch::relu(hidden_features_->forward(features).unsqueeze(1) + hidden_action_->forward(actions));
   return out_->forward(h).squeeze(-1);
 }
 
 torch::Tensor ImplicitPolicyImpl::loss(const torch::Tensor& images, const torch::Tensor& actions) {
   const int64_t b = images.size(0);
   const double bound = config_.ibc_bound;
-  const torch::Tensor negatives =
-      torch::rand({b, config_.ibc_negatives, 5}, actions.options()) * (2 * bound) - bound;
+  const torch::Tensor negatives = torch::rand({b, config_.ibc_negatives, 5}, actions.options()) * (2 * bound) - bound;
   // The positive at index 0: InfoNCE is cross-entropy over [positive, negatives] with logits -E.
   const torch::Tensor candidates = torch::cat({actions.unsqueeze(1), negatives}, 1);
   const torch::Tensor logits = -energy(features(images), candidates);

@@ -50,7 +50,9 @@ class EquivariantMsePolicy : public PolicyImpl {
     o.field_norm = c.field_norm;
     net_ = register_module("net", EquivariantPolicy(o));
   }
-  torch::Tensor act(const torch::Tensor& images) override { return action_from_head(net_->head_output(images), output_); }
+  torch::Tensor act(const torch::Tensor& images) override {
+    return action_from_head(net_->head_output(images), output_);
+  }
   torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& actions) override {
     return regression_loss(net_->head_output(images), actions, output_);
   }
@@ -73,8 +75,8 @@ void check_policy_config(const PolicyConfig& c) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("field 'policy/output': ") + e.what());
   }
-  if (c.n_hidden < 1) throw std::invalid_argument("field 'policy/n_hidden': must be at least 1, got " +
-                                                  std::to_string(c.n_hidden));
+  if (c.n_hidden < 1)
+    throw std::invalid_argument("field 'policy/n_hidden': must be at least 1, got " + std::to_string(c.n_hidden));
   if (c.field_norm && c.architecture != "equivariant") {
     throw std::invalid_argument("field 'policy/field_norm': only the equivariant architecture has field norms, not '" +
                                 c.architecture + "'");
@@ -93,9 +95,11 @@ void check_policy_config(const PolicyConfig& c) {
     }
   }
   if (c.architecture == "implicit" && (c.ibc_negatives < 1 || c.ibc_samples < 1 || c.ibc_iterations < 1)) {
-    throw std::invalid_argument("fields 'policy/ibc_negatives', 'policy/ibc_samples', 'policy/ibc_iterations': "
-                                "must be at least 1, got " + std::to_string(c.ibc_negatives) + ", " +
-                                std::to_string(c.ibc_samples) + ", " + std::to_string(c.ibc_iterations));
+    throw std::invalid_argument(
+        "fields 'policy/ibc_negatives', 'policy/ibc_samples', 'policy/ibc_iterations': "
+        "must be at least 1, got " +
+        std::to_string(c.ibc_negatives) + ", " + std::to_string(c.ibc_samples) + ", " +
+        std::to_string(c.ibc_iterations));
   }
 }
 

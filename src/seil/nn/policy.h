@@ -26,11 +26,11 @@ struct PolicyConfig {
   // flat tanh has no gradient to bring it back (docs/results.md, "the training collapse").
   std::string output = "tanh";
   // Implicit BC (the reference code's settings, docs/method.md).
-  int ibc_negatives = 2048;      // uniform counter-examples per sample for InfoNCE
-  int ibc_samples = 2048;        // derivative-free optimiser population
+  int ibc_negatives = 2048;  // uniform counter-examples per sample for InfoNCE
+  int ibc_samples = 2048;    // derivative-free optimiser population
   int ibc_iterations = 3;
-  double ibc_noise = 0.33;       // resampling noise, halved every iteration
-  double ibc_bound = 1.1;        // samples live in [-bound, bound]^5
+  double ibc_noise = 0.33;  // resampling noise, halved every iteration
+  double ibc_bound = 1.1;   // samples live in [-bound, bound]^5
 };
 
 class PolicyImpl : public torch::nn::Module {

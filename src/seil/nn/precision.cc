@@ -30,7 +30,8 @@ torch::Device usable_device(const std::string& device, const std::string& what) 
     throw Error(what + ": " + e.what());
   }
   const torch::Device d(device);
-  if (d.is_cuda() && !torch::cuda::is_available()) throw Error(what + ": device " + device + " but no CUDA device here");
+  if (d.is_cuda() && !torch::cuda::is_available())
+    throw Error(what + ": device " + device + " but no CUDA device here");
   return d;
 }
 

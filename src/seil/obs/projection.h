@@ -12,9 +12,9 @@ namespace seil {
 
 struct ObservationConfig {
   int size_px = 128;
-  double extent_m = 0.6;          // side of the square, metres (4.6875 mm pixels by default)
-  bool rotate_with_yaw = false;   // true: image axes follow the gripper's yaw (the reference: false)
-  double crop_above_tip_m = 0.01; // drop points with z > max(z_g - crop_above_tip_m, crop_min_m)
+  double extent_m = 0.6;           // side of the square, metres (4.6875 mm pixels by default)
+  bool rotate_with_yaw = false;    // true: image axes follow the gripper's yaw (the reference: false)
+  double crop_above_tip_m = 0.01;  // drop points with z > max(z_g - crop_above_tip_m, crop_min_m)
   double crop_min_m = 0.05;
   bool draw_fingers = true;
 

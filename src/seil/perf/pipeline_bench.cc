@@ -1,4 +1,3 @@
-#include "seil/core/cpu_info.h"
 #include "seil/perf/pipeline_bench.h"
 
 #include <fmt/format.h>
@@ -13,6 +12,7 @@
 
 #include "seil/augment/rotation_augmentation.h"
 #include "seil/augment/transition_simulation.h"
+#include "seil/core/cpu_info.h"
 #include "seil/data/training_buffer.h"
 #include "seil/nn/precision.h"
 #include "seil/nn/train_step.h"
@@ -180,8 +180,8 @@ nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
   {
     Environment env(make_task("block_stacking"));
     env.reset(5);
-    record(&out, "capture_ms",
-           median_call_ms([&] { (void)env.sim().capture(); }, fast.repeats, fast.min_seconds), "ms");
+    record(&out, "capture_ms", median_call_ms([&] { (void)env.sim().capture(); }, fast.repeats, fast.min_seconds),
+           "ms");
   }
   record(&out, "observation_ms",
          median_call_ms([&] { (void)project(fuse_frames(obs.frames), obs.robot); }, fast.repeats, fast.min_seconds),
@@ -212,10 +212,13 @@ nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
     const ObservationImage image = project(cloud, obs.robot);
     std::vector<float> rotated(image.depth_m.size());
     const NormalizedAction a{1.0f, 0.5f, -0.25f, 0.1f, 0.0f};
-    record(&out, "augment_ms", median_call_ms([&] {
-             rotate_image_into(image, 0.7, rotated.data());
-             (void)rotate_action(a, 0.7, OutOfBoxRule::kScale);
-           }, fast.repeats, fast.min_seconds),
+    record(&out, "augment_ms",
+           median_call_ms(
+               [&] {
+                 rotate_image_into(image, 0.7, rotated.data());
+                 (void)rotate_action(a, 0.7, OutOfBoxRule::kScale);
+               },
+               fast.repeats, fast.min_seconds),
            "ms");
   }
   {
@@ -227,9 +230,12 @@ nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
   }
 
   const std::vector<Shape> steps = {
-      {"seil_paper_b128", "seil", "paper", 128, o.precision},  {"seil_paper_b32", "seil", "paper", 32, o.precision},
-      {"seil_cpu", "seil", "cpu", 0, ""},                      {"cnn_paper_b128", "cnn_bc", "paper", 128, o.precision},
-      {"cnn_cpu", "cnn_bc", "cpu", 0, ""},                     {"implicit_cpu", "implicit_bc", "cpu", 0, ""},
+      {"seil_paper_b128", "seil", "paper", 128, o.precision},
+      {"seil_paper_b32", "seil", "paper", 32, o.precision},
+      {"seil_cpu", "seil", "cpu", 0, ""},
+      {"cnn_paper_b128", "cnn_bc", "paper", 128, o.precision},
+      {"cnn_cpu", "cnn_bc", "cpu", 0, ""},
+      {"implicit_cpu", "implicit_bc", "cpu", 0, ""},
   };
   out["train_step_ms"] = nlohmann::json::object();
   for (const Shape& s : steps) record(&out["train_step_ms"], s.key, train_step_ms(s, o), "ms");

@@ -3,18 +3,17 @@
 // timed runs after a warm-up: simulation, observation, Transition Simulation, augmentation,
 // batch assembly, training steps and batch-1 inference of the policies. The keys and their
 // meaning are listed in docs/performance.md; figures are milliseconds unless named otherwise.
-#include <nlohmann/json.hpp>
-
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace seil {
 
 struct PipelineBenchOptions {
-  bool quick = false;           // a seconds-long subset at reduced sizes (checks that it works)
-  int threads = 2;              // tensor-library threads of training steps and inference
+  bool quick = false;  // a seconds-long subset at reduced sizes (checks that it works)
+  int threads = 2;     // tensor-library threads of training steps and inference
   std::string device = "cpu";
-  std::string precision = "bf16";  // of the paper-protocol networks (the cpu protocol uses its own)
+  std::string precision = "bf16";               // of the paper-protocol networks (the cpu protocol uses its own)
   std::function<void(const std::string&)> log;  // one line per measured figure
 };
 

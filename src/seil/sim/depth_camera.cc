@@ -78,8 +78,8 @@ CameraFrame DepthCamera::render(const mjModel* model, const mjData* data,
       } else {
         double u_lo = 1e30, u_hi = -1e30, v_lo = 1e30, v_hi = -1e30;
         for (int corner = 0; corner < 8; ++corner) {
-          const Eigen::Vector3d q = c_C + r * Eigen::Vector3d(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1,
-                                                              corner & 4 ? 1 : -1);
+          const Eigen::Vector3d q =
+              c_C + r * Eigen::Vector3d(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
           const double u = K_.fx * q.x() / q.z() + K_.cx;
           const double v = K_.fy * q.y() / q.z() + K_.cy;
           u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u);

@@ -15,9 +15,7 @@ void yaw_quat(double yaw, mjtNum quat[4]) {
   quat[3] = std::sin(yaw / 2);
 }
 
-double quat_yaw(const mjtNum quat[4]) {
-  return 2.0 * std::atan2(quat[3], quat[0]);
-}
+double quat_yaw(const mjtNum quat[4]) { return 2.0 * std::atan2(quat[3], quat[0]); }
 
 int require(const mjModel* m, int type, const char* name) {
   const int id = mj_name2id(m, type, name);
@@ -31,20 +29,20 @@ std::string gripper_mjcf_body(const Pose& at) {
   const double G = GripperGeometry::kPadHalfLength_m;
   const std::string pos = mjcf_numbers({at.x, at.y, at.z});
   const std::string quat = mjcf_numbers({std::cos(at.yaw / 2), 0, 0, std::sin(at.yaw / 2)});
-  const std::string pad_size = mjcf_numbers(
-      {GripperGeometry::kPadHalfThickness_m, GripperGeometry::kPadHalfWidth_m, G});
+  const std::string pad_size =
+      mjcf_numbers({GripperGeometry::kPadHalfThickness_m, GripperGeometry::kPadHalfWidth_m, G});
   const std::string travel = mjcf_numbers({0, GripperGeometry::kMaxFingerTravel_m});
   const std::string palm_z = mjcf_numbers({GripperGeometry::kPalmCentreZ_m});
-  const std::string palm_size = mjcf_numbers(
-      {GripperGeometry::kPalmHalfX_m, GripperGeometry::kPalmHalfY_m, GripperGeometry::kPalmHalfZ_m});
+  const std::string palm_size =
+      mjcf_numbers({GripperGeometry::kPalmHalfX_m, GripperGeometry::kPalmHalfY_m, GripperGeometry::kPalmHalfZ_m});
   std::string xml;
   xml += "    <body name=\"gripper_target\" mocap=\"true\" pos=\"" + pos + "\" quat=\"" + quat + "\"/>\n";
   xml += "    <body name=\"gripper\" pos=\"" + pos + "\" quat=\"" + quat + "\">\n";
   xml += "      <freejoint name=\"gripper_free\"/>\n";
   xml += "      <geom name=\"palm\" type=\"box\" size=\"" + palm_size + "\" pos=\"0 0 " + palm_z +
          "\" mass=\"0.3\" rgba=\"0.25 0.25 0.3 1\"/>\n";
-  xml += "      <geom name=\"wrist\" type=\"cylinder\" size=\"0.02 0.04\" pos=\"0 0 " +
-         mjcf_numbers({2 * G + 0.06}) + "\" mass=\"0.1\" rgba=\"0.3 0.3 0.35 1\"/>\n";
+  xml += "      <geom name=\"wrist\" type=\"cylinder\" size=\"0.02 0.04\" pos=\"0 0 " + mjcf_numbers({2 * G + 0.06}) +
+         "\" mass=\"0.1\" rgba=\"0.3 0.3 0.35 1\"/>\n";
   for (int side = 0; side < 2; ++side) {
     const char* name = side == 0 ? "left" : "right";
     const double sign = side == 0 ? 1.0 : -1.0;

@@ -35,7 +35,7 @@ class Gripper {
  public:
   Gripper(const mjModel* model, GripperControl control = {});
 
-  Pose pose(const mjData* data) const;   // measured, from the palm body
+  Pose pose(const mjData* data) const;       // measured, from the palm body
   double opening(const mjData* data) const;  // measured open ratio in [0, 1]
   // True when both pads touch the same body (other than the table) with normal force
   // above control.holding_force_N; `held_body` receives its id (or -1).

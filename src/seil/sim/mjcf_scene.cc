@@ -1,6 +1,7 @@
 #include "seil/sim/mjcf_scene.h"
 
 #include <fmt/format.h>
+
 #include <vector>
 
 #include "seil/core/error.h"

@@ -13,9 +13,9 @@ namespace seil {
 
 // Runs body(env, index) for index = 0 .. count-1, worker w using envs[w]. With one
 // environment everything runs in the calling thread (and worker_init is not called);
-// otherwise worker_init (if set) runs first in each worker thread (e.g. to set that thread's tensor-library thread count). The first
-// exception thrown by a body stops the hand-out of new indices and is rethrown here after
-// every worker has finished its current index.
+// otherwise worker_init (if set) runs first in each worker thread (e.g. to set that thread's tensor-library thread
+// count). The first exception thrown by a body stops the hand-out of new indices and is rethrown here after every
+// worker has finished its current index.
 void for_each_episode(const std::vector<Environment*>& envs, int count,
                       const std::function<void(Environment& env, int index)>& body,
                       const std::function<void()>& worker_init = {});

@@ -73,8 +73,8 @@ std::string bowl_mjcf(const std::string& name, const BowlGeometry& bowl, const R
     const Eigen::Quaterniond q = Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitZ()) *
                                  Eigen::AngleAxisd(bowl.wall_tilt_rad, Eigen::Vector3d::UnitY());
     xml += "      <geom type=\"box\" size=\"" + mjcf_numbers({half_thick, half_width, half_length}) + "\" pos=\"" +
-           mjcf_numbers({r_centre * std::cos(phi), r_centre * std::sin(phi), z_centre}) + "\" quat=\"" +
-           quat_attr(q) + "\" mass=\"0.01\" rgba=\"" + rgba + "\"/>\n";
+           mjcf_numbers({r_centre * std::cos(phi), r_centre * std::sin(phi), z_centre}) + "\" quat=\"" + quat_attr(q) +
+           "\" mass=\"0.01\" rgba=\"" + rgba + "\"/>\n";
   }
   xml += "    </body>\n";
   return xml;

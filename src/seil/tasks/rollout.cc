@@ -38,7 +38,8 @@ Episode rollout(Environment& env, std::uint64_t seed, const PolicyFn& policy, co
 Episode expert_episode(Environment& env, std::uint64_t seed, const RolloutOptions& options) {
   std::shared_ptr<Expert> expert = env.task().make_expert();
   const Simulation& sim = env.sim();
-  return rollout(env, seed, [expert, &sim](const Observation&) { return expert->act(sim); }, options);
+  return rollout(
+      env, seed, [expert, &sim](const Observation&) { return expert->act(sim); }, options);
 }
 
 PolicyFn random_policy(std::uint64_t seed, const ActionLimits& limits) {

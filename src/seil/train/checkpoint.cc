@@ -78,7 +78,8 @@ LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) 
   } catch (const nlohmann::json::exception&) {
     throw Error(path + ": field 'meta': not JSON");
   }
-  if (j.value("format", std::string()) != "seil-checkpoint") throw Error(path + ": field 'meta/format': not a seil checkpoint");
+  if (j.value("format", std::string()) != "seil-checkpoint")
+    throw Error(path + ": field 'meta/format': not a seil checkpoint");
   if (j.value("format_version", 0) != kCheckpointFormatVersion) {
     throw Error(path + ": field 'meta/format_version': " + j.value("format_version", nlohmann::json()).dump() +
                 " is not supported (this build reads " + std::to_string(kCheckpointFormatVersion) + ")");

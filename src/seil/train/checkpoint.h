@@ -22,11 +22,11 @@ struct CheckpointMeta {
   TrainConfig config;
   ActionLimits limits;
   std::string task;
-  std::string data;            // the demonstration file it was trained on
+  std::string data;                       // the demonstration file it was trained on
   std::vector<std::uint64_t> demo_seeds;  // of the demonstrations it was trained on, in order (empty: not recorded)
-  nlohmann::json simulation;   // the simulation (cameras, workspace, gripper) of the demonstrations
-  int step = 0;                // gradient steps taken
-  std::vector<EvalRecord> evals;  // in step order
+  nlohmann::json simulation;              // the simulation (cameras, workspace, gripper) of the demonstrations
+  int step = 0;                           // gradient steps taken
+  std::vector<EvalRecord> evals;          // in step order
   double best_success_rate = -1.0;
   int best_step = -1;
   std::string batch_rng_state;  // seil::Rng::state() of the batch stream
@@ -40,7 +40,7 @@ struct LoadedCheckpoint {
   CheckpointMeta meta;
   std::shared_ptr<nn::PolicyImpl> policy;
   std::optional<torch::serialize::InputArchive> optimizer;  // present when saved with one
-  torch::Tensor torch_rng_state;                           // the CPU generator, when saved
+  torch::Tensor torch_rng_state;                            // the CPU generator, when saved
 };
 
 // Throws seil::Error naming the file for a missing, damaged, foreign or mismatched checkpoint.

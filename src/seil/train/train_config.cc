@@ -22,7 +22,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 struct Setting {
   const char* what;
   double lo = -kInf, hi = kInf;
-  bool lo_open = false;  // lo itself is outside
+  bool lo_open = false;                      // lo itself is outside
   Setting(const char* what) : what(what) {}  // NOLINT: a bare text means no range
   Setting(const char* what, double lo, double hi = kInf, bool lo_open = false)
       : what(what), lo(lo), hi(hi), lo_open(lo_open) {}
@@ -67,7 +67,8 @@ void visit_fields(TrainConfig& c, Visit&& v) {
   v("/precision", c.precision, Setting{"fp32 or bf16 (docs/method.md, \"Precision\")"});
   v("/log_every", c.log_every, Setting{"steps between progress lines", 1});
   v("/policy/architecture", p.architecture, Setting{"equivariant, cnn or implicit"});
-  v("/policy/input_size", p.input_size, Setting{"the network's input side in pixels (the observation's, for the equivariant one)", 8});
+  v("/policy/input_size", p.input_size,
+    Setting{"the network's input side in pixels (the observation's, for the equivariant one)", 8});
   v("/policy/n_hidden", p.n_hidden, Setting{"width: the equivariant network's fields, the CNNs' channels", 1});
   v("/policy/dihedral", p.dihedral, Setting{"equivariant: D4 (true) or C4 (false)"});
   v("/policy/first_pool", p.first_pool, Setting{"equivariant: the first max-pool (off for 64 x 64 inputs)"});
@@ -81,24 +82,33 @@ void visit_fields(TrainConfig& c, Visit&& v) {
   v("/buffer/seed", b.seed, Setting{"seed of Transition Simulation and the rotation angles (64-bit)"});
   v("/buffer/observation/size_px", b.observation.size_px, Setting{"the observation image's side in pixels", 8});
   v("/buffer/observation/extent_m", b.observation.extent_m, Setting{"the observation's side in metres", 0, kInf, true});
-  v("/buffer/observation/rotate_with_yaw", b.observation.rotate_with_yaw, Setting{"image axes follow the gripper's yaw (the reference: false)"});
-  v("/buffer/observation/crop_above_tip_m", b.observation.crop_above_tip_m, Setting{"drop points higher than this above the gripper's tip"});
+  v("/buffer/observation/rotate_with_yaw", b.observation.rotate_with_yaw,
+    Setting{"image axes follow the gripper's yaw (the reference: false)"});
+  v("/buffer/observation/crop_above_tip_m", b.observation.crop_above_tip_m,
+    Setting{"drop points higher than this above the gripper's tip"});
   v("/buffer/observation/crop_min_m", b.observation.crop_min_m, Setting{"but keep every point below this height", 0});
-  v("/buffer/observation/draw_fingers", b.observation.draw_fingers, Setting{"draw the fingers into the image at depth 0"});
+  v("/buffer/observation/draw_fingers", b.observation.draw_fingers,
+    Setting{"draw the fingers into the image at depth 0"});
   v("/buffer/fusion/drop_gripper", b.fusion.drop_gripper, Setting{"remove the robot's own points from the cloud"});
   v("/buffer/fusion/max_height_m", b.fusion.max_height_m, Setting{"drop points above this height", 0, kInf, true});
   v("/buffer/transition_simulation", b.transition_simulation, Setting{"Transition Simulation on (seil, cnn_bc_ts)"});
   v("/buffer/ts/breadth_n", b.ts.breadth_n, Setting{"TS: simulated transitions per expert step (n)", 0});
   v("/buffer/ts/depth_m", b.ts.depth_m, Setting{"TS: chained steps per simulated transition (m)", 0});
   v("/buffer/ts/sigma", b.ts.sigma, Setting{"TS: noise std in normalised action units", 0});
-  v("/buffer/ts/validity_check", b.ts.validity_check, Setting{"TS: the paper's check (in the workspace, fingers free, not holding)"});
-  v("/buffer/ts/data_balancing", b.ts.data_balancing, Setting{"TS: an invalid sample becomes a copy of the expert pair"});
+  v("/buffer/ts/validity_check", b.ts.validity_check,
+    Setting{"TS: the paper's check (in the workspace, fingers free, not holding)"});
+  v("/buffer/ts/data_balancing", b.ts.data_balancing,
+    Setting{"TS: an invalid sample becomes a copy of the expert pair"});
   v("/buffer/ts/reference_trigger", b.ts.reference_trigger, Setting{"TS: simulate only where the reference code does"});
-  v("/buffer/ts/reference_min_z_m", b.ts.reference_min_z_m, Setting{"TS: the reference's z clip, without the validity check"});
+  v("/buffer/ts/reference_min_z_m", b.ts.reference_min_z_m,
+    Setting{"TS: the reference's z clip, without the validity check"});
   v("/buffer/rotation/enabled", b.rotation.enabled, Setting{"the SO(2) rotation augmentation"});
-  v("/buffer/rotation/angles_per_sample", b.rotation.angles_per_sample, Setting{"K: angles drawn once per sample, one chosen per batch", 1});
-  v("/buffer/rotation/include_identity", b.rotation.include_identity, Setting{"the unrotated sample is one more choice"});
-  v("/buffer/rotation/reproject", b.rotation.reproject, Setting{"rotate the cloud and re-project, instead of resampling the image"});
+  v("/buffer/rotation/angles_per_sample", b.rotation.angles_per_sample,
+    Setting{"K: angles drawn once per sample, one chosen per batch", 1});
+  v("/buffer/rotation/include_identity", b.rotation.include_identity,
+    Setting{"the unrotated sample is one more choice"});
+  v("/buffer/rotation/reproject", b.rotation.reproject,
+    Setting{"rotate the cloud and re-project, instead of resampling the image"});
 }
 
 const char* rule_name(OutOfBoxRule r) { return r == OutOfBoxRule::kClip ? "clip" : "scale"; }
@@ -195,7 +205,8 @@ TrainConfig make_train_config(const std::string& method, const std::string& prot
 nlohmann::json to_json(const TrainConfig& config) {
   TrainConfig c = config;
   nlohmann::json j;
-  visit_fields(c, [&j](const char* path, auto& value, const Setting&) { j[nlohmann::json::json_pointer(path)] = value; });
+  visit_fields(c,
+               [&j](const char* path, auto& value, const Setting&) { j[nlohmann::json::json_pointer(path)] = value; });
   j["buffer"]["rotation"]["out_of_box"] = rule_name(c.buffer.rotation.out_of_box);
   return j;
 }
@@ -295,8 +306,9 @@ void check_train_config(const TrainConfig& c, const std::string& source) {
     throw Error(source + ": " + e.what());
   }
   if (c.policy.architecture == "equivariant" && c.policy.input_size != c.buffer.observation.size_px) {
-    fail("policy/input_size", "the equivariant network takes the observation's size (buffer/observation/size_px " +
-                                  std::to_string(c.buffer.observation.size_px) + ")",
+    fail("policy/input_size",
+         "the equivariant network takes the observation's size (buffer/observation/size_px " +
+             std::to_string(c.buffer.observation.size_px) + ")",
          std::to_string(c.policy.input_size));
   }
 }
@@ -342,8 +354,8 @@ std::string settings_reference_markdown() {
     if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
       if (s.has_range()) range = range_text(s, std::is_integral_v<T>).substr(8);  // without "must be "
     }
-    md << "| `" << (path + 1) << "` | `" << cpu_j.at(ptr).dump() << "` | `" << paper_j.at(ptr).dump() << "` | "
-       << range << " | " << s.what << " |\n";
+    md << "| `" << (path + 1) << "` | `" << cpu_j.at(ptr).dump() << "` | `" << paper_j.at(ptr).dump() << "` | " << range
+       << " | " << s.what << " |\n";
   });
   md << "| `buffer/rotation/out_of_box` | `\"" << rule_name(cpu.buffer.rotation.out_of_box) << "\"` | `\""
      << rule_name(paper.buffer.rotation.out_of_box)

@@ -11,13 +11,13 @@
 namespace seil {
 
 struct TrainConfig {
-  std::string method = "seil";    // seil, equi_bc, cnn_bc, cnn_bc_ts, implicit_bc
-  std::string protocol = "cpu";   // cpu or paper (apply_protocol)
+  std::string method = "seil";   // seil, equi_bc, cnn_bc, cnn_bc_ts, implicit_bc
+  std::string protocol = "cpu";  // cpu or paper (apply_protocol)
   int steps = 2000;
   int batch_size = 64;
   double lr = 1e-3;
   double weight_decay = 1e-5;
-  int lr_step_every = 0;          // StepLR period in steps (0: constant); the implicit policy uses 100
+  int lr_step_every = 0;  // StepLR period in steps (0: constant); the implicit policy uses 100
   double lr_gamma = 0.99;
   // Steps of linear learning-rate warm-up, from lr / lr_warmup to lr (0: none). Adam's first
   // steps move every weight by about lr whatever its gradient: the collapse probe's

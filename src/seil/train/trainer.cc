@@ -1,6 +1,7 @@
 #include "seil/train/trainer.h"
 
 #include <fmt/format.h>
+
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -12,14 +13,14 @@
 #include "seil/core/peak_memory.h"
 #include "seil/data/demo_file.h"
 #include "seil/data/json_file.h"
-#include "seil/sim/config_json.h"
-#include "seil/tasks/registry.h"
+#include "seil/eval/evaluator.h"
+#include "seil/eval/policy_runner.h"
 #include "seil/nn/precision.h"
 #include "seil/nn/train_step.h"
-#include "seil/train/checkpoint.h"
-#include "seil/eval/evaluator.h"
+#include "seil/sim/config_json.h"
 #include "seil/tasks/episode_workers.h"
-#include "seil/eval/policy_runner.h"
+#include "seil/tasks/registry.h"
+#include "seil/train/checkpoint.h"
 #include "seil/train/training_diagnostics.h"
 
 namespace seil {
@@ -131,8 +132,7 @@ TrainSummary train(const TrainRequest& request) {
   Environment env(make_task(task), sim_config);
   // Evaluation episodes on one worker per training thread (each inference then on one).
   const EnvironmentPool eval_envs(env, worker_count(config.threads, config.eval_episodes));
-  const PolicyRunner runner(policy, config.buffer.observation, config.buffer.fusion, limits, device,
-                           config.precision);
+  const PolicyRunner runner(policy, config.buffer.observation, config.buffer.fusion, limits, device, config.precision);
   EvalOptions eval_options;
   eval_options.episodes = config.eval_episodes;
   eval_options.seed = config.eval_seed;
@@ -150,7 +150,8 @@ TrainSummary train(const TrainRequest& request) {
     // Evaluation must not disturb the training streams: the implicit policy samples.
     const torch::Tensor rng_state = torch_rng_state();
     policy->eval();
-    const EvalResult r = evaluate(eval_envs.envs(), [&runner](const Observation& o) { return runner(o); }, eval_options);
+    const EvalResult r = evaluate(
+        eval_envs.envs(), [&runner](const Observation& o) { return runner(o); }, eval_options);
     policy->train();
     set_torch_rng_state(rng_state);
     const EvalRecord e{meta.step, r.success_rate, r.successes, r.episodes, r.mean_steps, r.seconds};
@@ -222,8 +223,8 @@ TrainSummary train(const TrainRequest& request) {
   summary.train_seconds = train_seconds;
   summary.peak_rss_mb = peak_resident_mb();
   summary.cpu = describe(cpu);
-  summary.buffer = {buffer.size(), c.expert, c.simulated, c.balanced, c.rejected_workspace, c.rejected_collision,
-                    c.rejected_holding, build_seconds, buffer.memory_bytes()};
+  summary.buffer = {buffer.size(),        c.expert,           c.simulated,   c.balanced,           c.rejected_workspace,
+                    c.rejected_collision, c.rejected_holding, build_seconds, buffer.memory_bytes()};
   summary.checkpoints = {best_path, last_path};
   write_json(request.out + "/summary.json", summary);
   return summary;

@@ -15,11 +15,11 @@ namespace seil {
 
 struct TrainRequest {
   TrainConfig config;
-  std::string data;                     // demos.h5
-  std::string out;                      // the run's folder
-  int max_demos = 0;                    // use only the first N demonstrations (0: all)
-  int diagnose_every = 0;               // append OUT/diagnostics.jsonl every N steps (0: never)
-  std::function<bool()> should_stop;    // polled every step; true: checkpoint and stop
+  std::string data;                             // demos.h5
+  std::string out;                              // the run's folder
+  int max_demos = 0;                            // use only the first N demonstrations (0: all)
+  int diagnose_every = 0;                       // append OUT/diagnostics.jsonl every N steps (0: never)
+  std::function<bool()> should_stop;            // polled every step; true: checkpoint and stop
   std::function<void(const std::string&)> log;  // progress lines
 };
 

@@ -13,8 +13,7 @@ nlohmann::json energy_json(const nn::IsotypicEnergy& e) {
 }  // namespace
 
 std::optional<nlohmann::json> training_diagnostics(nn::PolicyImpl& policy, const torch::Tensor& images,
-                                                   const torch::Tensor& actions, const TrainConfig& config,
-                                                   int step) {
+                                                   const torch::Tensor& actions, const TrainConfig& config, int step) {
   nn::EquivariantPolicyImpl* net = nn::equivariant_network(policy);
   if (net == nullptr) return std::nullopt;
   const nn::HeadGradients grads = nn::head_gradients(*net->head);
@@ -39,10 +38,14 @@ std::optional<nlohmann::json> training_diagnostics(nn::PolicyImpl& policy, const
       {"step", step},
       {"stages", stages},
       {"features", features},
-      {"head_grad", {{"vector", grads.vector}, {"p_open", grads.scalar[0]}, {"dz", grads.scalar[1]},
-                     {"dyaw", grads.scalar[2]}}},
-      {"loss", {{"p_open", d.loss_per_dim[0]}, {"dx", d.loss_per_dim[1]}, {"dy", d.loss_per_dim[2]},
-                {"dz", d.loss_per_dim[3]}, {"dyaw", d.loss_per_dim[4]}}},
+      {"head_grad",
+       {{"vector", grads.vector}, {"p_open", grads.scalar[0]}, {"dz", grads.scalar[1]}, {"dyaw", grads.scalar[2]}}},
+      {"loss",
+       {{"p_open", d.loss_per_dim[0]},
+        {"dx", d.loss_per_dim[1]},
+        {"dy", d.loss_per_dim[2]},
+        {"dz", d.loss_per_dim[3]},
+        {"dyaw", d.loss_per_dim[4]}}},
   };
 }
 

@@ -16,7 +16,6 @@ namespace seil {
 // forward of the updated policy on the same batch. Draws no random numbers, so a run trains
 // the same weights with or without it. nullopt for a policy that is not equivariant.
 std::optional<nlohmann::json> training_diagnostics(nn::PolicyImpl& policy, const torch::Tensor& images,
-                                                   const torch::Tensor& actions, const TrainConfig& config,
-                                                   int step);
+                                                   const torch::Tensor& actions, const TrainConfig& config, int step);
 
 }  // namespace seil

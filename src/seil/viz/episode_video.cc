@@ -1,6 +1,7 @@
 #include "seil/viz/episode_video.h"
 
 #include <fmt/format.h>
+
 #include <filesystem>
 
 #include "seil/core/output_dir.h"

@@ -9,8 +9,7 @@ namespace {
 
 // A few anchors of a viridis-like map, from far (t = 0) to near (t = 1).
 std::array<std::uint8_t, 3> colour(double t) {
-  static const double anchors[5][3] = {
-      {68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+  static const double anchors[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
   t = std::clamp(t, 0.0, 1.0) * 4;
   const int i = std::min(static_cast<int>(t), 3);
   const double w = t - i;

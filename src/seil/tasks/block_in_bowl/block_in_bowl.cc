@@ -18,11 +18,16 @@ class BlockInBowlExpert : public WaypointExpert {
     const Eigen::Vector3d bowl = sim.object_position(1);
     const double yaw = sim.object_yaw(0);
     switch (stage) {
-      case 0: return Waypoint{{cube.x(), cube.y(), cube.z() + 0.1, yaw}, p_move, 1.0};
-      case 1: return Waypoint{{cube.x(), cube.y(), cube.z(), yaw}, p_move, 0.0};
-      case 2: return Waypoint{{start.x, start.y, start.z + 0.1, start.yaw}, p_move, 0.0};
-      case 3: return Waypoint{{bowl.x(), bowl.y(), bowl.z() + 0.1, start.yaw}, p_move, 1.0};
-      default: return std::nullopt;
+      case 0:
+        return Waypoint{{cube.x(), cube.y(), cube.z() + 0.1, yaw}, p_move, 1.0};
+      case 1:
+        return Waypoint{{cube.x(), cube.y(), cube.z(), yaw}, p_move, 0.0};
+      case 2:
+        return Waypoint{{start.x, start.y, start.z + 0.1, start.yaw}, p_move, 0.0};
+      case 3:
+        return Waypoint{{bowl.x(), bowl.y(), bowl.z() + 0.1, start.yaw}, p_move, 1.0};
+      default:
+        return std::nullopt;
     }
   }
 };
@@ -31,7 +36,8 @@ class BlockInBowlExpert : public WaypointExpert {
 
 SceneObjects BlockInBowlTask::scene() const {
   SceneObjects objects;
-  objects.worldbody_xml = cube_mjcf("cube", kCubeSide_m, {0.85, 0.25, 0.2}) + bowl_mjcf("bowl", bowl(), {0.9, 0.85, 0.7});
+  objects.worldbody_xml =
+      cube_mjcf("cube", kCubeSide_m, {0.85, 0.25, 0.2}) + bowl_mjcf("bowl", bowl(), {0.9, 0.85, 0.7});
   return objects;
 }
 

@@ -23,13 +23,20 @@ class StackingExpert : public WaypointExpert {
     const double yaw_a = nearest_symmetric_yaw(sim.object_yaw(0), yaw_now, M_PI / 2);
     const double yaw_b = nearest_symmetric_yaw(sim.object_yaw(1), yaw_now, M_PI / 2);
     switch (stage) {
-      case 0: return Waypoint{{a.x(), a.y(), a.z() + 0.1, yaw_a}, p_move, 1.0};
-      case 1: return Waypoint{{a.x(), a.y(), a.z(), yaw_a}, p_move, 0.0};
-      case 2: return Waypoint{{start.x, start.y, start.z + 0.1, start.yaw}, p_move, 0.0};
-      case 3: return Waypoint{{b.x(), b.y(), b.z() + 0.1, yaw_b}, p_move, 0.0};
-      case 4: return Waypoint{{b.x(), b.y(), b.z() + 0.06, yaw_b}, p_move, 1.0};
-      case 5: return Waypoint{{start.x, start.y, start.z + 0.1, start.yaw}, p_move, 1.0};
-      default: return std::nullopt;
+      case 0:
+        return Waypoint{{a.x(), a.y(), a.z() + 0.1, yaw_a}, p_move, 1.0};
+      case 1:
+        return Waypoint{{a.x(), a.y(), a.z(), yaw_a}, p_move, 0.0};
+      case 2:
+        return Waypoint{{start.x, start.y, start.z + 0.1, start.yaw}, p_move, 0.0};
+      case 3:
+        return Waypoint{{b.x(), b.y(), b.z() + 0.1, yaw_b}, p_move, 0.0};
+      case 4:
+        return Waypoint{{b.x(), b.y(), b.z() + 0.06, yaw_b}, p_move, 1.0};
+      case 5:
+        return Waypoint{{start.x, start.y, start.z + 0.1, start.yaw}, p_move, 1.0};
+      default:
+        return std::nullopt;
     }
   }
 };
@@ -38,8 +45,8 @@ class StackingExpert : public WaypointExpert {
 
 SceneObjects BlockStackingTask::scene() const {
   SceneObjects objects;
-  objects.worldbody_xml = cube_mjcf("cube_a", kCubeSide_m, {0.85, 0.25, 0.2}) +
-                          cube_mjcf("cube_b", kCubeSide_m, {0.2, 0.45, 0.85});
+  objects.worldbody_xml =
+      cube_mjcf("cube_a", kCubeSide_m, {0.85, 0.25, 0.2}) + cube_mjcf("cube_b", kCubeSide_m, {0.2, 0.45, 0.85});
   return objects;
 }
 

@@ -7,8 +7,8 @@ namespace seil {
 class BlockStackingTask : public Task {
  public:
   static constexpr double kCubeSide_m = 0.05;
-  static constexpr double kPadding_m = 0.12;         // placement padding and minimum distance
-  static constexpr double kMaxOffsetXY_m = 0.025;    // per-axis xy tolerance of a stack
+  static constexpr double kPadding_m = 0.12;       // placement padding and minimum distance
+  static constexpr double kMaxOffsetXY_m = 0.025;  // per-axis xy tolerance of a stack
 
   std::string name() const override { return "block_stacking"; }
   SceneObjects scene() const override;

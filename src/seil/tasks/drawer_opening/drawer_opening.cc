@@ -25,10 +25,14 @@ class DrawerOpeningExpert : public WaypointExpert {
     const Eigen::Vector3d pull = X_WC * pull_C;
     const double yaw = nearest_symmetric_yaw(sim.object_yaw(0) + M_PI / 2, 0.0, M_PI);
     switch (stage) {
-      case 0: return Waypoint{{grasp.x(), grasp.y(), grasp.z() + DrawerOpeningTask::kApproachHeight_m, yaw}, 0.0, 0.0};
-      case 1: return Waypoint{{grasp.x(), grasp.y(), grasp.z(), yaw}, 0.0, 0.0};
-      case 2: return Waypoint{{pull.x(), pull.y(), pull.z(), yaw}, 0.0, 0.0};
-      default: return std::nullopt;
+      case 0:
+        return Waypoint{{grasp.x(), grasp.y(), grasp.z() + DrawerOpeningTask::kApproachHeight_m, yaw}, 0.0, 0.0};
+      case 1:
+        return Waypoint{{grasp.x(), grasp.y(), grasp.z(), yaw}, 0.0, 0.0};
+      case 2:
+        return Waypoint{{pull.x(), pull.y(), pull.z(), yaw}, 0.0, 0.0};
+      default:
+        return std::nullopt;
     }
   }
 };

@@ -57,11 +57,16 @@ class ShoePackingExpert : public WaypointExpert {
     const double release_z = slot.z() + ShoePackingTask::kReleaseHeight_m;
     const double lift = ShoePackingTask::kApproachHeight_m - ShoePackingTask::kGraspHeight_m;
     switch (stage % kStagesPerShoe) {
-      case 0: return Waypoint{{p.x(), p.y(), p.z() + ShoePackingTask::kApproachHeight_m, shoe_yaw}, 1.0, 1.0};
-      case 1: return Waypoint{{p.x(), p.y(), p.z() + ShoePackingTask::kGraspHeight_m, shoe_yaw}, 1.0, 0.0};
-      case 2: return Waypoint{{start.x, start.y, start.z + lift, start.yaw}, 0.0, 0.0};
-      case 3: return Waypoint{{slot.x(), slot.y(), release_z, place_yaw}, 0.0, 0.0};
-      default: return Waypoint{{slot.x(), slot.y(), release_z, place_yaw}, 0.0, 1.0};
+      case 0:
+        return Waypoint{{p.x(), p.y(), p.z() + ShoePackingTask::kApproachHeight_m, shoe_yaw}, 1.0, 1.0};
+      case 1:
+        return Waypoint{{p.x(), p.y(), p.z() + ShoePackingTask::kGraspHeight_m, shoe_yaw}, 1.0, 0.0};
+      case 2:
+        return Waypoint{{start.x, start.y, start.z + lift, start.yaw}, 0.0, 0.0};
+      case 3:
+        return Waypoint{{slot.x(), slot.y(), release_z, place_yaw}, 0.0, 0.0};
+      default:
+        return Waypoint{{slot.x(), slot.y(), release_z, place_yaw}, 0.0, 1.0};
     }
   }
 };
