@@ -492,6 +492,40 @@ TEST(FieldBatchNormTest, MatchesBatchNormOverEachFieldsChannelsAndPixels) {
   }
 }
 
+// Precise statistics are the plain average of the batches since begin: nothing of the
+// momentum average before it remains, and after end the momentum average resumes.
+TEST(FieldBatchNormTest, PreciseStatisticsAverageTheBatchesSinceBegin) {
+  torch::manual_seed(12);
+  const int64_t n = GroupSpec(true).order(), fields = 2;
+  for (const auto dtype : {torch::kFloat64, torch::kFloat32}) {  // the generic ops, and the fused passes
+    FieldBatchNorm norm(fields, true);
+    norm->to(dtype);
+    torch::NoGradGuard no_grad;
+    norm->forward(torch::randn({4, fields * n, 3, 3}, dtype) * 5.0 + 7.0);  // a trail to be forgotten
+    std::vector<torch::Tensor> batches;
+    for (int k = 0; k < 3; ++k) batches.push_back(torch::randn({4, fields * n, 3, 3}, dtype) * (k + 1.0) + k);
+    norm->begin_precise_statistics();
+    for (const torch::Tensor& b : batches) norm->forward(b);
+    norm->end_precise_statistics();
+    torch::Tensor mean = torch::zeros({fields}, torch::kFloat64), var = torch::zeros({fields}, torch::kFloat64);
+    const double unbiased = 4.0 * n * 9 / (4.0 * n * 9 - 1);
+    for (const torch::Tensor& b : batches) {
+      const torch::Tensor per_field =
+          b.to(torch::kFloat64).view({4, fields, n * 9}).transpose(0, 1).reshape({fields, -1});
+      mean += per_field.mean(1) / 3.0;
+      var += per_field.var(1, /*unbiased=*/false) * unbiased / 3.0;
+    }
+    const double tol = dtype == torch::kFloat64 ? 1e-12 : 1e-5;
+    EXPECT_LT(max_abs_diff(norm->running_mean.to(torch::kFloat64), mean), tol);
+    EXPECT_LT(max_abs_diff(norm->running_var.to(torch::kFloat64), var), tol);
+    // Momentum again: the next batch moves the statistics a tenth of the way.
+    const torch::Tensor before = norm->running_mean.to(torch::kFloat64).clone();
+    const torch::Tensor next = torch::full({4, fields * n, 3, 3}, 10.0, dtype);
+    norm->forward(next);
+    EXPECT_LT(max_abs_diff(norm->running_mean.to(torch::kFloat64), before * 0.9 + 1.0), tol);
+  }
+}
+
 // The fused CPU passes serve contiguous and channels-last maps; anything else (and CUDA) takes
 // the same arithmetic as ATen ops. Both give the same outputs and gradients.
 TEST(FieldBatchNormTest, TheFusedPassesAndTheGenericOpsAgree) {

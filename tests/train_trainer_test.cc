@@ -299,6 +299,31 @@ TEST(Trainer, TheFieldNormSwitchRestoresTheNetworkOfTheCodeBeforeIt) {
   EXPECT_TRUE(torch::equal(flat_weights(out + "/last.ckpt"), flat_weights(before)));
 }
 
+// Recomputed statistics change what eval mode sees, never the weights; a run saved before
+// the setting reads as one without it.
+TEST(Trainer, RecomputedNormStatisticsLeaveTheWeightsAndReplaceTheRunningStatistics) {
+  const std::string plain = tmp_dir("stats_plain"), recomputed = tmp_dir("stats_recomputed");
+  TrainConfig c = tiny("seil");
+  ASSERT_TRUE(c.policy.field_norm);
+  run(c, plain);
+  c.norm_statistics_batches = 3;
+  run(c, recomputed);
+  EXPECT_TRUE(torch::equal(flat_weights(plain + "/last.ckpt"), flat_weights(recomputed + "/last.ckpt")));
+  const auto buffers = [](const std::string& checkpoint) {
+    std::vector<torch::Tensor> all;
+    for (const auto& b : load_checkpoint(checkpoint, torch::kCPU).policy->buffers()) {
+      if (b.is_floating_point()) all.push_back(b.detach().flatten().to(torch::kFloat64));
+    }
+    return torch::cat(all);
+  };
+  EXPECT_FALSE(torch::equal(buffers(plain + "/last.ckpt"), buffers(recomputed + "/last.ckpt")));
+  EXPECT_EQ(config_mismatch(load_checkpoint(plain + "/last.ckpt", torch::kCPU).meta.config, c),
+            "/norm_statistics_batches");
+  const LoadedCheckpoint old =
+      load_checkpoint(std::string(SEIL_TEST_DATA) + "/seil_before_field_norm.ckpt", torch::kCPU);
+  EXPECT_EQ(old.meta.config.norm_statistics_batches, 0);
+}
+
 TEST(Trainer, AResumeWithAnotherConfigIsRefused) {
   const std::string out = tmp_dir("mismatch");
   run(tiny("cnn_bc"), out);

@@ -376,10 +376,18 @@ torch::Tensor FieldBatchNormImpl::per_channel(const torch::Tensor& per_field) co
   return per_field.unsqueeze(1).expand({fields_, order_}).reshape({1, fields_ * order_, 1, 1});
 }
 
+void FieldBatchNormImpl::begin_precise_statistics() { precise_batches_ = 0; }
+void FieldBatchNormImpl::end_precise_statistics() { precise_batches_ = -1; }
+
+double FieldBatchNormImpl::momentum() {
+  if (precise_batches_ < 0) return 0.1;
+  return 1.0 / static_cast<double>(++precise_batches_);
+}
+
 torch::Tensor FieldBatchNormImpl::forward(const torch::Tensor& x) {
   TORCH_CHECK(x.dim() == 4 && x.size(1) == fields_ * order_, "FieldBatchNorm expects B x ", fields_ * order_,
               " x H x W, got ", x.sizes());
-  constexpr double kEps = 1e-5, kMomentum = 0.1;
+  constexpr double kEps = 1e-5;
   const int64_t n = x.numel() / fields_;  // elements per field
   const double unbiased = static_cast<double>(n) / std::max<int64_t>(1, n - 1);
   if (field_kernels_apply(x)) {
@@ -391,8 +399,9 @@ torch::Tensor FieldBatchNormImpl::forward(const torch::Tensor& x) {
     {
       torch::NoGradGuard no_grad;
       std::tie(mean, var) = field_moments(x, fields_);
-      running_mean.mul_(1 - kMomentum).add_(mean.to(running_mean.scalar_type()), kMomentum);
-      running_var.mul_(1 - kMomentum).add_((var * unbiased).to(running_var.scalar_type()), kMomentum);
+      const double w = momentum();
+      running_mean.mul_(1 - w).add_(mean.to(running_mean.scalar_type()), w);
+      running_var.mul_(1 - w).add_((var * unbiased).to(running_var.scalar_type()), w);
     }
     return FusedFieldNormFunction::apply(x, weight, bias, mean, (var + kEps).rsqrt());
   }
@@ -412,8 +421,9 @@ torch::Tensor FieldBatchNormImpl::forward(const torch::Tensor& x) {
     mean = m.mean(1);
     // Within the channels, plus between their means: no difference of large squares.
     var = channel_var.view({fields_, order_}).mean(1) + (m - mean.unsqueeze(1)).square().mean(1);
-    running_mean.mul_(1 - kMomentum).add_(mean, kMomentum);
-    running_var.mul_(1 - kMomentum).add_(var * unbiased, kMomentum);
+    const double w = momentum();
+    running_mean.mul_(1 - w).add_(mean, w);
+    running_var.mul_(1 - w).add_(var * unbiased, w);
   }
   return FieldNormFunction::apply(xf, weight, bias, mean, (var + kEps).rsqrt(), order_).to(x.scalar_type());
 }

@@ -191,14 +191,23 @@ class FieldBatchNormImpl : public torch::nn::Module {
   // x: B x fields*|G| x H x W (any memory format) -> the same shape and dtype.
   torch::Tensor forward(const torch::Tensor& x);
 
+  // Precise statistics: from begin to end, each training-mode forward folds its batch into
+  // the plain average of the batches since begin, in place of the momentum average, so that
+  // eval mode sees the features of the current weights rather than a trail of earlier ones.
+  void begin_precise_statistics();
+  void end_precise_statistics();
+
   torch::Tensor weight, bias;               // (fields)
   torch::Tensor running_mean, running_var;  // buffers
 
  private:
   // (fields) -> (1, fields*|G|, 1, 1), each field's value on its |G| channels.
   torch::Tensor per_channel(const torch::Tensor& per_field) const;
+  // The weight of the current batch in the running statistics.
+  double momentum();
   int64_t fields_;
   int64_t order_;
+  int64_t precise_batches_ = -1;  // batches folded in since begin_precise_statistics; -1: momentum
 };
 TORCH_MODULE(FieldBatchNorm);
 

@@ -4,7 +4,9 @@
 // backward, optimiser step.
 #include <torch/torch.h>
 
+#include <functional>
 #include <string>
+#include <utility>
 
 #include "seil/nn/policy.h"
 
@@ -13,6 +15,14 @@ namespace seil::nn {
 // Returns the batch's loss (fp32, detached from the graph).
 torch::Tensor train_step(PolicyImpl& policy, torch::optim::Optimizer& optimizer, const torch::Tensor& images,
                          const torch::Tensor& actions, const std::string& precision);
+
+// Recomputes the running statistics of every field norm of `policy` at its current weights:
+// `batches` forward passes (training mode, no gradient, the loss's own path at `precision`)
+// over batches from `next_batch`, averaged plainly. The weights do not change. Returns the
+// number of norms recomputed (0 for a network without them, which is left as it was).
+int recompute_norm_statistics(PolicyImpl& policy,
+                              const std::function<std::pair<torch::Tensor, torch::Tensor>()>& next_batch, int batches,
+                              const std::string& precision);
 
 // Sets the learning rate of every parameter group (a schedule's step).
 void set_lr(torch::optim::Optimizer& optimizer, double lr);

@@ -60,6 +60,9 @@ void visit_fields(TrainConfig& c, Visit&& v) {
   v("/lr_warmup", c.lr_warmup, Setting{"steps of linear warm-up from lr / lr_warmup to lr (0: none)", 0});
   v("/eval_every", c.eval_every, Setting{"steps between closed-loop evaluations", 1});
   v("/eval_episodes", c.eval_episodes, Setting{"episodes per evaluation (0: none)", 0});
+  v("/norm_statistics_batches", c.norm_statistics_batches,
+    Setting{"field norms: running statistics recomputed from this many batches before each evaluation (0: momentum)",
+            0});
   v("/seed", c.seed, Setting{"seed of the network, the buffer and the batches (64-bit)"});
   v("/eval_seed", c.eval_seed, Setting{"seed of the evaluations' initial states, never a demonstration's (64-bit)"});
   v("/threads", c.threads, Setting{"CPU threads of the training steps and evaluation workers", 1});
@@ -319,6 +322,7 @@ TrainConfig saved_train_config_from_json(const nlohmann::json& j, const TrainCon
       {"/policy/output", "tanh"},
       {"/lr_warmup", 0},
       {"/policy/field_norm", false},
+      {"/norm_statistics_batches", 0},
   };
   nlohmann::json full = j;
   for (const auto& [path, value] : kBefore) {

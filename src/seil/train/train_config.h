@@ -24,6 +24,11 @@ struct TrainConfig {
   // early-dying seed (docs/results.md) is one such start.
   int lr_warmup = 0;
   int eval_every = 500;
+  // Before each evaluation and checkpoint, the field norms' running statistics recomputed at
+  // the current weights from this many training batches (0: the momentum average as trained).
+  // The momentum average lags behind moving weights, and the evaluations swing with it
+  // (docs/results.md, "SEIL on every seed"). The weights are the same either way.
+  int norm_statistics_batches = 0;
   int eval_episodes = 20;
   std::uint64_t seed = 0;
   std::uint64_t eval_seed = 1000003;  // evaluation initial states: derived from this, disjoint from the demos'

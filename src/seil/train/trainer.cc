@@ -200,6 +200,20 @@ TrainSummary train(const TrainRequest& request) {
       loss_count = 0;
     }
     if (meta.step % config.eval_every == 0 || meta.step == config.steps) {
+      if (config.norm_statistics_batches > 0) {
+        // Its own stream, a function of the step: the training batches and a resume are untouched.
+        Rng stats_rng(derive_seed(derive_seed(config.seed, 13), static_cast<std::uint64_t>(meta.step)));
+        Batch stats_batch;
+        nn::recompute_norm_statistics(
+            *policy,
+            [&] {
+              buffer.fill_batch(&stats_batch, config.batch_size, stats_rng);
+              return std::make_pair(
+                  to_tensor(stats_batch.images, {stats_batch.size, 2, stats_batch.height, stats_batch.width}, device),
+                  to_tensor(stats_batch.actions, {stats_batch.size, 5}, device));
+            },
+            config.norm_statistics_batches, config.precision);
+      }
       if (config.eval_episodes > 0) run_evaluation();
       checkpoint(last_path);
     }
