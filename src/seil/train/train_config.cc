@@ -29,11 +29,7 @@ struct Setting {
   bool has_range() const { return lo != -kInf || hi != kInf; }
 };
 
-std::string number_text(double v) {
-  std::ostringstream out;
-  out << v;
-  return out.str();
-}
+using json_fields::number_text;
 
 // "must be at least 1", "must be a positive number", ...: how a setting's range reads.
 std::string range_text(const Setting& s, bool integral) {
