@@ -92,7 +92,7 @@ int run(const Options& o) {
   torch::set_num_threads(o.threads);
   nn::set_flush_denormal_on_all_threads(true);
   TrainConfig c = make_train_config(o.method, "cpu");
-  c.precision = o.precision;
+  c.precision = parse_enum<nn::Precision>(o.precision, "--precision");
   if (o.lr > 0) c.lr = o.lr;
   c.lr_warmup = o.warmup;
   ActionLimits limits;
@@ -125,7 +125,7 @@ int run(const Options& o) {
   }
   std::printf("seed  output  first    best     last     wrong-side  spread  collapsed\n");
   int collapsed[2] = {0, 0};
-  const char* outputs[2] = {"tanh", "linear"};
+  const nn::HeadOutput outputs[2] = {nn::HeadOutput::kTanh, nn::HeadOutput::kLinear};
   for (int seed = 0; seed < o.seeds; ++seed) {
     Rng rng(derive_seed(1000 + seed, 7));
     Batch batch = buffer.batch(o.batch, rng);
@@ -138,8 +138,8 @@ int run(const Options& o) {
       const Fit f = fit(c, x, y, o.steps);
       const bool lost = f.best < 0.5 * f.first && f.last > 0.5 * f.first;
       collapsed[k] += lost;
-      std::printf("%4d  %-6s  %.4f   %.4f   %.4f   %10d  %.4f  %s\n", seed, outputs[k], f.first, f.best, f.last,
-                  f.wrong_side, f.spread, lost ? "yes" : "no");
+      std::printf("%4d  %-6s  %.4f   %.4f   %.4f   %10d  %.4f  %s\n", seed, name_of(outputs[k]), f.first, f.best,
+                  f.last, f.wrong_side, f.spread, lost ? "yes" : "no");
       std::fflush(stdout);
     }
   }

@@ -16,7 +16,7 @@ void BM_TrainStep(benchmark::State& state, const std::string& method, const std:
   torch::set_num_threads(2);
   torch::manual_seed(0);
   TrainConfig c = make_train_config(method, protocol);
-  if (!precision.empty()) c.precision = precision;
+  if (!precision.empty()) c.precision = parse_enum<nn::Precision>(precision, "precision");
   auto policy = nn::make_policy(c.policy);
   policy->train();
   torch::optim::Adam adam(policy->parameters(), torch::optim::AdamOptions(c.lr).weight_decay(c.weight_decay));
@@ -34,7 +34,7 @@ void BM_Act(benchmark::State& state, const std::string& method, const std::strin
   torch::set_num_threads(1);
   torch::manual_seed(0);
   TrainConfig c = make_train_config(method, protocol);
-  if (!precision.empty()) c.precision = precision;
+  if (!precision.empty()) c.precision = parse_enum<nn::Precision>(precision, "precision");
   auto policy = nn::make_policy(c.policy);
   policy->eval();
   torch::NoGradGuard no_grad;

@@ -144,10 +144,10 @@ TEST(Train, ARunsOwnConfigFileTrainsWhatThatRunTrained) {
   std::ofstream(dir + "/override.json") << train.dump();  // the bare object: an override
   TrainOptions o;
   o.config_file = dir + "/config.json";
-  EXPECT_EQ(train_setup_of(o).config.policy.output, "tanh");
+  EXPECT_EQ(train_setup_of(o).config.policy.output, nn::HeadOutput::kTanh);
   EXPECT_EQ(train_setup_of(o).config.steps, 123);
   o.config_file = dir + "/override.json";
-  EXPECT_EQ(train_setup_of(o).config.policy.output, "linear");  // today's cpu protocol fills the rest
+  EXPECT_EQ(train_setup_of(o).config.policy.output, nn::HeadOutput::kLinear);  // today's cpu protocol fills the rest
 }
 
 TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile) {

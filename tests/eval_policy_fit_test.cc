@@ -55,7 +55,7 @@ TEST(PolicyFit, ErrorsPairEachSampleWithItsOwnImageInEveryBatching) {
   }
   EchoPolicy policy(0.25f);
   for (int batch : {1, 7, 256}) {
-    const PolicyFit fit = measure_policy_fit(policy, b, torch::kCPU, "fp32", batch);
+    const PolicyFit fit = measure_policy_fit(policy, b, torch::kCPU, nn::Precision::kFp32, batch);
     EXPECT_EQ(fit.samples, static_cast<int>(b.size()));
     for (int d = 0; d < 5; ++d) EXPECT_NEAR(fit.dims[d].mse, expected[d], 1e-6) << "batch " << batch << " dim " << d;
     EXPECT_NEAR(fit.mse(), std::accumulate(expected.begin(), expected.end(), 0.0) / 5, 1e-6);
@@ -73,24 +73,24 @@ TEST(PolicyFit, AConstantActionExplainsNothingOnlyAtTheLabelsMean) {
   }
   ASSERT_GT(sq - mean * mean, 1e-3) << "the demonstration moves in z";
   EchoPolicy at_mean(static_cast<float>(mean));
-  const DimensionFit dz = measure_policy_fit(at_mean, b, torch::kCPU, "fp32").dims[3];
+  const DimensionFit dz = measure_policy_fit(at_mean, b, torch::kCPU, nn::Precision::kFp32).dims[3];
   EXPECT_NEAR(dz.label_variance, sq - mean * mean, 1e-9);
   EXPECT_NEAR(dz.mse, dz.label_variance, 1e-6);
   EXPECT_NEAR(dz.explained(), 0.0, 1e-4);
   // Half a unit off the mean (towards 0, so that no clipping enters): 0.25 more error.
   EchoPolicy off(static_cast<float>(mean > 0 ? mean - 0.5 : mean + 0.5));
-  const DimensionFit worse = measure_policy_fit(off, b, torch::kCPU, "fp32").dims[3];
+  const DimensionFit worse = measure_policy_fit(off, b, torch::kCPU, nn::Precision::kFp32).dims[3];
   EXPECT_NEAR(worse.mse, dz.label_variance + 0.25, 1e-6);
   EXPECT_NEAR(worse.explained(), -0.25 / dz.label_variance, 1e-4);
   EXPECT_TRUE(std::isnan(DimensionFit{0.0, 0.0}.explained()));
 }
 
-TEST(PolicyFit, RejectsAnEmptyBufferABadBatchAndABadPrecision) {
+TEST(PolicyFit, RejectsAnEmptyBufferAndABadBatch) {
   EchoPolicy policy(0.0f);
-  EXPECT_THROW(measure_policy_fit(policy, TrainingBuffer({}, BufferConfig{}, ActionLimits{}), torch::kCPU, "fp32"),
-               Error);
-  EXPECT_THROW(measure_policy_fit(policy, buffer(), torch::kCPU, "fp32", 0), Error);
-  EXPECT_THROW(measure_policy_fit(policy, buffer(), torch::kCPU, "fp16"), Error);
+  EXPECT_THROW(
+      measure_policy_fit(policy, TrainingBuffer({}, BufferConfig{}, ActionLimits{}), torch::kCPU, nn::Precision::kFp32),
+      Error);
+  EXPECT_THROW(measure_policy_fit(policy, buffer(), torch::kCPU, nn::Precision::kFp32, 0), Error);
 }
 
 }  // namespace

@@ -56,7 +56,8 @@ TEST(ExperimentGrid, ExpandsTasksVariantsDemosAndSeedsIntoFolders) {
     EXPECT_EQ(r.config.method, r.variant.method);
     EXPECT_EQ(r.config.buffer.transition_simulation, r.variant.method == "seil");
     EXPECT_EQ(r.config.buffer.ts.data_balancing, r.variant.name != "seil_no_balancing");
-    EXPECT_EQ(r.config.policy.architecture, r.variant.method == "cnn_bc" ? "cnn" : "equivariant");
+    EXPECT_EQ(r.config.policy.architecture,
+              r.variant.method == "cnn_bc" ? nn::Architecture::kCnn : nn::Architecture::kEquivariant);
   }
 }
 

@@ -141,7 +141,7 @@ TEST(Diagnose, ReachesTheNetworkOnlyOfEquivariantPolicies) {
   c.first_pool = false;
   c.n_hidden = 8;
   EXPECT_NE(equivariant_network(*make_policy(c)), nullptr);
-  c.architecture = "cnn";
+  c.architecture = Architecture::kCnn;
   EXPECT_EQ(equivariant_network(*make_policy(c)), nullptr);
 }
 

@@ -248,7 +248,7 @@ TEST(EquivariantPolicyTest, TheLinearHeadsActionIsD4EquivariantWithItsClip) {
   c.input_size = 64;
   c.n_hidden = 8;
   c.first_pool = false;
-  c.output = "linear";
+  c.output = HeadOutput::kLinear;
   torch::manual_seed(1);
   auto policy = make_policy(c);
   {

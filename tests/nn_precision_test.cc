@@ -12,7 +12,7 @@ namespace {
 
 PolicyConfig small_equivariant() {
   PolicyConfig c;
-  c.architecture = "equivariant";
+  c.architecture = Architecture::kEquivariant;
   c.input_size = 64;
   c.n_hidden = 8;
   c.first_pool = false;
@@ -29,18 +29,18 @@ TEST(Precision, Bf16ActsCloseToFp32AndRestoresTheAutocastState) {
   ASSERT_FALSE(at::autocast::is_cpu_enabled());
   torch::Tensor bf16;
   {
-    const PrecisionScope scope("bf16", torch::kCPU);
+    const PrecisionScope scope(Precision::kBf16, torch::kCPU);
     EXPECT_TRUE(at::autocast::is_cpu_enabled());
-    bf16 = policy->act(to_input_layout(x, "bf16")).to(torch::kFloat32);
+    bf16 = policy->act(to_input_layout(x, Precision::kBf16)).to(torch::kFloat32);
   }
   EXPECT_FALSE(at::autocast::is_cpu_enabled());
-  EXPECT_TRUE(to_input_layout(x, "bf16").is_contiguous(torch::MemoryFormat::ChannelsLast));
+  EXPECT_TRUE(to_input_layout(x, Precision::kBf16).is_contiguous(torch::MemoryFormat::ChannelsLast));
   // bf16 keeps 8 bits of mantissa: actions agree to a few hundredths, not exactly.
   const double diff = (bf16 - fp32).abs().max().item<double>();
   EXPECT_LT(diff, 0.05);
   EXPECT_GT(diff, 0.0);  // it did run in another precision
   {
-    const PrecisionScope scope("fp32", torch::kCPU);
+    const PrecisionScope scope(Precision::kFp32, torch::kCPU);
     EXPECT_FALSE(at::autocast::is_cpu_enabled());
     EXPECT_TRUE(torch::equal(policy->act(x), fp32));
   }
@@ -52,8 +52,8 @@ TEST(Precision, Bf16EvalCacheGivesExactlyTheUncachedActions) {
   torch::manual_seed(1);
   auto policy = make_policy(small_equivariant());
   torch::NoGradGuard no_grad;
-  const torch::Tensor x = to_input_layout(torch::rand({2, 2, 64, 64}) * 0.2, "bf16");
-  const PrecisionScope scope("bf16", torch::kCPU);
+  const torch::Tensor x = to_input_layout(torch::rand({2, 2, 64, 64}) * 0.2, Precision::kBf16);
+  const PrecisionScope scope(Precision::kBf16, torch::kCPU);
   EXPECT_EQ(autocast_compute_dtype(torch::kCPU), at::kBFloat16);
   policy->train();
   const torch::Tensor uncached = policy->act(x);
@@ -80,7 +80,7 @@ TEST(Precision, Bf16TrainingStepGivesFp32GradientsOnFp32Weights) {
   torch::optim::SGD sgd(policy->parameters(), torch::optim::SGDOptions(0.0));
   const torch::Tensor x = torch::rand({4, 2, 64, 64}) * 0.2;
   const torch::Tensor y = torch::rand({4, 5}) * 2 - 1;
-  const torch::Tensor loss = train_step(*policy, sgd, x, y, "bf16");
+  const torch::Tensor loss = train_step(*policy, sgd, x, y, Precision::kBf16);
   EXPECT_FALSE(loss.requires_grad());
   EXPECT_TRUE(std::isfinite(loss.item<double>()));
   for (const auto& p : policy->parameters()) {
@@ -90,10 +90,17 @@ TEST(Precision, Bf16TrainingStepGivesFp32GradientsOnFp32Weights) {
   }
 }
 
-TEST(Precision, UnknownPrecisionIsAnError) {
-  EXPECT_THROW(check_precision("fp16"), Error);
-  EXPECT_THROW(PrecisionScope("int8", torch::kCPU), Error);
-  EXPECT_NO_THROW(check_precision("fp32"));
+TEST(Precision, ItsNamesReadBackAndAnUnknownOneIsAnError) {
+  for (const Precision p : {Precision::kFp32, Precision::kBf16}) {
+    EXPECT_EQ(parse_enum<Precision>(name_of(p), "precision"), p);
+  }
+  EXPECT_EQ(std::string(name_of(Precision::kBf16)), "bf16");
+  try {
+    parse_enum<Precision>("fp16", "precision");
+    ADD_FAILURE() << "no error for fp16";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "unknown precision 'fp16' (known: fp32 or bf16)");
+  }
   EXPECT_FALSE(autocast_compute_dtype(torch::kCPU).has_value());
 }
 

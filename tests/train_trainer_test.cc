@@ -90,7 +90,7 @@ TEST(TrainConfig, JsonRoundTripAndBadFields) {
   c.seed = 17;
   const TrainConfig back = train_config_from_json(to_json(c), TrainConfig{}, "test");
   EXPECT_EQ(to_json(back), to_json(c));
-  EXPECT_EQ(back.policy.architecture, "cnn");
+  EXPECT_EQ(back.policy.architecture, nn::Architecture::kCnn);
   EXPECT_TRUE(back.buffer.transition_simulation);
   EXPECT_EQ(back.buffer.rotation.out_of_box, OutOfBoxRule::kClip);
   EXPECT_THROW(train_config_from_json({{"stpes", 5}}, c, "f.json"), Error);
@@ -160,20 +160,21 @@ TEST(TrainConfig, EveryValueOutOfItsRangeIsAnErrorNamingTheFileFieldAndValue) {
 TEST(TrainConfig, TheCpuProtocolRegressesTheRawOutputAndThePaperProtocolKeepsTheReferenceTanh) {
   for (const std::string& method : method_names()) {
     if (method == "implicit_bc") continue;  // an energy model: no head output to choose
-    EXPECT_EQ(make_train_config(method, "cpu").policy.output, "linear") << method;
-    EXPECT_EQ(make_train_config(method, "paper").policy.output, "tanh") << method;
+    EXPECT_EQ(make_train_config(method, "cpu").policy.output, nn::HeadOutput::kLinear) << method;
+    EXPECT_EQ(make_train_config(method, "paper").policy.output, nn::HeadOutput::kTanh) << method;
   }
 }
 
 TEST(TrainConfig, ASavedConfigWithoutTheOutputFieldWasATanhRun) {
   const TrainConfig linear = make_train_config("seil", "cpu");
-  ASSERT_EQ(linear.policy.output, "linear");
+  ASSERT_EQ(linear.policy.output, nn::HeadOutput::kLinear);
   nlohmann::json old = to_json(linear);
   old["policy"].erase("output");  // as every config.json written before the field existed
-  EXPECT_EQ(saved_train_config_from_json(old, linear, "config.json").policy.output, "tanh");
+  EXPECT_EQ(saved_train_config_from_json(old, linear, "config.json").policy.output, nn::HeadOutput::kTanh);
   EXPECT_EQ(train_config_from_json(old, linear, "override.json").policy.output,
-            "linear");  // an override keeps the base
-  EXPECT_EQ(saved_train_config_from_json(to_json(linear), TrainConfig{}, "config.json").policy.output, "linear");
+            nn::HeadOutput::kLinear);  // an override keeps the base
+  EXPECT_EQ(saved_train_config_from_json(to_json(linear), TrainConfig{}, "config.json").policy.output,
+            nn::HeadOutput::kLinear);
 }
 
 TEST(TrainConfig, ASavedConfigWithoutTheWarmUpFieldHadNone) {
@@ -354,7 +355,7 @@ TEST(Trainer, EvaluatesWritesCheckpointsAndSummary) {
   // The checkpoint is self-contained: config, limits, group, task, simulation.
   const LoadedCheckpoint loaded = load_checkpoint(out + "/last.ckpt", torch::kCPU);
   EXPECT_EQ(loaded.meta.task, "block_stacking");
-  EXPECT_EQ(loaded.meta.config.policy.architecture, "equivariant");
+  EXPECT_EQ(loaded.meta.config.policy.architecture, nn::Architecture::kEquivariant);
   EXPECT_EQ(loaded.meta.step, 6);
   EXPECT_EQ(loaded.meta.simulation["cameras"][0]["resolution"], 64);
 }
@@ -415,7 +416,7 @@ TEST(Evaluator, TwoWorkersGiveTheSameEpisodesAsOne) {
   torch::set_num_threads(2);
   torch::manual_seed(5);
   nn::PolicyConfig c;
-  c.architecture = "implicit";
+  c.architecture = nn::Architecture::kImplicit;
   c.input_size = 32;
   c.n_hidden = 8;
   c.ibc_samples = 64;
@@ -461,7 +462,7 @@ TEST(Evaluator, TwoWorkersGiveTheSameEpisodesAsOne) {
 // whether it does within 300 steps differs between processors.
 // A fixed batch of 8 real steps, fitted by Adam at the protocols' lr 1e-3 for 300 steps;
 // returns {first loss, best loss, last loss}.
-std::array<double, 3> fit_real_steps(const std::string& arch, const std::string& output) {
+std::array<double, 3> fit_real_steps(nn::Architecture arch, nn::HeadOutput output) {
   const std::vector<Episode> demos = {read_demo(demo_file(), 0)};
   BufferConfig b;
   b.observation.size_px = 64;  // the smallest input the equivariant layout takes
@@ -498,35 +499,36 @@ TEST(Policies, TinyPoliciesFitAHandfulOfRealSteps) {
   // With the reference's tanh head only the best loss is checked: at lr 1e-3 the equivariant
   // net fits and then collapses on some processors (the invariant outputs saturate the tanh on
   // the wrong side for every sample and MSE through the flat tanh has no gradient left).
-  for (const std::string arch : {"cnn", "equivariant"}) {
-    const auto [first, best, last] = fit_real_steps(arch, "tanh");
-    EXPECT_LT(best, 0.5 * first) << arch << ": loss " << first << ", best " << best;
+  for (const nn::Architecture arch : {nn::Architecture::kCnn, nn::Architecture::kEquivariant}) {
+    const auto [first, best, last] = fit_real_steps(arch, nn::HeadOutput::kTanh);
+    EXPECT_LT(best, 0.5 * first) << name_of(arch) << ": loss " << first << ", best " << best;
   }
 }
 
 TEST(Policies, ALinearHeadFitsAHandfulOfRealStepsAndStaysFitted) {
   // The linear head's MSE keeps a gradient wherever the output is: no collapse, so the last
   // loss must be low too.
-  for (const std::string arch : {"cnn", "equivariant"}) {
-    const auto [first, best, last] = fit_real_steps(arch, "linear");
-    EXPECT_LT(best, 0.5 * first) << arch << ": loss " << first << ", best " << best;
-    EXPECT_LT(last, 0.5 * first) << arch << ": loss " << first << ", last " << last;
+  for (const nn::Architecture arch : {nn::Architecture::kCnn, nn::Architecture::kEquivariant}) {
+    const auto [first, best, last] = fit_real_steps(arch, nn::HeadOutput::kLinear);
+    EXPECT_LT(best, 0.5 * first) << name_of(arch) << ": loss " << first << ", best " << best;
+    EXPECT_LT(last, 0.5 * first) << name_of(arch) << ": loss " << first << ", last " << last;
   }
 }
 
 TEST(Policies, ALinearHeadActsWithinTheActionBoxAndRegressesTheRawOutput) {
   const torch::Tensor z = torch::tensor({{-3.0, -0.5, 0.0, 0.5, 3.0}});
   const torch::Tensor y = torch::tensor({{-1.0, -1.0, 0.0, 1.0, 1.0}});
-  EXPECT_TRUE(torch::equal(nn::action_from_head(z, "linear"), torch::tensor({{-1.0, -0.5, 0.0, 0.5, 1.0}})));
-  EXPECT_TRUE(torch::allclose(nn::action_from_head(z, "tanh"), torch::tanh(z)));
+  EXPECT_TRUE(
+      torch::equal(nn::action_from_head(z, nn::HeadOutput::kLinear), torch::tensor({{-1.0, -0.5, 0.0, 0.5, 1.0}})));
+  EXPECT_TRUE(torch::allclose(nn::action_from_head(z, nn::HeadOutput::kTanh), torch::tanh(z)));
   // (4 + 0.25 + 0 + 0.25 + 4) / 5
-  EXPECT_NEAR(nn::regression_loss(z, y, "linear").item<double>(), 1.7, 1e-6);
+  EXPECT_NEAR(nn::regression_loss(z, y, nn::HeadOutput::kLinear).item<double>(), 1.7, 1e-6);
   // A wrong-side output z = +3 for a label -1 keeps the gradient 2 (z - y) = 8 through the
   // linear head; through tanh it would be 2 (tanh 3 + 1)(1 - tanh^2 3) = 0.04.
   const torch::Tensor w = torch::tensor({3.0}, torch::requires_grad());
-  nn::regression_loss(w, torch::tensor({-1.0}), "linear").backward();
+  nn::regression_loss(w, torch::tensor({-1.0}), nn::HeadOutput::kLinear).backward();
   EXPECT_NEAR(w.grad().item<double>(), 8.0, 1e-6);
-  EXPECT_THROW(nn::check_output("relu"), std::invalid_argument);
+  EXPECT_THROW(parse_enum<nn::HeadOutput>("relu", "output"), Error);
 }
 
 }  // namespace

@@ -8,6 +8,12 @@
 
 namespace seil {
 
+const std::vector<EnumName<OutOfBoxRule>>& enum_names(OutOfBoxRule) {
+  static const std::vector<EnumName<OutOfBoxRule>> names = {{OutOfBoxRule::kScale, "scale"},
+                                                            {OutOfBoxRule::kClip, "clip"}};
+  return names;
+}
+
 double sample_angle(std::uint64_t sample_seed, int k) {
   Rng rng(derive_seed(sample_seed, static_cast<std::uint64_t>(k)));
   return rng.uniform(0.0, 2.0 * M_PI);

@@ -4,8 +4,10 @@
 // by +theta (counter-clockwise from above) maps image content with it, so theta = pi/2
 // is exactly D4Element{1, false} (core/d4.h), and multiples of pi/2 are exact rot90s.
 #include <cstdint>
+#include <vector>
 
 #include "seil/core/action.h"
+#include "seil/core/enum_names.h"
 #include "seil/core/observation_image.h"
 
 namespace seil {
@@ -16,6 +18,7 @@ enum class OutOfBoxRule : std::uint8_t {
   kScale,  // shrink the vector onto the box: keeps its direction (the default)
   kClip,   // clip each component (the reference, which turns the direction)
 };
+const std::vector<EnumName<OutOfBoxRule>>& enum_names(OutOfBoxRule);
 
 struct RotationAugmentationConfig {
   bool enabled = true;

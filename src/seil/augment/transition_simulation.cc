@@ -45,12 +45,12 @@ bool TransitionSimulator::eligible(const Episode& episode, std::size_t t) const 
   return t >= 2 && !episode.observations[t - 1].robot.holding && t + 1 < episode.num_steps();
 }
 
-std::string TransitionSimulator::invalid_reason(const PointCloud& near_cloud, const RobotState& robot,
-                                                const Pose& candidate) const {
-  if (robot.holding) return "holding";
-  if (!workspace_.contains(candidate.position())) return "workspace";
-  if (gripper_collisions(near_cloud, candidate, robot.opening) > 0) return "collision";
-  return "";
+Rejection TransitionSimulator::rejection(const PointCloud& near_cloud, const RobotState& robot,
+                                         const Pose& candidate) const {
+  if (robot.holding) return Rejection::kHolding;
+  if (!workspace_.contains(candidate.position())) return Rejection::kWorkspace;
+  if (gripper_collisions(near_cloud, candidate, robot.opening) > 0) return Rejection::kCollision;
+  return Rejection::kNone;
 }
 
 std::vector<SampleSpec> TransitionSimulator::simulate(const Episode& episode, std::size_t t, const PointCloud& cloud,
@@ -81,20 +81,20 @@ std::vector<SampleSpec> TransitionSimulator::simulate(const Episode& episode, st
       Pose candidate{from.x + u[0] * scale[0], from.y + u[1] * scale[1], from.z + u[2] * scale[2],
                      from.yaw + u[3] * scale[3]};
       RobotState robot = s.robot;
-      std::string why;
+      Rejection why = Rejection::kNone;
       if (config_.validity_check) {
-        why = invalid_reason(near, robot, candidate);
+        why = rejection(near, robot, candidate);
       } else {
         // The reference clips the pose and keeps the unclipped label.
         const Eigen::Vector3d lo(workspace_.lo.x(), workspace_.lo.y(), config_.reference_min_z_m);
         const Eigen::Vector3d p = candidate.position().cwiseMax(lo).cwiseMin(workspace_.hi);
         candidate.x = p.x(), candidate.y = p.y(), candidate.z = p.z();
       }
-      if (!why.empty()) {
+      if (why != Rejection::kNone) {
         ++counts->rejected;
-        if (why == "workspace") ++counts->rejected_workspace;
-        if (why == "collision") ++counts->rejected_collision;
-        if (why == "holding") ++counts->rejected_holding;
+        counts->rejected_workspace += why == Rejection::kWorkspace;
+        counts->rejected_collision += why == Rejection::kCollision;
+        counts->rejected_holding += why == Rejection::kHolding;
         if (config_.data_balancing) {
           // Algorithm 1, lines 8-11: the expert pair again, for this and the rest of the chain.
           for (int rest = k; rest < config_.depth_m; ++rest) {

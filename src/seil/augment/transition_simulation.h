@@ -32,6 +32,9 @@ struct TransitionSimulationConfig {
   static TransitionSimulationConfig reference();
 };
 
+// Why the validity check refuses a simulated pose, one counter each in SimulationCounts.
+enum class Rejection { kNone, kHolding, kWorkspace, kCollision };
+
 enum class SampleOrigin : std::uint8_t { kExpert = 0, kSimulated = 1, kBalanced = 2 };
 const char* origin_name(SampleOrigin origin);
 
@@ -65,8 +68,8 @@ class TransitionSimulator {
   std::vector<SampleSpec> simulate(const Episode& episode, std::size_t t, const PointCloud& cloud, Rng& rng,
                                    SimulationCounts* counts) const;
 
-  // Why a pose is not a valid simulated state: "" when valid.
-  std::string invalid_reason(const PointCloud& near_cloud, const RobotState& robot, const Pose& candidate) const;
+  // Why a pose is not a valid simulated state (kNone: it is valid).
+  Rejection rejection(const PointCloud& near_cloud, const RobotState& robot, const Pose& candidate) const;
 
  private:
   TransitionSimulationConfig config_;

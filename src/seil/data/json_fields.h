@@ -9,9 +9,9 @@
 // Reading is strict where nlohmann's own conversions are lax: an integer field takes only an
 // integer that fits its type (not 1.5, not 3e9 for an int) and the field's range when its
 // list gives one (f(key, value, lo, hi)), a real only a finite number, a
-// string only a string; the error names the field ("PATH: field 'buffer/bytes': expected an
-// integer from 0 to ..., got -1"). A missing key keeps the struct's default, so files written
-// before a key existed still read.
+// string only a string, an enum only one of its names (core/enum_names.h); the error names the field ("PATH: field
+// 'buffer/bytes': expected an integer from 0 to ..., got -1"). A missing key keeps the struct's default, so files
+// written before a key existed still read.
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -22,6 +22,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "seil/core/enum_names.h"
 #include "seil/core/error.h"
 
 namespace seil {
@@ -139,6 +140,10 @@ void read_value(const nlohmann::json& j, T& value, const std::string& field) {
   } else if constexpr (std::is_same_v<T, std::string>) {
     if (!j.is_string()) throw FieldError{field, "expected a string, got " + j.dump()};
     value = j.get<std::string>();
+  } else if constexpr (std::is_enum_v<T>) {
+    if (!j.is_string() || !enum_from_name(j.get<std::string>(), &value)) {
+      throw FieldError{field, "expected " + enum_names_text<T>() + ", got " + j.dump()};
+    }
   } else if constexpr (is_optional<T>::value) {
     if (j.is_null()) {
       value.reset();
@@ -162,6 +167,8 @@ template <typename T>
 nlohmann::json write_value(const T& value) {
   if constexpr (std::is_same_v<T, nlohmann::json> || std::is_arithmetic_v<T> || std::is_same_v<T, std::string>) {
     return value;
+  } else if constexpr (std::is_enum_v<T>) {
+    return name_of(value);
   } else if constexpr (is_optional<T>::value) {
     return value ? write_value(*value) : nlohmann::json(nullptr);
   } else if constexpr (is_vector<T>::value) {

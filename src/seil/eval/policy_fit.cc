@@ -27,11 +27,10 @@ const std::array<const char*, 5>& action_dimension_names() {
 }
 
 PolicyFit measure_policy_fit(nn::PolicyImpl& policy, const TrainingBuffer& buffer, const torch::Device& device,
-                             const std::string& precision, int batch_size) {
+                             nn::Precision precision, int batch_size) {
   if (buffer.size() == 0) throw Error("measure_policy_fit: the buffer holds no samples");
   if (batch_size < 1)
     throw Error("measure_policy_fit: batch_size must be at least 1, got " + std::to_string(batch_size));
-  nn::check_precision(precision);
   const bool was_training = policy.is_training();
   policy.eval();
   torch::NoGradGuard no_grad;

@@ -8,6 +8,7 @@
 
 #include "seil/data/training_buffer.h"
 #include "seil/nn/policy.h"
+#include "seil/nn/precision.h"
 
 namespace seil {
 
@@ -32,6 +33,6 @@ const std::array<const char*, 5>& action_dimension_names();
 // The action is the one a robot would get (clipped to [-1, 1]); the implicit policy's is a
 // draw of its sampler, so its fit varies from call to call unless nn::seed_sampling is set.
 PolicyFit measure_policy_fit(nn::PolicyImpl& policy, const TrainingBuffer& buffer, const torch::Device& device,
-                             const std::string& precision, int batch_size = 256);
+                             nn::Precision precision, int batch_size = 256);
 
 }  // namespace seil

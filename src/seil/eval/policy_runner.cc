@@ -6,15 +6,13 @@
 namespace seil {
 
 PolicyRunner::PolicyRunner(std::shared_ptr<nn::PolicyImpl> policy, ObservationConfig observation, FusionOptions fusion,
-                           ActionLimits limits, torch::Device device, std::string precision)
+                           ActionLimits limits, torch::Device device, nn::Precision precision)
     : policy_(std::move(policy)),
       observation_(observation),
       fusion_(fusion),
       limits_(limits),
       device_(device),
-      precision_(std::move(precision)) {
-  nn::check_precision(precision_);
-}
+      precision_(precision) {}
 
 torch::Tensor PolicyRunner::input(const ObservationImage& image) const {
   const int n = image.size;

@@ -9,6 +9,7 @@
 #include "seil/core/action.h"
 #include "seil/core/episode.h"
 #include "seil/nn/policy.h"
+#include "seil/nn/precision.h"
 #include "seil/obs/projection.h"
 
 namespace seil {
@@ -16,7 +17,7 @@ namespace seil {
 class PolicyRunner {
  public:
   PolicyRunner(std::shared_ptr<nn::PolicyImpl> policy, ObservationConfig observation, FusionOptions fusion,
-               ActionLimits limits, torch::Device device, std::string precision = "fp32");
+               ActionLimits limits, torch::Device device, nn::Precision precision = nn::Precision::kFp32);
 
   Action operator()(const Observation& observation) const;
   // Seeds this thread's action sampling for an episode (stochastic policies: implicit BC),
@@ -33,7 +34,7 @@ class PolicyRunner {
   FusionOptions fusion_;
   ActionLimits limits_;
   torch::Device device_;
-  std::string precision_;
+  nn::Precision precision_;
 };
 
 }  // namespace seil

@@ -11,8 +11,4 @@ namespace seil {
 // `task` with `demos` demonstrations (1, 5, 10 or 100), in %; nullopt where the paper has none.
 std::optional<double> paper_success_percent(const std::string& task, const std::string& method, int demos);
 
-// The paper's name of a method ("SEIL", "Equi BC", "CNN BC + TS", "CNN BC", "Implicit BC"),
-// "" for one it does not report.
-std::string paper_method_name(const std::string& method);
-
 }  // namespace seil

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "seil/experiment/paper_results.h"
+#include "seil/train/methods.h"
 
 namespace seil {
 namespace {
@@ -21,16 +22,10 @@ std::string percent(double rate) { return fmt::format("{:.1f}", 100.0 * rate); }
 
 }  // namespace
 
-const char* status_name(RunStatus status) {
-  switch (status) {
-    case RunStatus::kPending:
-      return "pending";
-    case RunStatus::kPartial:
-      return "partial";
-    case RunStatus::kDone:
-      return "done";
-  }
-  return "?";
+const std::vector<EnumName<RunStatus>>& enum_names(RunStatus) {
+  static const std::vector<EnumName<RunStatus>> names = {
+      {RunStatus::kPending, "pending"}, {RunStatus::kPartial, "partial"}, {RunStatus::kDone, "done"}};
+  return names;
 }
 
 EvalPoint RunResult::best_eval() const {
@@ -74,8 +69,7 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
         r.status = r.steps_done >= r.steps ? RunStatus::kDone : RunStatus::kPartial;
         r.demo_seeds = s.demo_seeds;
       } else {
-        for (const EvalRecord& e : read_metrics_evals(dir + "/metrics.jsonl"))
-          r.evals.push_back({e.step, e.success_rate});
+        for (const EvalRecord& e : read_metrics_evals(dir + "/metrics.jsonl")) r.evals.push_back(e.point());
         if (!r.evals.empty()) {
           r.status = RunStatus::kPartial;
           r.steps_done = r.evals.back().step;
@@ -207,8 +201,7 @@ std::string paper_table_markdown(const Grid& grid, const std::vector<CellSummary
     const auto run =
         std::find_if(grid.runs.begin(), grid.runs.end(), [&](const GridRun& r) { return r.variant.name == variant; });
     if (run == grid.runs.end() || !run->variant.config.empty()) continue;
-    const std::string name = paper_method_name(run->variant.method);
-    if (name.empty()) continue;
+    const std::string name = method_named(run->variant.method).paper_name;
     method_of[variant] = run->variant.method;
     rows.emplace_back(variant, variant == run->variant.method ? variant : variant + " (" + name + ")");
   }
@@ -229,8 +222,8 @@ std::string results_csv(const std::vector<RunResult>& results) {
         fmt::format("{},{},{},{},{:.1f},{:.1f}", r.evals.empty() ? "" : std::to_string(best.success_rate), best.step,
                     r.evals.empty() ? "" : std::to_string(r.evals.back().success_rate), r.evals.size(), r.train_seconds,
                     r.eval_seconds);
-    csv << r.task << "," << r.variant << "," << r.method << "," << r.demos << "," << r.seed << ","
-        << status_name(r.status) << "," << r.steps_done << "," << r.steps << "," << tail << "\n";
+    csv << r.task << "," << r.variant << "," << r.method << "," << r.demos << "," << r.seed << "," << name_of(r.status)
+        << "," << r.steps_done << "," << r.steps << "," << tail << "\n";
   }
   return csv.str();
 }

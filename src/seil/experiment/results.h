@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "seil/core/enum_names.h"
 #include "seil/experiment/grid.h"
 #include "seil/train/run_files.h"  // EvalPoint
 
@@ -16,7 +17,7 @@ namespace seil {
 // A run folder's state: finished, with evaluations but unfinished, or nothing to show yet.
 enum class RunStatus { kPending, kPartial, kDone };
 // "pending", "partial", "done": results.csv's words.
-const char* status_name(RunStatus status);
+const std::vector<EnumName<RunStatus>>& enum_names(RunStatus);
 
 struct RunResult {
   std::string task, variant, method;

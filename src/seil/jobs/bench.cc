@@ -90,7 +90,7 @@ nlohmann::json run_bench(const BenchOptions& o) {
   if (o.threads < 1) throw Error("--threads must be at least 1, got " + std::to_string(o.threads));
   if (o.device != "cpu" && o.device != "cuda") throw Error("--device must be cpu or cuda, got '" + o.device + "'");
   if (o.device == "cuda" && !torch::cuda::is_available()) throw Error("bench: --device cuda but no CUDA device here");
-  nn::check_precision(o.precision);
+  parse_enum<nn::Precision>(o.precision, "precision");
   prepare_out_dir(o.out);
   write_json(o.out + "/config.json", {{"command", "bench"},
                                       {"out", o.out},

@@ -33,7 +33,6 @@ std::vector<int> scaled(const std::vector<int>& channels, int n_hidden) {
 }  // namespace
 
 CnnPolicyImpl::CnnPolicyImpl(const PolicyConfig& config) : output_(config.output) {
-  check_output(output_);
   const std::vector<int> channels = scaled({32, 64, 128, 256, 512}, config.n_hidden);
   trunk_ = register_module("trunk", ConvTrunk(2, channels, 4));
   head_ = register_module("head", torch::nn::Linear(2 * channels.back(), 5));

@@ -26,7 +26,7 @@ class CnnPolicyImpl : public PolicyImpl {
   torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& actions) override;
 
  private:
-  std::string output_;
+  HeadOutput output_;
   ConvTrunk trunk_{nullptr};
   torch::nn::Linear head_{nullptr};
 };

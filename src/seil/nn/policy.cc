@@ -17,20 +17,26 @@ torch::Tensor spatial_soft_argmax(const torch::Tensor& features) {
   return torch::stack({row, col}, 2).reshape({b, 2 * c});
 }
 
-void check_output(const std::string& output) {
-  if (output != "tanh" && output != "linear")
-    throw std::invalid_argument("unknown output '" + output + "' (known: tanh, linear)");
+const std::vector<EnumName<Architecture>>& enum_names(Architecture) {
+  static const std::vector<EnumName<Architecture>> names = {
+      {Architecture::kEquivariant, "equivariant"}, {Architecture::kCnn, "cnn"}, {Architecture::kImplicit, "implicit"}};
+  return names;
 }
 
-torch::Tensor action_from_head(const torch::Tensor& z, const std::string& output) {
-  return output == "linear" ? z.clamp(-1.0, 1.0) : torch::tanh(z);
+const std::vector<EnumName<HeadOutput>>& enum_names(HeadOutput) {
+  static const std::vector<EnumName<HeadOutput>> names = {{HeadOutput::kTanh, "tanh"}, {HeadOutput::kLinear, "linear"}};
+  return names;
 }
 
-torch::Tensor regressed_output(const torch::Tensor& z, const std::string& output) {
-  return output == "linear" ? z : torch::tanh(z);
+torch::Tensor action_from_head(const torch::Tensor& z, HeadOutput output) {
+  return output == HeadOutput::kLinear ? z.clamp(-1.0, 1.0) : torch::tanh(z);
 }
 
-torch::Tensor regression_loss(const torch::Tensor& z, const torch::Tensor& actions, const std::string& output) {
+torch::Tensor regressed_output(const torch::Tensor& z, HeadOutput output) {
+  return output == HeadOutput::kLinear ? z : torch::tanh(z);
+}
+
+torch::Tensor regression_loss(const torch::Tensor& z, const torch::Tensor& actions, HeadOutput output) {
   return torch::mse_loss(regressed_output(z, output), actions);
 }
 
@@ -41,7 +47,6 @@ namespace {
 class EquivariantMsePolicy : public PolicyImpl {
  public:
   explicit EquivariantMsePolicy(const PolicyConfig& c) : output_(c.output) {
-    check_output(output_);
     EquivariantPolicyOptions o;
     o.input_size = c.input_size;
     o.n_hidden = c.n_hidden;
@@ -59,29 +64,20 @@ class EquivariantMsePolicy : public PolicyImpl {
   EquivariantPolicyImpl* net() { return net_.get(); }
 
  private:
-  std::string output_;
+  HeadOutput output_;
   EquivariantPolicy net_{nullptr};
 };
 
 }  // namespace
 
 void check_policy_config(const PolicyConfig& c) {
-  if (c.architecture != "equivariant" && c.architecture != "cnn" && c.architecture != "implicit") {
-    throw std::invalid_argument("field 'policy/architecture': unknown architecture '" + c.architecture +
-                                "' (known: equivariant, cnn, implicit)");
-  }
-  try {
-    check_output(c.output);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("field 'policy/output': ") + e.what());
-  }
   if (c.n_hidden < 1)
     throw std::invalid_argument("field 'policy/n_hidden': must be at least 1, got " + std::to_string(c.n_hidden));
-  if (c.field_norm && c.architecture != "equivariant") {
+  if (c.field_norm && c.architecture != Architecture::kEquivariant) {
     throw std::invalid_argument("field 'policy/field_norm': only the equivariant architecture has field norms, not '" +
-                                c.architecture + "'");
+                                std::string(name_of(c.architecture)) + "'");
   }
-  if (c.architecture == "equivariant") {
+  if (c.architecture == Architecture::kEquivariant) {
     EquivariantPolicyOptions o;
     o.input_size = c.input_size;
     o.n_hidden = c.n_hidden;
@@ -94,7 +90,7 @@ void check_policy_config(const PolicyConfig& c) {
                                   e.what());
     }
   }
-  if (c.architecture == "implicit" && (c.ibc_negatives < 1 || c.ibc_samples < 1 || c.ibc_iterations < 1)) {
+  if (c.architecture == Architecture::kImplicit && (c.ibc_negatives < 1 || c.ibc_samples < 1 || c.ibc_iterations < 1)) {
     throw std::invalid_argument(
         "fields 'policy/ibc_negatives', 'policy/ibc_samples', 'policy/ibc_iterations': "
         "must be at least 1, got " +
@@ -110,13 +106,18 @@ EquivariantPolicyImpl* equivariant_network(PolicyImpl& policy) {
 
 std::shared_ptr<PolicyImpl> make_policy(const PolicyConfig& config) {
   try {
-    if (config.architecture == "equivariant") return std::make_shared<EquivariantMsePolicy>(config);
-    if (config.architecture == "cnn") return std::make_shared<CnnPolicyImpl>(config);
-    if (config.architecture == "implicit") return std::make_shared<ImplicitPolicyImpl>(config);
+    switch (config.architecture) {
+      case Architecture::kEquivariant:
+        return std::make_shared<EquivariantMsePolicy>(config);
+      case Architecture::kCnn:
+        return std::make_shared<CnnPolicyImpl>(config);
+      case Architecture::kImplicit:
+        return std::make_shared<ImplicitPolicyImpl>(config);
+    }
   } catch (const std::invalid_argument& e) {
-    throw Error("policy '" + config.architecture + "': " + e.what());
+    throw Error("policy '" + std::string(name_of(config.architecture)) + "': " + e.what());
   }
-  throw Error("unknown policy architecture '" + config.architecture + "' (known: equivariant, cnn, implicit)");
+  throw Error("policy architecture out of range");
 }
 
 }  // namespace seil::nn

@@ -7,24 +7,33 @@
 
 #include <memory>
 #include <string>
+#include <vector>
+
+#include "seil/core/enum_names.h"
 
 namespace seil::nn {
 
 class EquivariantPolicyImpl;
 
+enum class Architecture { kEquivariant, kCnn, kImplicit };
+const std::vector<EnumName<Architecture>>& enum_names(Architecture);
+
+// Explicit policies: how the head's output z becomes the action. kTanh (the reference): MSE on
+// tanh(z). kLinear: MSE on z itself, clipped to [-1, 1] only when acting. The gripper and
+// the full-speed moves are labelled exactly +-1, the asymptote of tanh, so the tanh head
+// pushes z without bound, and once a step throws a sample to the wrong side, MSE through the
+// flat tanh has no gradient to bring it back (docs/results.md, "the training collapse").
+enum class HeadOutput { kTanh, kLinear };
+const std::vector<EnumName<HeadOutput>>& enum_names(HeadOutput);
+
 struct PolicyConfig {
-  std::string architecture = "equivariant";  // "equivariant", "cnn" or "implicit"
+  Architecture architecture = Architecture::kEquivariant;
   int input_size = 128;
   int n_hidden = 64;        // width: the equivariant net's fields scale with it, the CNNs' channels too
   bool dihedral = true;     // D4 (true) or C4 (false), equivariant only
   bool first_pool = true;   // equivariant only: drop the first pool for 64 x 64 inputs
   bool field_norm = false;  // equivariant only: FieldBatchNorm before every ReLU (EquivariantPolicyOptions)
-  // Explicit policies: how the head's output becomes the action. "tanh" (the reference): MSE on
-  // tanh(z). "linear": MSE on z itself, clipped to [-1, 1] only when acting. The gripper and
-  // the full-speed moves are labelled exactly +-1, the asymptote of tanh, so the tanh head
-  // pushes z without bound, and once a step throws a sample to the wrong side, MSE through the
-  // flat tanh has no gradient to bring it back (docs/results.md, "the training collapse").
-  std::string output = "tanh";
+  HeadOutput output = HeadOutput::kTanh;  // explicit policies only
   // Implicit BC (the reference code's settings, docs/method.md).
   int ibc_negatives = 2048;  // uniform counter-examples per sample for InfoNCE
   int ibc_samples = 2048;    // derivative-free optimiser population
@@ -41,25 +50,20 @@ class PolicyImpl : public torch::nn::Module {
   virtual torch::Tensor loss(const torch::Tensor& images, const torch::Tensor& actions) = 0;
 };
 
-// Builds the policy of `config`; throws seil::Error on an unknown architecture or a shape
-// the architecture cannot take.
+// Builds the policy of `config`; throws seil::Error on a shape the architecture cannot take.
 std::shared_ptr<PolicyImpl> make_policy(const PolicyConfig& config);
 // The equivariant network inside a policy make_policy built (nullptr for the other
 // architectures): what the training diagnostics look into.
 EquivariantPolicyImpl* equivariant_network(PolicyImpl& policy);
 // What make_policy would refuse, without building anything: throws std::invalid_argument
-// naming the field (an unknown architecture or output, a width or an input size the
-// architecture's layout cannot take).
+// naming the field (a width or an input size the architecture's layout cannot take).
 void check_policy_config(const PolicyConfig& config);
 
-// The explicit policies' action from the head's output z, and their regression loss on it,
-// for `output` "tanh" or "linear" (PolicyConfig::output).
-torch::Tensor action_from_head(const torch::Tensor& z, const std::string& output);
-// What the regression loss compares with the labels: z itself ("linear") or tanh(z).
-torch::Tensor regressed_output(const torch::Tensor& z, const std::string& output);
-torch::Tensor regression_loss(const torch::Tensor& z, const torch::Tensor& actions, const std::string& output);
-// Throws std::invalid_argument naming the known outputs unless `output` is one.
-void check_output(const std::string& output);
+// The explicit policies' action from the head's output z, and their regression loss on it.
+torch::Tensor action_from_head(const torch::Tensor& z, HeadOutput output);
+// What the regression loss compares with the labels: z itself (kLinear) or tanh(z).
+torch::Tensor regressed_output(const torch::Tensor& z, HeadOutput output);
+torch::Tensor regression_loss(const torch::Tensor& z, const torch::Tensor& actions, HeadOutput output);
 
 // SpatialSoftArgmax: per channel, the softmax-weighted mean (row, col) position in [-1, 1],
 // interleaved (row_c, col_c): B x C x H x W -> B x 2C.

@@ -11,10 +11,9 @@
 
 namespace seil::nn {
 
-void check_precision(const std::string& precision) {
-  if (precision != "fp32" && precision != "bf16") {
-    throw Error("unknown precision '" + precision + "' (known: fp32, bf16)");
-  }
+const std::vector<EnumName<Precision>>& enum_names(Precision) {
+  static const std::vector<EnumName<Precision>> names = {{Precision::kFp32, "fp32"}, {Precision::kBf16, "bf16"}};
+  return names;
 }
 
 void check_device_name(const std::string& device) {
@@ -62,11 +61,10 @@ void set_autocast(bool cuda, bool on, at::ScalarType dtype) {
 #endif
 }  // namespace
 
-PrecisionScope::PrecisionScope(const std::string& precision, const torch::Device& device) : cuda_(device.is_cuda()) {
-  check_precision(precision);
+PrecisionScope::PrecisionScope(Precision precision, const torch::Device& device) : cuda_(device.is_cuda()) {
   was_enabled_ = autocast_enabled(cuda_);
   was_dtype_ = autocast_dtype(cuda_);
-  const bool on = precision == "bf16";
+  const bool on = precision == Precision::kBf16;
   set_autocast(cuda_, on, on ? at::kBFloat16 : was_dtype_);
 }
 
@@ -80,8 +78,8 @@ std::optional<at::ScalarType> autocast_compute_dtype(const torch::Device& device
   return autocast_dtype(device.is_cuda());
 }
 
-torch::Tensor to_input_layout(const torch::Tensor& images, const std::string& precision) {
-  return precision == "bf16" ? images.contiguous(torch::MemoryFormat::ChannelsLast) : images;
+torch::Tensor to_input_layout(const torch::Tensor& images, Precision precision) {
+  return precision == Precision::kBf16 ? images.contiguous(torch::MemoryFormat::ChannelsLast) : images;
 }
 
 bool set_flush_denormal_on_all_threads(bool on) {

@@ -1,5 +1,5 @@
 #pragma once
-// Numeric precision of the policy's convolutions. "fp32" is exact (the equivariance tests
+// Numeric precision of the policy's convolutions. fp32 is exact (the equivariance tests
 // run in it); "bf16" runs every convolution and matrix product in bfloat16 through CPU
 // autocast, on channels-last inputs, which oneDNN maps to the AVX-512 BF16 units: about 2x
 // less CPU per training step here (docs/performance.md). Weights, the optimiser and the
@@ -8,11 +8,14 @@
 
 #include <optional>
 #include <string>
+#include <vector>
+
+#include "seil/core/enum_names.h"
 
 namespace seil::nn {
 
-// Throws seil::Error unless `precision` is "fp32" or "bf16".
-void check_precision(const std::string& precision);
+enum class Precision { kFp32, kBf16 };
+const std::vector<EnumName<Precision>>& enum_names(Precision);
 
 // Throws seil::Error unless `device` is "cpu", "cuda" or "cuda:N" (a saved config may name a
 // CUDA device this machine lacks: only usable_device asks for one).
@@ -24,7 +27,7 @@ torch::Device usable_device(const std::string& device, const std::string& what);
 // state (and drops autocast's cast cache) when it goes.
 class PrecisionScope {
  public:
-  PrecisionScope(const std::string& precision, const torch::Device& device);
+  PrecisionScope(Precision precision, const torch::Device& device);
   ~PrecisionScope();
   PrecisionScope(const PrecisionScope&) = delete;
   PrecisionScope& operator=(const PrecisionScope&) = delete;
@@ -41,7 +44,7 @@ class PrecisionScope {
 std::optional<at::ScalarType> autocast_compute_dtype(const torch::Device& device);
 
 // The input layout `precision` wants: channels-last for bf16 (oneDNN's preferred layout).
-torch::Tensor to_input_layout(const torch::Tensor& images, const std::string& precision);
+torch::Tensor to_input_layout(const torch::Tensor& images, Precision precision);
 
 // Flush-to-zero and denormals-are-zero on the calling thread and on every thread of
 // libtorch's intra-op pool (the x86 flags are per thread: at::set_flush_denormal alone

@@ -8,7 +8,7 @@
 namespace seil::nn {
 
 torch::Tensor train_step(PolicyImpl& policy, torch::optim::Optimizer& optimizer, const torch::Tensor& images,
-                         const torch::Tensor& actions, const std::string& precision) {
+                         const torch::Tensor& actions, Precision precision) {
   const torch::Tensor x = to_input_layout(images, precision);
   optimizer.zero_grad();
   torch::Tensor loss;
@@ -23,7 +23,7 @@ torch::Tensor train_step(PolicyImpl& policy, torch::optim::Optimizer& optimizer,
 
 int recompute_norm_statistics(PolicyImpl& policy,
                               const std::function<std::pair<torch::Tensor, torch::Tensor>()>& next_batch, int batches,
-                              const std::string& precision) {
+                              Precision precision) {
   std::vector<FieldBatchNormImpl*> norms;
   for (const auto& m : policy.modules(/*include_self=*/false)) {
     if (auto* norm = dynamic_cast<FieldBatchNormImpl*>(m.get())) norms.push_back(norm);

@@ -9,12 +9,13 @@
 #include <utility>
 
 #include "seil/nn/policy.h"
+#include "seil/nn/precision.h"
 
 namespace seil::nn {
 
 // Returns the batch's loss (fp32, detached from the graph).
 torch::Tensor train_step(PolicyImpl& policy, torch::optim::Optimizer& optimizer, const torch::Tensor& images,
-                         const torch::Tensor& actions, const std::string& precision);
+                         const torch::Tensor& actions, Precision precision);
 
 // Recomputes the running statistics of every field norm of `policy` at its current weights:
 // `batches` forward passes (training mode, no gradient, the loss's own path at `precision`)
@@ -22,7 +23,7 @@ torch::Tensor train_step(PolicyImpl& policy, torch::optim::Optimizer& optimizer,
 // number of norms recomputed (0 for a network without them, which is left as it was).
 int recompute_norm_statistics(PolicyImpl& policy,
                               const std::function<std::pair<torch::Tensor, torch::Tensor>()>& next_batch, int batches,
-                              const std::string& precision);
+                              Precision precision);
 
 // Sets the learning rate of every parameter group (a schedule's step).
 void set_lr(torch::optim::Optimizer& optimizer, double lr);

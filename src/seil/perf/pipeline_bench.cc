@@ -112,7 +112,7 @@ TrainConfig config_of(const Shape& s, const PipelineBenchOptions& o) {
   TrainConfig c = make_train_config(s.method, s.protocol);
   if (s.batch > 0) c.batch_size = s.batch;
   if (o.quick) c.batch_size = 4;
-  if (!s.precision.empty()) c.precision = s.precision;
+  if (!s.precision.empty()) c.precision = parse_enum<nn::Precision>(s.precision, "precision");
   return c;
 }
 
@@ -165,7 +165,7 @@ double inference_ms(const Shape& s, const PipelineBenchOptions& o) {
 
 nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
   torch::set_num_threads(o.threads);
-  nn::check_precision(o.precision);
+  parse_enum<nn::Precision>(o.precision, "precision");
   nlohmann::json out = nlohmann::json::object();
   auto record = [&](nlohmann::json* where, const std::string& key, double value, const char* unit) {
     (*where)[key] = value;

@@ -12,7 +12,7 @@ nlohmann::json checkpoint_meta_json(const CheckpointMeta& m) {
           {"format_version", kCheckpointFormatVersion},
           {"config", to_json(m.config)},
           {"action_limits", {{"dpos_m", m.limits.dpos_m}, {"drot_rad", m.limits.drot_rad}}},
-          {"group", p.architecture == "equivariant" ? (p.dihedral ? "D4" : "C4") : "none"},
+          {"group", p.architecture == nn::Architecture::kEquivariant ? (p.dihedral ? "D4" : "C4") : "none"},
           {"observation",
            {{"size_px", m.config.buffer.observation.size_px}, {"extent_m", m.config.buffer.observation.extent_m}}},
           {"task", m.task},
@@ -115,11 +115,11 @@ LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) 
     for (const auto& p : out.policy->named_parameters()) {
       if (p.value().sizes().vec() != shapes.at(i++)) {
         throw Error(path + ": field 'policy/" + p.key() + "': its shape does not fit the " +
-                    m.config.policy.architecture + " policy the checkpoint's config describes");
+                    name_of(m.config.policy.architecture) + " policy the checkpoint's config describes");
       }
     }
   } catch (const c10::Error& e) {
-    throw Error(path + ": field 'policy': the weights do not fit the " + m.config.policy.architecture +
+    throw Error(path + ": field 'policy': the weights do not fit the " + name_of(m.config.policy.architecture) +
                 " policy its config describes");
   }
   out.policy->to(device);

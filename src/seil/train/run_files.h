@@ -20,6 +20,12 @@
 
 namespace seil {
 
+// An evaluation as the summary keeps it: when, and how well.
+struct EvalPoint {
+  int step = 0;
+  double success_rate = 0.0;
+};
+
 // One closed-loop evaluation during training (metrics.jsonl, the checkpoint's history).
 struct EvalRecord {
   int step = 0;
@@ -27,12 +33,7 @@ struct EvalRecord {
   int successes = 0, episodes = 0;
   double mean_steps = 0.0;
   double seconds = 0.0;
-};
-
-// An evaluation as the summary keeps it: when, and how well.
-struct EvalPoint {
-  int step = 0;
-  double success_rate = 0.0;
+  EvalPoint point() const { return {step, success_rate}; }
 };
 
 // The training buffer the run built (data/training_buffer.h) and its Transition Simulation.

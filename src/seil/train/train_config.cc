@@ -45,7 +45,7 @@ template <typename Visit>
 void visit_fields(TrainConfig& c, Visit&& v) {
   nn::PolicyConfig& p = c.policy;
   BufferConfig& b = c.buffer;
-  v("/method", c.method, Setting{"the method: its architecture and switches (apply_method)"});
+  v("/method", c.method, Setting{"the method: its policy, TS and own settings (the table below)"});
   v("/protocol", c.protocol, Setting{"the protocol: sizes, steps and evaluations (apply_protocol)"});
   v("/steps", c.steps, Setting{"gradient steps", 1});
   v("/batch_size", c.batch_size, Setting{"samples per step", 1});
@@ -63,16 +63,16 @@ void visit_fields(TrainConfig& c, Visit&& v) {
   v("/eval_seed", c.eval_seed, Setting{"seed of the evaluations' initial states, never a demonstration's (64-bit)"});
   v("/threads", c.threads, Setting{"CPU threads of the training steps and evaluation workers", 1});
   v("/device", c.device, Setting{"cpu, cuda or cuda:N"});
-  v("/precision", c.precision, Setting{"fp32 or bf16 (docs/method.md, \"Precision\")"});
+  v("/precision", c.precision, Setting{"the convolutions' number format (docs/method.md, \"Precision\")"});
   v("/log_every", c.log_every, Setting{"steps between progress lines", 1});
-  v("/policy/architecture", p.architecture, Setting{"equivariant, cnn or implicit"});
+  v("/policy/architecture", p.architecture, Setting{"the policy network"});
   v("/policy/input_size", p.input_size,
     Setting{"the network's input side in pixels (the observation's, for the equivariant one)", 8});
   v("/policy/n_hidden", p.n_hidden, Setting{"width: the equivariant network's fields, the CNNs' channels", 1});
   v("/policy/dihedral", p.dihedral, Setting{"equivariant: D4 (true) or C4 (false)"});
   v("/policy/first_pool", p.first_pool, Setting{"equivariant: the first max-pool (off for 64 x 64 inputs)"});
   v("/policy/field_norm", p.field_norm, Setting{"equivariant: a batch norm of every stage's fields before its ReLU"});
-  v("/policy/output", p.output, Setting{"tanh (the reference's) or linear: how the head's output becomes the action"});
+  v("/policy/output", p.output, Setting{"how the head's output becomes the action (tanh: the reference's)"});
   v("/policy/ibc_negatives", p.ibc_negatives, Setting{"implicit: counter-examples per sample for InfoNCE", 1});
   v("/policy/ibc_samples", p.ibc_samples, Setting{"implicit: the derivative-free optimiser's population", 1});
   v("/policy/ibc_iterations", p.ibc_iterations, Setting{"implicit: the optimiser's iterations", 1});
@@ -108,9 +108,9 @@ void visit_fields(TrainConfig& c, Visit&& v) {
     Setting{"the unrotated sample is one more choice"});
   v("/buffer/rotation/reproject", b.rotation.reproject,
     Setting{"rotate the cloud and re-project, instead of resampling the image"});
+  v("/buffer/rotation/out_of_box", b.rotation.out_of_box,
+    Setting{"a rotated (dx, dy) outside the unit box: scaled back into it, or clipped"});
 }
-
-const char* rule_name(OutOfBoxRule r) { return r == OutOfBoxRule::kClip ? "clip" : "scale"; }
 
 bool is_one_of(const std::vector<std::string>& names, const std::string& name) {
   return std::find(names.begin(), names.end(), name) != names.end();
@@ -118,41 +118,20 @@ bool is_one_of(const std::vector<std::string>& names, const std::string& name) {
 
 }  // namespace
 
-const std::vector<std::string>& method_names() {
-  static const std::vector<std::string> names = {"seil", "equi_bc", "cnn_bc", "cnn_bc_ts", "implicit_bc"};
-  return names;
-}
-
 const std::vector<std::string>& protocol_names() {
   static const std::vector<std::string> names = {"cpu", "paper"};
   return names;
 }
 
-std::string name_list(const std::vector<std::string>& names, const std::string& last_separator) {
-  std::string list;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    list += (i == 0 ? "" : i + 1 == names.size() ? last_separator : ", ") + names[i];
-  }
-  return list;
-}
-
 void apply_method(const std::string& method, TrainConfig* c) {
-  if (!is_one_of(method_names(), method)) {
-    throw Error("unknown method '" + method + "' (known: " + name_list(method_names()) + ")");
-  }
-  c->method = method;
-  c->buffer.transition_simulation = method == "seil" || method == "cnn_bc_ts";
-  c->policy.architecture = method == "seil" || method == "equi_bc" ? "equivariant"
-                           : method == "implicit_bc"               ? "implicit"
-                                                                   : "cnn";
+  const Method& m = method_named(method);
+  c->method = m.name;
+  c->buffer.transition_simulation = m.transition_simulation;
+  c->policy.architecture = m.policy;
   // Without it some seeds never learn the planar move (docs/method.md, "Why some seeds did not
   // learn"); "policy": {"field_norm": false} in a --config restores the reference's network.
-  c->policy.field_norm = c->policy.architecture == "equivariant";
-  if (method == "implicit_bc") {
-    c->weight_decay = 0.0;  // the reference's IBC optimiser
-    c->lr_step_every = 100;
-    c->lr_gamma = 0.99;
-  }
+  c->policy.field_norm = m.policy == nn::Architecture::kEquivariant;
+  if (m.defaults) m.defaults(c);
 }
 
 void apply_protocol(const std::string& protocol, TrainConfig* c) {
@@ -161,7 +140,7 @@ void apply_protocol(const std::string& protocol, TrainConfig* c) {
     // The reference code's numbers (docs/method.md, "The two protocols").
     c->steps = 20000;
     c->batch_size = 128;
-    c->precision = "fp32";
+    c->precision = nn::Precision::kFp32;
     c->eval_every = 2000;
     c->eval_episodes = 50;
     c->policy.input_size = 128;
@@ -178,10 +157,10 @@ void apply_protocol(const std::string& protocol, TrainConfig* c) {
     c->batch_size = 64;
     c->eval_every = 500;
     c->eval_episodes = 20;
-    c->precision = "bf16";
+    c->precision = nn::Precision::kBf16;
     // Not the reference's tanh: on the +-1 labels tanh saturates and some runs never recover
     // (the head-output grid and the collapse probe, docs/results.md).
-    c->policy.output = "linear";
+    c->policy.output = nn::HeadOutput::kLinear;
     c->policy.input_size = 64;
     c->policy.n_hidden = 16;
     c->policy.first_pool = false;
@@ -204,9 +183,9 @@ TrainConfig make_train_config(const std::string& method, const std::string& prot
 nlohmann::json to_json(const TrainConfig& config) {
   TrainConfig c = config;
   nlohmann::json j;
-  visit_fields(c,
-               [&j](const char* path, auto& value, const Setting&) { j[nlohmann::json::json_pointer(path)] = value; });
-  j["buffer"]["rotation"]["out_of_box"] = rule_name(c.buffer.rotation.out_of_box);
+  visit_fields(c, [&j](const char* path, auto& value, const Setting&) {
+    j[nlohmann::json::json_pointer(path)] = json_fields::write_value(value);
+  });
   return j;
 }
 
@@ -240,7 +219,7 @@ std::string config_mismatch(const TrainConfig& saved, const TrainConfig& now) {
 TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& base, const std::string& source) {
   if (!j.is_object()) throw Error(source + ": a training config must be a JSON object");
   TrainConfig c = base;
-  std::vector<std::string> known = {"/buffer/rotation/out_of_box"};
+  std::vector<std::string> known;
   visit_fields(c, [&known](const char* path, auto&, const Setting&) { known.emplace_back(path); });
   std::vector<std::string> present;
   leaf_paths(j, "", &present);
@@ -258,14 +237,6 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
       throw Error(source + ": field '" + e.field + "': " + e.what);
     }
   });
-  const nlohmann::json::json_pointer rule("/buffer/rotation/out_of_box");
-  if (j.contains(rule)) {
-    const std::string r = j.at(rule).is_string() ? j.at(rule).get<std::string>() : j.at(rule).dump();
-    if (r != "scale" && r != "clip") {
-      throw Error(source + ": field 'buffer/rotation/out_of_box': expected \"scale\" or \"clip\", got " + r);
-    }
-    c.buffer.rotation.out_of_box = r == "clip" ? OutOfBoxRule::kClip : OutOfBoxRule::kScale;
-  }
   check_train_config(c, source);
   return c;
 }
@@ -295,16 +266,11 @@ void check_train_config(const TrainConfig& c, const std::string& source) {
     throw Error(source + ": field 'device': " + e.what());
   }
   try {
-    nn::check_precision(c.precision);
-  } catch (const Error& e) {
-    throw Error(source + ": field 'precision': " + e.what());
-  }
-  try {
     nn::check_policy_config(c.policy);
   } catch (const std::invalid_argument& e) {
     throw Error(source + ": " + e.what());
   }
-  if (c.policy.architecture == "equivariant" && c.policy.input_size != c.buffer.observation.size_px) {
+  if (c.policy.architecture == nn::Architecture::kEquivariant && c.policy.input_size != c.buffer.observation.size_px) {
     fail("policy/input_size",
          "the equivariant network takes the observation's size (buffer/observation/size_px " +
              std::to_string(c.buffer.observation.size_px) + ")",
@@ -353,18 +319,18 @@ std::string settings_reference_markdown() {
     std::string range;
     if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
       if (s.has_range()) range = range_text(s, std::is_integral_v<T>).substr(8);  // without "must be "
+    } else if constexpr (std::is_enum_v<T>) {
+      range = enum_names_text<T>();
     }
     md << "| `" << (path + 1) << "` | `" << cpu_j.at(ptr).dump() << "` | `" << paper_j.at(ptr).dump() << "` | " << range
        << " | " << s.what << " |\n";
   });
-  md << "| `buffer/rotation/out_of_box` | `\"" << rule_name(cpu.buffer.rotation.out_of_box) << "\"` | `\""
-     << rule_name(paper.buffer.rotation.out_of_box)
-     << "\"` | scale or clip | a rotated (dx, dy) outside the unit box: scaled back into it, or clipped |\n";
-  md << "\n## What each method sets\n\n"
-        "The settings in which a method's defaults differ from `seil`'s under the cpu protocol:\n\n"
-        "| method | settings |\n|---|---|\n";
-  for (const std::string& method : method_names()) {
-    if (method == "seil") continue;
+  md << "\n## The methods\n\n"
+        "Each method's row (src/seil/train/methods.cc) and the settings in which its defaults differ\n"
+        "from `seil`'s under the cpu protocol:\n\n"
+        "| method | the paper's name | policy | loss | TS | settings |\n|---|---|---|---|---|---|\n";
+  for (const Method& m : methods()) {
+    const std::string method = m.name;
     const nlohmann::json diff = nlohmann::json::diff(cpu_j, to_json(make_train_config(method, "cpu")));
     std::string list;
     for (const auto& d : diff) {
@@ -372,7 +338,8 @@ std::string settings_reference_markdown() {
       list += (list.empty() ? "" : ", ") + std::string("`") + d["path"].get<std::string>().substr(1) + "` = `" +
               d["value"].dump() + "`";
     }
-    md << "| `" << method << "` | " << list << " |\n";
+    md << "| `" << method << "` | " << m.paper_name << " | " << name_of(m.policy) << " | " << m.loss << " | "
+       << (m.transition_simulation ? "yes" : "no") << " | " << (list.empty() ? "-" : list) << " |\n";
   }
   return md.str();
 }

@@ -7,11 +7,13 @@
 
 #include "seil/data/training_buffer.h"
 #include "seil/nn/policy.h"
+#include "seil/nn/precision.h"
+#include "seil/train/methods.h"
 
 namespace seil {
 
 struct TrainConfig {
-  std::string method = "seil";   // seil, equi_bc, cnn_bc, cnn_bc_ts, implicit_bc
+  std::string method = "seil";   // a row of methods() (train/methods.h)
   std::string protocol = "cpu";  // cpu or paper (apply_protocol)
   int steps = 2000;
   int batch_size = 64;
@@ -34,14 +36,14 @@ struct TrainConfig {
   std::uint64_t eval_seed = 1000003;  // evaluation initial states: derived from this, disjoint from the demos'
   int threads = 2;
   std::string device = "cpu";
-  std::string precision = "fp32";  // fp32 or bf16 (nn/precision.h); the cpu protocol trains in bf16
+  nn::Precision precision = nn::Precision::kFp32;  // the cpu protocol trains in bf16
   int log_every = 50;
   nn::PolicyConfig policy;
   BufferConfig buffer;
 };
 
-// The method's architecture and switches (TS on for seil and cnn_bc_ts, the implicit
-// policy's schedule and no weight decay), applied on top of the protocol's numbers.
+// The method's row (train/methods.h): its architecture, TS, and its own settings, applied on
+// top of the protocol's numbers.
 void apply_method(const std::string& method, TrainConfig* config);
 // The protocol's numbers: image size, width, batch, steps, evaluations.
 void apply_protocol(const std::string& protocol, TrainConfig* config);
@@ -67,10 +69,7 @@ TrainConfig saved_train_config_from_json(const nlohmann::json& j, const TrainCon
 // does, and what each method sets differently.
 std::string settings_reference_markdown();
 
-const std::vector<std::string>& method_names();
 const std::vector<std::string>& protocol_names();
-// "a, b, c" (or "a, b or c" with last_separator " or "): how messages and help texts list names.
-std::string name_list(const std::vector<std::string>& names, const std::string& last_separator = ", ");
 
 // The JSON path of the first setting in which two configs differ that changes what a run
 // learns ("" if none): steps (a run may be extended), log_every, threads and device do not.

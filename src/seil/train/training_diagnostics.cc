@@ -20,9 +20,9 @@ std::optional<nlohmann::json> training_diagnostics(nn::PolicyImpl& policy, const
   nn::EquivariantDiagnostics d;
   {
     const nn::PrecisionScope scope(config.precision, images.device());
-    const std::string& output = config.policy.output;
+    const nn::HeadOutput output = config.policy.output;
     d = nn::diagnose(*net, nn::to_input_layout(images, config.precision), actions,
-                     [&output](const torch::Tensor& z) { return nn::regressed_output(z, output); });
+                     [output](const torch::Tensor& z) { return nn::regressed_output(z, output); });
   }
   nlohmann::json stages = nlohmann::json::array();
   for (const nn::StageActivity& s : d.stages) {
