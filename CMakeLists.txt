@@ -33,6 +33,26 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# seil_embed_files(TARGET FUNCTION FILES...): compiles the files' text into TARGET, returned by
+# seil::FUNCTION() as a map from file name to text (cmake/embed_files.cmake), so that the program
+# does not read them from the source tree; editing a file regenerates the source.
+function(seil_embed_files target function)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/embedded/${function}.cc)
+  set(paths "")
+  foreach(file IN LISTS ARGN)
+    list(APPEND paths ${CMAKE_CURRENT_SOURCE_DIR}/${file})
+  endforeach()
+  string(REPLACE ";" "|" joined "${paths}")
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -DOUT=${out} -DFUNCTION=${function} "-DFILES=${joined}"
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+    DEPENDS ${paths} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+    COMMENT "Embedding the files of ${function}"
+    VERBATIM)
+  target_sources(${target} PRIVATE ${out})
+endfunction()
+
 # core: types shared by every module, and the process-wide concerns (interrupts, output
 # folders, wall time); depends on nothing but Eigen.
 add_library(seil_core
@@ -54,6 +74,7 @@ add_library(seil_sim
   src/seil/sim/config_json.cc
   src/seil/sim/depth_camera.cc
   src/seil/sim/gripper.cc
+  src/seil/sim/mjcf_include.cc
   src/seil/sim/mjcf_scene.cc
   src/seil/sim/simulation.cc
 )

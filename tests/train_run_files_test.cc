@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "error_of.h"
 #include "seil/core/error.h"
 #include "seil/data/json_file.h"
 #include "seil/train/run_files.h"
@@ -12,20 +13,13 @@
 namespace seil {
 namespace {
 
+using testing::error_of;
+
 std::string tmp_dir(const std::string& name) {
   const std::string dir = std::string(SEIL_TEST_TMP) + "/run_files/" + name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 TEST(RunFiles, ASummaryReadsBackAsWritten) {
