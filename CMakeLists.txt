@@ -79,6 +79,7 @@ add_library(seil_sim
   src/seil/sim/simulation.cc
 )
 target_link_libraries(seil_sim PUBLIC seil_core mujoco::mujoco nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
+seil_embed_files(seil_sim sim_mjcf_files src/seil/sim/table_scene.xml)
 
 # render: headless OpenGL (EGL, falling back to OSMesa) pictures of a scene, for videos.
 add_library(seil_render
@@ -102,9 +103,17 @@ add_library(seil_tasks
   src/seil/tasks/registry.cc
   src/seil/tasks/rollout.cc
   src/seil/tasks/shoe_packing/shoe_packing.cc
+  src/seil/tasks/task_scene.cc
   src/seil/tasks/waypoint_expert.cc
 )
 target_link_libraries(seil_tasks PUBLIC seil_sim Threads::Threads)
+# Each task's scene, tasks/<task>/<task>.xml (task_scene.h).
+seil_embed_files(seil_tasks task_mjcf_files
+  src/seil/tasks/block_in_bowl/block_in_bowl.xml
+  src/seil/tasks/block_stacking/block_stacking.xml
+  src/seil/tasks/drawer_opening/drawer_opening.xml
+  src/seil/tasks/shoe_packing/shoe_packing.xml
+)
 
 # obs: the projection Pi (cloud + robot state -> gripper-centred depth image).
 add_library(seil_obs

@@ -1,15 +1,23 @@
 #pragma once
 // Small scenes shared by the simulation tests.
 #include "seil/sim/simulation.h"
-#include "seil/tasks/objects.h"
 
 namespace seil::testing {
 
-// One 5 cm cube named "cube" (object 0) on the table.
+// One 5 cm cube of 0.1 kg named "cube" (object 0) on the table.
 inline Simulation cube_scene(SimulationConfig config = {}) {
-  SceneObjects objects;
-  objects.worldbody_xml = cube_mjcf("cube", 0.05, {0.8, 0.2, 0.2});
-  return Simulation(objects, {"cube"}, config);
+  const SceneMjcf scene{"cube_scene.xml", {{"cube_scene.xml", R"(<mujoco model="seil">
+  <include file="table_scene.xml"/>
+  <include file="gripper.xml"/>
+  <worldbody>
+    <body name="cube" pos="0 0 0.025">
+      <freejoint/>
+      <geom type="box" size="0.025 0.025 0.025" mass="0.1" rgba="0.8 0.2 0.2 1"/>
+    </body>
+  </worldbody>
+</mujoco>
+)"}}};
+  return Simulation(scene, {"cube"}, config);
 }
 
 // Moves the gripper by repeated steps toward `goal` with the given opening.

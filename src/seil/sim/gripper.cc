@@ -23,9 +23,7 @@ int require(const mjModel* m, int type, const char* name) {
   return id;
 }
 
-}  // namespace
-
-std::string gripper_mjcf_body(const Pose& at) {
+std::string gripper_bodies(const Pose& at) {
   const double G = GripperGeometry::kPadHalfLength_m;
   const std::string pos = mjcf_numbers({at.x, at.y, at.z});
   const std::string quat = mjcf_numbers({std::cos(at.yaw / 2), 0, 0, std::sin(at.yaw / 2)});
@@ -58,7 +56,7 @@ std::string gripper_mjcf_body(const Pose& at) {
   return xml;
 }
 
-std::string gripper_mjcf_extras() {
+std::string gripper_extras() {
   const std::string range = mjcf_numbers({0, GripperGeometry::kMaxFingerTravel_m});
   return R"(  <equality>
     <weld body1="gripper_target" body2="gripper" solref="0.01 1"/>
@@ -73,6 +71,12 @@ std::string gripper_mjcf_extras() {
          range + R"(" forcerange="-10 10"/>
   </actuator>
 )";
+}
+
+}  // namespace
+
+std::string gripper_mjcf(const Pose& at) {
+  return "<mujoco>\n  <worldbody>\n" + gripper_bodies(at) + "  </worldbody>\n" + gripper_extras() + "</mujoco>\n";
 }
 
 Gripper::Gripper(const mjModel* model, GripperControl control) : control_(control), model_(model) {

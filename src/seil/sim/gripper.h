@@ -13,9 +13,10 @@
 
 namespace seil {
 
-// MJCF of the gripper body tree at pose `at`, and of its weld and actuators.
-std::string gripper_mjcf_body(const Pose& at);
-std::string gripper_mjcf_extras();
+// The gripper's MJCF file (a scene includes it as gripper.xml): its body tree at pose `at`, its
+// weld and its actuators. Generated, since the sizes are GripperGeometry's, which the gripper's
+// control and the observation's gripper collisions use too.
+std::string gripper_mjcf(const Pose& at);
 
 // Settings of the per-step motion (measured: ramping the target over 20 mj_steps
 // and holding until settled is what kept grasped cubes in the fingers).

@@ -2,8 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <vector>
-
 #include "seil/core/error.h"
 #include "seil/sim/gripper.h"
 
@@ -18,37 +16,18 @@ std::string mjcf_numbers(std::initializer_list<double> values) {
   return out;
 }
 
-std::string scene_xml(const SceneObjects& objects) {
-  // Contact settings measured reliable for grasping (docs/tasks.md): elliptic cone,
-  // impratio 10, friction 1 / 0.005 / 0.0001, timestep 0.002 with Euler.
-  std::string xml = R"(<mujoco model="seil">
-  <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="Euler" cone="elliptic" impratio="10"/>
-  <size njmax="3000" nconmax="600"/>
-  <visual>
-    <global offwidth="640" offheight="640"/>
-    <quality shadowsize="1024"/>
-    <map znear="0.01" zfar="20"/>
-  </visual>
-  <default>
-    <geom friction="1 0.005 0.0001" condim="4"/>
-  </default>
-  <asset>
-    <texture name="grid" type="2d" builtin="checker" rgb1="0.80 0.76 0.68" rgb2="0.62 0.58 0.52" width="256" height="256"/>
-    <material name="table" texture="grid" texrepeat="8 8"/>
-)";
-  xml += objects.asset_xml;
-  xml += R"(  </asset>
-  <worldbody>
-    <light pos="0.45 0 1.5" dir="0 0 -1" directional="true" diffuse="0.7 0.7 0.7" specular="0.1 0.1 0.1"/>
-    <geom name="table" type="plane" size="1 1 0.01" material="table"/>
-)";
-  xml += gripper_mjcf_body(start_pose());
-  xml += objects.worldbody_xml;
-  xml += "  </worldbody>\n";
-  xml += gripper_mjcf_extras();
-  xml += "</mujoco>\n";
-  return xml;
+// The library's own scene files (table_scene.xml), compiled in by CMakeLists.txt.
+const MjcfFiles& sim_mjcf_files();
+
+std::string mjcf_worldbody_file(const std::string& bodies) {
+  return "<mujoco>\n  <worldbody>\n" + bodies + "  </worldbody>\n</mujoco>\n";
+}
+
+std::string scene_xml(const SceneMjcf& scene) {
+  MjcfFiles files = sim_mjcf_files();
+  files.emplace("gripper.xml", gripper_mjcf(start_pose()));
+  add_mjcf_files(files, scene.files);
+  return expand_mjcf_includes(scene.file, files);
 }
 
 ModelPtr compile_mjcf(const std::string& xml) {

@@ -8,16 +8,16 @@
 namespace seil {
 namespace {
 
-ModelPtr compile_scene(const SceneObjects& objects, std::string* xml) {
-  *xml = scene_xml(objects);
+ModelPtr compile_scene(const SceneMjcf& scene, std::string* xml) {
+  *xml = scene_xml(scene);
   return compile_mjcf(*xml);
 }
 
 }  // namespace
 
-Simulation::Simulation(const SceneObjects& objects, std::vector<std::string> object_bodies, SimulationConfig config)
+Simulation::Simulation(const SceneMjcf& scene, std::vector<std::string> object_bodies, SimulationConfig config)
     : config_(std::move(config)),
-      model_(compile_scene(objects, &xml_)),
+      model_(compile_scene(scene, &xml_)),
       data_(mj_makeData(model_.get())),
       gripper_(model_.get(), config_.control) {
   for (const auto& c : config_.rig.cameras) cameras_.emplace_back(c);

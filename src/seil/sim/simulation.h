@@ -33,14 +33,14 @@ class Simulation {
  public:
   // object_bodies: the task's root bodies in order; object i gets segment label
   // kSegmentObject0 + i. Every other non-gripper geom is labelled as table/scenery.
-  Simulation(const SceneObjects& objects, std::vector<std::string> object_bodies, SimulationConfig config = {});
+  Simulation(const SceneMjcf& scene, std::vector<std::string> object_bodies, SimulationConfig config = {});
 
   const mjModel* model() const { return model_.get(); }
   const mjData* data() const { return data_.get(); }
   mjData* mutable_data() { return data_.get(); }
   const SimulationConfig& config() const { return config_; }
   const Gripper& gripper() const { return gripper_; }
-  const std::string& xml() const { return xml_; }
+  const std::string& xml() const { return xml_; }  // self-contained: its includes expanded
 
   // Back to the model's initial state with the gripper at the start pose, open.
   void reset();

@@ -2,8 +2,8 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <vector>
 
+#include "seil/core/error.h"
 #include "seil/sim/mjcf_scene.h"
 
 namespace seil {
@@ -41,11 +41,15 @@ const char* const kFixtureContact = " solref=\"0.02 1\" solimp=\"0.9 0.999 0.005
 
 }  // namespace
 
-std::string cube_mjcf(const std::string& name, double side_m, const Rgba& colour, double mass_kg) {
-  const double h = side_m / 2;
-  return "    <body name=\"" + name + "\" pos=\"0 0 " + mjcf_numbers({h}) + "\">\n" + "      <freejoint/>\n" +
-         "      <geom type=\"box\" size=\"" + mjcf_numbers({h, h, h}) + "\" mass=\"" + mjcf_numbers({mass_kg}) +
-         "\" rgba=\"" + rgba_attr(colour) + "\"/>\n" + "    </body>\n";
+double cube_half_side(const Simulation& sim, int i) {
+  const mjModel* m = sim.model();
+  const int body = sim.object_body(i);
+  const int geom = m->body_geomadr[body];
+  const mjtNum* size = m->geom_size + 3 * geom;
+  if (m->body_geomnum[body] != 1 || m->geom_type[geom] != mjGEOM_BOX || size[0] != size[1] || size[1] != size[2]) {
+    throw Error(std::string("scene: object ") + mj_id2name(m, mjOBJ_BODY, body) + " is not a cube");
+  }
+  return size[2];
 }
 
 std::string bowl_mjcf(const std::string& name, const BowlGeometry& bowl, const Rgba& colour) {
@@ -128,49 +132,6 @@ std::string cabinet_mjcf(const std::string& name, const CabinetGeometry& c, cons
     xml += cylinder_geom(c.sidebar_diameter_m / 2, V(c.face_x() + t / 2, y, zc), V(hx, y, zc), handle, m);
   }
   xml += "      </body>\n";
-  xml += "    </body>\n";
-  return xml;
-}
-
-std::string shoe_mjcf(const std::string& name, const ShoeGeometry& shoe, const Rgba& colour) {
-  using V = Eigen::Vector3d;
-  const double W = shoe.width_m, L = shoe.length_m, H = shoe.height_m;
-  const double sole = 0.24 * H;      // sole thickness
-  const double vamp_top = 0.76 * H;  // the front upper is lower than the heel
-  const double toe_top = 0.57 * H;
-  const double toe_r = 0.45 * W;       // rounded toe cap, a little narrower than the sole
-  const double toe_y = L / 2 - W / 2;  // the cap's axis: its front meets the sole's toe end
-  struct Piece {
-    bool cylinder;
-    V half;  // box half sizes; for a cylinder (radius, -, half height)
-    V centre;
-  };
-  const std::vector<Piece> pieces = {
-      // The sole is one box, square-toed: a flat box face on the rack gives a patch of contacts
-      // with vertical normals, whereas a rounded (cylinder) sole end touched through the convex
-      // collider's single, leaning contact and sent dropped shoes sliding.
-      {false, V(W / 2, L / 2, sole / 2), V(0, 0, sole / 2)},
-      {false, V(W / 2, L / 4, (H - sole) / 2), V(0, -L / 4, (H + sole) / 2)},                     // heel and quarter
-      {false, V(W / 2, 0.15 * L, (vamp_top - sole) / 2), V(0, 0.15 * L, (vamp_top + sole) / 2)},  // vamp
-      {true, V(toe_r, 0, (toe_top - sole) / 2), V(0, toe_y, (toe_top + sole) / 2)},               // toe cap
-  };
-  // Masses in proportion to volume, so that the centre of mass sits towards the heel.
-  auto volume = [](const Piece& p) {
-    return p.cylinder ? M_PI * p.half.x() * p.half.x() * 2 * p.half.z() : 8 * p.half.x() * p.half.y() * p.half.z();
-  };
-  double total = 0;
-  for (const auto& p : pieces) total += volume(p);
-  const std::string rgba = rgba_attr(colour);
-  std::string xml = "    <body name=\"" + name + "\">\n      <freejoint/>\n";
-  for (const auto& p : pieces) {
-    const std::string m = mass_attr(shoe.mass_kg * volume(p) / total);
-    if (p.cylinder) {
-      const V dz(0, 0, p.half.z());
-      xml += cylinder_geom(p.half.x(), p.centre - dz, p.centre + dz, rgba, m);
-    } else {
-      xml += box_geom(p.half, p.centre, rgba, m);
-    }
-  }
   xml += "    </body>\n";
   return xml;
 }

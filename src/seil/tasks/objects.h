@@ -1,8 +1,14 @@
 #pragma once
-// MJCF of the objects tasks are built from. Every movable object is a root body with a free
-// joint, every fixture (cabinet, rack) a mocap root body; MuJoCo collides convex shapes only,
-// so concave objects are unions of boxes and cylinders (the depth cameras see primitives only).
+// The objects of the tasks' scenes. Those whose geometry is fixed are written in the task's MJCF
+// file (task_scene.h); the ones here are generated, because C++ computes their geometry from
+// parameters that the task's expert or success check uses as well, and each is included into
+// its task's scene as a file of its own (mjcf_worldbody_file). Every movable object is a root
+// body with a free joint, every fixture (cabinet, rack) a mocap root body; MuJoCo collides
+// convex shapes only, so concave objects are unions of boxes and cylinders (the depth cameras
+// see primitives only).
 #include <string>
+
+#include "seil/sim/simulation.h"
 
 namespace seil {
 
@@ -10,8 +16,9 @@ struct Rgba {
   double r, g, b, a = 1.0;
 };
 
-// A cube of side `side_m` (0.1 kg, as the reference's cube.urdf), centre at the body origin.
-std::string cube_mjcf(const std::string& name, double side_m, const Rgba& colour, double mass_kg = 0.1);
+// Half the side of object `i`, a cube (a root body whose one geom is a cubic box), as the
+// scene's MJCF gives it; throws seil::Error for another shape.
+double cube_half_side(const Simulation& sim, int i);
 
 struct BowlGeometry {
   double outer_radius_m = 0.078;  // at the rim
@@ -24,12 +31,16 @@ struct BowlGeometry {
 
 // A bowl whose body origin is the centre of its base's underside: a base of two boxes at
 // 45 degrees (one contact patch, the block does not sink) and tilted wall boxes that start
-// above the base, so that they never touch the table.
+// above the base, so that they never touch the table. Generated: the walls' sizes, positions
+// and tilts are trigonometry of the rim radius, height, tilt and segment count.
 std::string bowl_mjcf(const std::string& name, const BowlGeometry& bowl, const Rgba& colour);
 
 // A cabinet with one drawer, drawer1.urdf at the reference's scale 0.3, plus the reference's
 // fixed handle (drawer_handle.py, not scaled). Frame: origin on the floor below the closed
-// drawer's centre, +x the drawer's pull direction, z up.
+// drawer's centre, +x the drawer's pull direction, z up. Generated: the expert aims at the
+// handle from handle_x() and drawer_centre_z_m, and each of the thirteen geoms is a sum of the
+// same dimensions (the shell's inner faces one clearance off the drawer, the handle off the
+// face), which written out would repeat every dimension many times.
 struct CabinetGeometry {
   double wall_thickness_m = 0.006;
   double drawer_depth_m = 0.21;  // outer, along x
@@ -60,23 +71,11 @@ std::string cabinet_mjcf(const std::string& name, const CabinetGeometry& cabinet
                          const Rgba& drawer_colour, const Rgba& handle_colour);
 inline std::string cabinet_slide_joint(const std::string& name) { return name + "_slide"; }
 
-// A shoe from boxes (the reference's shoe_right mesh is about 0.037 x 0.10 x 0.042 m): a sole,
-// a full-height heel and quarter at the back, a lower vamp and a narrower, lower toe cap at the
-// front, so that toe and heel differ in the cloud. Frame: origin at the middle of the sole's
-// underside, +y towards the toe, x across; the gripper grasps it across x at the origin, where
-// both sides are flat and full width from the sole up to the vamp.
-struct ShoeGeometry {
-  double width_m = 0.037;
-  double length_m = 0.10;
-  double height_m = 0.042;  // at the heel
-  double mass_kg = 0.4;
-};
-
-std::string shoe_mjcf(const std::string& name, const ShoeGeometry& shoe, const Rgba& colour);
-
 // A shoe rack (the reference's shoe_rack_short bench at scale 0.7, about 0.11 x 0.195 x 0.09 m):
 // a board on four legs. Frame: origin on the floor below the board's centre. The two slots are
 // on the board's top at (0, -+slot_offset_m, height_m). Root body `name` is a mocap body.
+// Generated: the expert and the success check place the slots on the board's top at height_m,
+// from which the board's and the legs' sizes and positions follow.
 struct ShoeRackGeometry {
   double depth_m = 0.112;  // along x
   double width_m = 0.199;  // along y, the slots' axis

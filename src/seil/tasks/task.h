@@ -22,7 +22,7 @@ class Task {
  public:
   virtual ~Task() = default;
   virtual std::string name() const = 0;
-  virtual SceneObjects scene() const = 0;
+  virtual SceneMjcf scene() const = 0;  // task_scene.h
   virtual std::vector<std::string> object_bodies() const = 0;
   // Draws the objects' initial poses; `sim` has just been reset.
   virtual void reset(Simulation& sim, Rng& rng) const = 0;

@@ -2,7 +2,9 @@
 
 #include <cmath>
 
+#include "seil/sim/mjcf_scene.h"
 #include "seil/tasks/placement.h"
+#include "seil/tasks/task_scene.h"
 #include "seil/tasks/waypoint_expert.h"
 
 namespace seil {
@@ -34,16 +36,14 @@ class BlockInBowlExpert : public WaypointExpert {
 
 }  // namespace
 
-SceneObjects BlockInBowlTask::scene() const {
-  SceneObjects objects;
-  objects.worldbody_xml =
-      cube_mjcf("cube", kCubeSide_m, {0.85, 0.25, 0.2}) + bowl_mjcf("bowl", bowl(), {0.9, 0.85, 0.7});
-  return objects;
+SceneMjcf BlockInBowlTask::scene() const {
+  return task_scene("block_in_bowl.xml",
+                    {{"bowl.xml", mjcf_worldbody_file(bowl_mjcf("bowl", bowl(), {0.9, 0.85, 0.7}))}});
 }
 
 void BlockInBowlTask::reset(Simulation& sim, Rng& rng) const {
   const auto xy = sample_positions(rng, sim.config().workspace, {kCubePadding_m, kBowlPadding_m}, kBowlPadding_m);
-  sim.place_object(0, {xy[0].x(), xy[0].y(), kCubeSide_m / 2}, rng.uniform(-M_PI / 2, M_PI / 2));
+  sim.place_object(0, {xy[0].x(), xy[0].y(), cube_half_side(sim, 0)}, rng.uniform(-M_PI / 2, M_PI / 2));
   sim.place_object(1, {xy[1].x(), xy[1].y(), 0.0}, rng.uniform(-M_PI, M_PI));
 }
 

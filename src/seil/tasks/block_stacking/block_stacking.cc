@@ -4,6 +4,7 @@
 
 #include "seil/tasks/objects.h"
 #include "seil/tasks/placement.h"
+#include "seil/tasks/task_scene.h"
 #include "seil/tasks/waypoint_expert.h"
 
 namespace seil {
@@ -43,17 +44,12 @@ class StackingExpert : public WaypointExpert {
 
 }  // namespace
 
-SceneObjects BlockStackingTask::scene() const {
-  SceneObjects objects;
-  objects.worldbody_xml =
-      cube_mjcf("cube_a", kCubeSide_m, {0.85, 0.25, 0.2}) + cube_mjcf("cube_b", kCubeSide_m, {0.2, 0.45, 0.85});
-  return objects;
-}
+SceneMjcf BlockStackingTask::scene() const { return task_scene("block_stacking.xml"); }
 
 void BlockStackingTask::reset(Simulation& sim, Rng& rng) const {
   const auto xy = sample_positions(rng, sim.config().workspace, {kPadding_m, kPadding_m}, kPadding_m);
   for (int i = 0; i < 2; ++i) {
-    sim.place_object(i, {xy[i].x(), xy[i].y(), kCubeSide_m / 2}, rng.uniform(-M_PI / 4, M_PI / 4));
+    sim.place_object(i, {xy[i].x(), xy[i].y(), cube_half_side(sim, i)}, rng.uniform(-M_PI / 4, M_PI / 4));
   }
 }
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "seil/sim/mjcf_scene.h"
+#include "seil/tasks/task_scene.h"
 #include "seil/tasks/waypoint_expert.h"
 
 namespace seil {
@@ -39,10 +41,10 @@ class DrawerOpeningExpert : public WaypointExpert {
 
 }  // namespace
 
-SceneObjects DrawerOpeningTask::scene() const {
-  SceneObjects objects;
-  objects.worldbody_xml = cabinet_mjcf("cabinet", cabinet(), {0.92, 0.9, 0.86}, {0.55, 0.38, 0.22}, {0.75, 0.75, 0.8});
-  return objects;
+SceneMjcf DrawerOpeningTask::scene() const {
+  const std::string cabinet_xml =
+      cabinet_mjcf("cabinet", cabinet(), {0.92, 0.9, 0.86}, {0.55, 0.38, 0.22}, {0.75, 0.75, 0.8});
+  return task_scene("drawer_opening.xml", {{"cabinet.xml", mjcf_worldbody_file(cabinet_xml)}});
 }
 
 void DrawerOpeningTask::reset(Simulation& sim, Rng& rng) const {

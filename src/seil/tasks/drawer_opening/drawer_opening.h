@@ -1,6 +1,7 @@
 #pragma once
 // Drawer Opening: hook the handle of a cabinet's drawer and pull it open (BulletArm's
-// CloseLoopDrawerOpeningEnv).
+// CloseLoopDrawerOpeningEnv). The scene is drawer_opening.xml beside this file; the cabinet is
+// generated from cabinet() (cabinet_mjcf) and included into it.
 #include "seil/tasks/objects.h"
 #include "seil/tasks/task.h"
 
@@ -25,7 +26,7 @@ class DrawerOpeningTask : public Task {
   static constexpr double kPullDistance_m = 0.2;
 
   std::string name() const override { return "drawer_opening"; }
-  SceneObjects scene() const override;
+  SceneMjcf scene() const override;
   std::vector<std::string> object_bodies() const override { return {"cabinet"}; }
   void reset(Simulation& sim, Rng& rng) const override;
   // The drawer is open by more than kMinOpening_m.

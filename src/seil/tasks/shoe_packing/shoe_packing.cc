@@ -3,6 +3,8 @@
 #include <cmath>
 #include <vector>
 
+#include "seil/sim/mjcf_scene.h"
+#include "seil/tasks/task_scene.h"
 #include "seil/tasks/waypoint_expert.h"
 
 namespace seil {
@@ -73,11 +75,9 @@ class ShoePackingExpert : public WaypointExpert {
 
 }  // namespace
 
-SceneObjects ShoePackingTask::scene() const {
-  SceneObjects objects;
-  objects.worldbody_xml = shoe_rack_mjcf("shoe_rack", rack(), {0.6, 0.45, 0.3}) +
-                          shoe_mjcf("shoe_a", shoe(), {0.85, 0.2, 0.2}) + shoe_mjcf("shoe_b", shoe(), {0.2, 0.35, 0.8});
-  return objects;
+SceneMjcf ShoePackingTask::scene() const {
+  return task_scene("shoe_packing.xml",
+                    {{"shoe_rack.xml", mjcf_worldbody_file(shoe_rack_mjcf("shoe_rack", rack(), {0.6, 0.45, 0.3}))}});
 }
 
 void ShoePackingTask::reset(Simulation& sim, Rng& rng) const {

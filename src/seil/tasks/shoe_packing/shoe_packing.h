@@ -1,6 +1,7 @@
 #pragma once
 // Shoe Packing: put two shoes into the two slots of a shoe rack (BulletArm's
-// CloseLoopShoePacking).
+// CloseLoopShoePacking). The scene is shoe_packing.xml beside this file, the shoes included;
+// the rack is generated from rack() (shoe_rack_mjcf) and included into it.
 #include <Eigen/Core>
 
 #include "seil/tasks/objects.h"
@@ -22,7 +23,7 @@ class ShoePackingTask : public Task {
   static constexpr double kReleaseHeight_m = 0.06;
 
   std::string name() const override { return "shoe_packing"; }
-  SceneObjects scene() const override;
+  SceneMjcf scene() const override;
   // The rack (a fixture) and the two shoes.
   std::vector<std::string> object_bodies() const override { return {"shoe_rack", "shoe_a", "shoe_b"}; }
   void reset(Simulation& sim, Rng& rng) const override;
@@ -35,10 +36,6 @@ class ShoePackingTask : public Task {
   static Eigen::Vector3d slot(const Simulation& sim, int k);
   static const ShoeRackGeometry& rack() {
     static const ShoeRackGeometry geometry;
-    return geometry;
-  }
-  static const ShoeGeometry& shoe() {
-    static const ShoeGeometry geometry;
     return geometry;
   }
 };
