@@ -25,6 +25,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)
 find_package(GIF REQUIRED)
 find_package(Torch REQUIRED)
+find_package(benchmark REQUIRED)  # the runner of `seil bench` and of the programs in bench/
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TCMALLOC REQUIRED IMPORTED_TARGET libtcmalloc_minimal)
@@ -176,7 +177,7 @@ target_compile_definitions(seil_experiment PRIVATE SEIL_PLOT_SCRIPT="${PROJECT_S
 add_library(seil_perf
   src/seil/perf/pipeline_bench.cc
 )
-target_link_libraries(seil_perf PUBLIC seil_train PRIVATE fmt::fmt)
+target_link_libraries(seil_perf PUBLIC seil_train PRIVATE benchmark::benchmark fmt::fmt)
 
 # jobs: what each command does, as one library call (options in; files and a summary out).
 add_library(seil_jobs

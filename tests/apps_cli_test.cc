@@ -1,6 +1,7 @@
 // The command line as a user meets it: outputs, summaries, and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -429,6 +430,14 @@ TEST(Bench, QuickWritesEveryFigure) {
   std::ifstream md(out + "/comparison.md");
   const std::string table((std::istreambuf_iterator<char>(md)), {});
   EXPECT_NE(table.find("train_step_ms/seil_paper_b128"), std::string::npos) << table;
+  // Google Benchmark's report of every repetition, under the summary's names.
+  const nlohmann::json report = read_json(out + "/benchmark.json");
+  ASSERT_TRUE(report.contains("context") && report["benchmarks"].is_array()) << report.dump();
+  for (const std::string figure : {"env_step_ms/", "observation_ms/", "train_step_ms/seil_paper_b128/"}) {
+    EXPECT_TRUE(std::any_of(report["benchmarks"].begin(), report["benchmarks"].end(), [&](const nlohmann::json& b) {
+      return b["run_name"].get<std::string>().rfind(figure, 0) == 0;
+    })) << figure;
+  }
 
   EXPECT_NE(run_seil("bench --quick --threads 0 --out " + out + "/bad", &err), 0);
   EXPECT_NE(err.find("--threads"), std::string::npos) << err;

@@ -14,7 +14,7 @@ BINARY=build/seil
 
 DEV_PACKAGES=(
   libeigen3-dev libmujoco-dev libhdf5-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
-  libgoogle-perftools-dev libpng-dev zlib1g-dev libgif-dev  # FindPNG looks for zlib first
+  libbenchmark-dev libgoogle-perftools-dev libpng-dev zlib1g-dev libgif-dev  # FindPNG looks for zlib first
   libegl-dev libgl-dev libosmesa6-dev  # headers only: the renderer loads EGL or OSMesa at run time
   pkgconf-bin libpkgconf3              # CMake's pkg_check_modules needs a pkg-config
 )

@@ -104,6 +104,7 @@ nlohmann::json run_bench(const BenchOptions& o) {
   p.threads = o.threads;
   p.device = o.device;
   p.precision = o.precision;
+  p.report = o.out + "/benchmark.json";
   p.log = [](const std::string& line) {
     spdlog::info("bench: {}", line);
     throw_if_interrupted();
@@ -125,8 +126,8 @@ nlohmann::json run_bench(const BenchOptions& o) {
   summary["seconds"] = clock.seconds();
   write_json(o.out + "/summary.json", summary);
   write_text_file(o.out + "/comparison.md", comparison_markdown(summary));
-  spdlog::info("bench: {} figures in {:.0f} s -> {}/summary.json, {}/comparison.md", summary.size(), clock.seconds(),
-               o.out, o.out);
+  spdlog::info("bench: {} figures in {:.0f} s -> {}/summary.json, comparison.md, benchmark.json", summary.size(),
+               clock.seconds(), o.out);
   return summary;
 }
 

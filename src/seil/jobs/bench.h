@@ -1,8 +1,9 @@
 #pragma once
 // `seil bench --out DIR [--device cpu|cuda] [--threads N] [--precision bf16|fp32] [--quick]`:
 // every stage of the pipeline timed (src/seil/perf/pipeline_bench.h), the peak memory of a
-// short training run at each protocol (in a process of its own), DIR/summary.json and
-// DIR/comparison.md (seil beside the reference implementation's figures on this machine).
+// short training run at each protocol (in a process of its own), DIR/summary.json,
+// DIR/comparison.md (seil beside the reference implementation's figures on this machine) and
+// DIR/benchmark.json (Google Benchmark's report of every repetition).
 #include <nlohmann/json.hpp>
 #include <string>
 

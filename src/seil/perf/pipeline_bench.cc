@@ -1,18 +1,19 @@
 #include "seil/perf/pipeline_bench.h"
 
+#include <benchmark/benchmark.h>
 #include <fmt/format.h>
 #include <torch/cuda.h>
 #include <torch/torch.h>
 #include <torch/version.h>
 
-#include <algorithm>
-#include <chrono>
+#include <fstream>
 #include <memory>
 #include <vector>
 
 #include "seil/augment/rotation_augmentation.h"
 #include "seil/augment/transition_simulation.h"
 #include "seil/core/cpu_info.h"
+#include "seil/core/error.h"
 #include "seil/data/training_buffer.h"
 #include "seil/nn/precision.h"
 #include "seil/nn/train_step.h"
@@ -22,40 +23,79 @@
 #include "seil/train/train_config.h"
 
 namespace seil {
-
-double median_call_ms(const std::function<void()>& fn, int repeats, double min_seconds) {
-  using Clock = std::chrono::steady_clock;
-  fn();  // warm-up: first-touch allocations, caches, lazily built kernels
-  std::vector<double> per_call;
-  for (int r = 0; r < std::max(1, repeats); ++r) {
-    const auto start = Clock::now();
-    int calls = 0;
-    double seconds = 0.0;
-    do {
-      fn();
-      ++calls;
-      seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    } while (seconds < min_seconds);
-    per_call.push_back(1000.0 * seconds / calls);
-  }
-  std::sort(per_call.begin(), per_call.end());
-  const std::size_t n = per_call.size();
-  return n % 2 ? per_call[n / 2] : 0.5 * (per_call[n / 2 - 1] + per_call[n / 2]);
-}
-
 namespace {
 
+// A figure's repetitions, each calling for at least `min_seconds` after untimed warm-up calls
+// (first-touch allocations, caches, lazily built kernels), or exactly `iterations` times.
 struct Timing {
-  int repeats;
+  int repetitions;
   double min_seconds;
+  benchmark::IterationCount iterations = 0;  // > 0: instead of min_seconds, and no warm-up
 };
+constexpr double kOneCall = 1e-3;  // shorter than any call measured with it: one call
 
-// Short kernels: 5 repeats of at least 0.3 s each; multi-second training steps: 3 single
-// calls. --quick: one call of each.
+// Short kernels: 5 repetitions of at least 0.3 s each; multi-second training steps: 3 single
+// calls. --quick: 3 repetitions of 0.02 s for the short kernels (their median, so that one
+// preempted stretch cannot reorder the figures whose work differs 2x or more) and one single
+// training step.
 Timing timing(const PipelineBenchOptions& o, bool heavy) {
-  if (o.quick) return {1, 0.0};
-  return heavy ? Timing{3, 0.0} : Timing{5, 0.3};
+  if (o.quick) return heavy ? Timing{1, kOneCall} : Timing{3, 0.02};
+  return heavy ? Timing{3, kOneCall} : Timing{5, 0.3};
 }
+
+// Google Benchmark's runner over the figures, in the order added, timing wall time (the
+// training steps and inference run on several threads, or on the GPU). Its JSON report gets
+// every repetition and their statistics; the figure is their median (with one repetition,
+// its time), in ms.
+class Figures : public benchmark::BenchmarkReporter {
+ public:
+  Figures() = default;
+  Figures(const Figures&) = delete;
+  Figures& operator=(const Figures&) = delete;
+  ~Figures() override { benchmark::ClearRegisteredBenchmarks(); }  // and the state each figure holds
+
+  void add(const std::string& name, const Timing& t, std::function<void(benchmark::State&)> body) {
+    benchmark::internal::Benchmark* b = benchmark::RegisterBenchmark(name.c_str(), std::move(body));
+    b->Repetitions(t.repetitions)->UseRealTime()->Unit(benchmark::kMillisecond);
+    if (t.iterations > 0) {
+      b->Iterations(t.iterations);
+    } else {
+      b->MinTime(t.min_seconds)->MinWarmUpTime(kOneCall);
+    }
+  }
+  void add_calls(const std::string& name, const Timing& t, std::function<void()> call) {
+    add(name, t, [call](benchmark::State& st) {
+      for (auto _ : st) call();
+    });
+  }
+
+  // Runs every figure: `done(name, ms)` as each is measured; the JSON report to `report`.
+  void run(const std::string& report, std::function<void(const std::string&, double)> done) {
+    std::ofstream file(report);
+    if (!file) throw Error("bench: cannot write " + report);
+    json_.SetOutputStream(&file);
+    json_.SetErrorStream(&file);
+    done_ = std::move(done);
+    // Without benchmark::Initialize: every setting is the figure's own, and Google Benchmark
+    // never reads seil's command line.
+    benchmark::RunSpecifiedBenchmarks(this, "all");
+    if (!file.flush()) throw Error("bench: cannot write " + report);
+  }
+
+  bool ReportContext(const Context& context) override { return json_.ReportContext(context); }
+  void ReportRuns(const std::vector<Run>& runs) override {
+    json_.ReportRuns(runs);
+    for (const Run& r : runs) {
+      const bool figure = r.run_type == Run::RT_Aggregate ? r.aggregate_name == "median" : r.repetitions == 1;
+      if (figure) done_(r.run_name.function_name, 1e3 * r.GetAdjustedRealTime() / GetTimeUnitMultiplier(r.time_unit));
+    }
+  }
+  void Finalize() override { json_.Finalize(); }
+
+ private:
+  benchmark::JSONReporter json_;
+  std::function<void(const std::string&, double)> done_;
+};
 
 // The step of a Block Stacking demonstration where the gripper is about to grasp the first
 // cube (the scene of the observation benchmarks in bench/buffer_bench.cc).
@@ -68,32 +108,27 @@ const Episode& demonstration() {
 }
 constexpr std::size_t kStep = 8;
 
-// Environment steps per second on one thread: expert action, physics, both cameras, fusion
-// (resets excluded).
-double env_steps_per_s(const PipelineBenchOptions& o) {
-  Environment env(make_task("block_stacking"));
-  const int steps = o.quick ? 10 : 400;
-  std::vector<double> rates;
-  std::uint64_t seed = 0;
-  for (int r = 0; r < timing(o, false).repeats; ++r) {
-    double seconds = 0.0;
-    env.reset(seed++);
-    std::unique_ptr<Expert> expert = env.task().make_expert();
-    for (int i = 0; i < steps; ++i) {
-      const auto start = std::chrono::steady_clock::now();
-      const StepOutcome outcome = env.step(expert->act(env.sim()));
-      const PointCloud cloud = fuse_frames(env.sim().capture());
-      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      if (cloud.size() == 0) throw std::runtime_error("bench: the cameras saw nothing");
-      if (outcome.done) {
-        env.reset(seed++);
-        expert = env.task().make_expert();
-      }
-    }
-    rates.push_back(steps / seconds);
-  }
-  std::sort(rates.begin(), rates.end());
-  return rates[rates.size() / 2];
+// One environment step on one thread: expert action, physics, both cameras, fusion; the
+// resets at episode ends untimed. Each repetition starts an episode of the next seed.
+void add_env_steps(Figures* figures, const PipelineBenchOptions& o) {
+  auto env = std::make_shared<Environment>(make_task("block_stacking"));
+  auto seed = std::make_shared<std::uint64_t>(0);
+  figures->add("env_step_ms", {timing(o, false).repetitions, 0.0, o.quick ? 10 : 400},
+               [env, seed](benchmark::State& st) {
+                 env->reset((*seed)++);
+                 std::unique_ptr<Expert> expert = env->task().make_expert();
+                 for (auto _ : st) {
+                   const StepOutcome outcome = env->step(expert->act(env->sim()));
+                   if (fuse_frames(env->sim().capture()).size() == 0)
+                     throw std::runtime_error("bench: the cameras saw nothing");
+                   if (outcome.done) {
+                     st.PauseTiming();
+                     env->reset((*seed)++);
+                     expert = env->task().make_expert();
+                     st.ResumeTiming();
+                   }
+                 }
+               });
 }
 
 struct Shape {
@@ -124,41 +159,37 @@ std::shared_ptr<nn::PolicyImpl> fresh_policy(const TrainConfig& c, const torch::
   return policy;
 }
 
-double train_step_ms(const Shape& s, const PipelineBenchOptions& o) {
+// One training step of `s`: forward, loss, backward, Adam.
+std::function<void()> train_step(const Shape& s, const PipelineBenchOptions& o) {
   const torch::Device device = device_of(o);
   const TrainConfig c = config_of(s, o);
   auto policy = fresh_policy(c, device);
   policy->train();
-  torch::optim::Adam adam(policy->parameters(), torch::optim::AdamOptions(c.lr).weight_decay(c.weight_decay));
+  auto adam = std::make_shared<torch::optim::Adam>(policy->parameters(),
+                                                   torch::optim::AdamOptions(c.lr).weight_decay(c.weight_decay));
   const int n = c.policy.input_size;
   const torch::Tensor x = (torch::rand({c.batch_size, 2, n, n}) * 0.2).to(device);
   const torch::Tensor y = (torch::rand({c.batch_size, 5}) * 2 - 1).to(device);
-  const Timing t = timing(o, true);
-  return median_call_ms(
-      [&] {
-        nn::train_step(*policy, adam, x, y, c.precision);
-        synchronize(device);
-      },
-      t.repeats, t.min_seconds);
+  return [=] {
+    nn::train_step(*policy, *adam, x, y, c.precision);
+    synchronize(device);
+  };
 }
 
 // Batch-1 action in eval mode (cached filters), as the evaluator's PolicyRunner runs it.
-double inference_ms(const Shape& s, const PipelineBenchOptions& o) {
+std::function<void()> inference(const Shape& s, const PipelineBenchOptions& o) {
   const torch::Device device = device_of(o);
   const TrainConfig c = config_of(s, o);
   auto policy = fresh_policy(c, device);
   policy->eval();
   const int n = c.policy.input_size;
   const torch::Tensor x = nn::to_input_layout((torch::rand({1, 2, n, n}) * 0.2).to(device), c.precision);
-  const Timing t = timing(o, false);
-  return median_call_ms(
-      [&] {
-        torch::NoGradGuard no_grad;
-        const nn::PrecisionScope scope(c.precision, device);
-        const torch::Tensor a = policy->act(x).to(torch::kCPU);
-        if (a.size(1) != 5) throw std::runtime_error("bench: the policy did not return 5 action components");
-      },
-      t.repeats, t.min_seconds);
+  return [=] {
+    torch::NoGradGuard no_grad;
+    const nn::PrecisionScope scope(c.precision, device);
+    const torch::Tensor a = policy->act(x).to(torch::kCPU);
+    if (a.size(1) != 5) throw std::runtime_error("bench: the policy did not return 5 action components");
+  };
 }
 
 }  // namespace
@@ -166,68 +197,46 @@ double inference_ms(const Shape& s, const PipelineBenchOptions& o) {
 nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
   torch::set_num_threads(o.threads);
   nn::check_precision(o.precision);
-  nlohmann::json out = nlohmann::json::object();
-  auto record = [&](nlohmann::json* where, const std::string& key, double value, const char* unit) {
-    (*where)[key] = value;
-    if (o.log) o.log(fmt::format("{:<28} {:10.3f} {}", key, value, unit));
-  };
+  Figures figures;
   const Timing fast = timing(o, false);
 
-  record(&out, "env_steps_per_s", env_steps_per_s(o), "steps/s");
+  add_env_steps(&figures, o);
 
   const Episode& e = demonstration();
   const Observation& obs = e.observations[kStep];
-  {
-    Environment env(make_task("block_stacking"));
-    env.reset(5);
-    record(&out, "capture_ms", median_call_ms([&] { (void)env.sim().capture(); }, fast.repeats, fast.min_seconds),
-           "ms");
-  }
-  record(&out, "observation_ms",
-         median_call_ms([&] { (void)project(fuse_frames(obs.frames), obs.robot); }, fast.repeats, fast.min_seconds),
-         "ms");
+  Environment camera_env(make_task("block_stacking"));
+  camera_env.reset(5);
+  figures.add_calls("capture_ms", fast, [&] { (void)camera_env.sim().capture(); });
+  figures.add_calls("observation_ms", fast, [&] { (void)project(fuse_frames(obs.frames), obs.robot); });
   const PointCloud cloud = fuse_frames(obs.frames);
-  record(&out, "projection_ms",
-         median_call_ms([&] { (void)project(cloud, obs.robot); }, fast.repeats, fast.min_seconds), "ms");
+  figures.add_calls("projection_ms", fast, [&] { (void)project(cloud, obs.robot); });
 
   // TS from the cached cloud: poses, validity checks, and the projection of every sample.
-  auto ts_ms = [&](int breadth) {
+  auto ts_call = [&](int breadth) {
     TransitionSimulationConfig tc;
     tc.breadth_n = breadth;
-    const TransitionSimulator ts(tc, ActionLimits{}, Workspace{});
-    Rng rng(1);
-    return median_call_ms(
-        [&] {
-          SimulationCounts counts;
-          for (const SampleSpec& spec : ts.simulate(e, kStep, cloud, rng, &counts)) {
-            if (spec.origin != SampleOrigin::kExpert) (void)project(cloud, spec.robot);
-          }
-        },
-        fast.repeats, fast.min_seconds);
+    auto ts = std::make_shared<const TransitionSimulator>(tc, ActionLimits{}, Workspace{});
+    auto rng = std::make_shared<Rng>(1);
+    return [&, ts, rng] {
+      SimulationCounts counts;
+      for (const SampleSpec& spec : ts->simulate(e, kStep, cloud, *rng, &counts)) {
+        if (spec.origin != SampleOrigin::kExpert) (void)project(cloud, spec.robot);
+      }
+    };
   };
-  record(&out, "simulated_observation_ms", ts_ms(1), "ms");
-  record(&out, "ts_transition_ms", ts_ms(4), "ms");
+  figures.add_calls("simulated_observation_ms", fast, ts_call(1));
+  figures.add_calls("ts_transition_ms", fast, ts_call(4));
 
-  {
-    const ObservationImage image = project(cloud, obs.robot);
-    std::vector<float> rotated(image.depth_m.size());
-    const NormalizedAction a{1.0f, 0.5f, -0.25f, 0.1f, 0.0f};
-    record(&out, "augment_ms",
-           median_call_ms(
-               [&] {
-                 rotate_image_into(image, 0.7, rotated.data());
-                 (void)rotate_action(a, 0.7, OutOfBoxRule::kScale);
-               },
-               fast.repeats, fast.min_seconds),
-           "ms");
-  }
-  {
-    const TrainingBuffer buffer({e}, BufferConfig{}, ActionLimits{});
-    Rng rng(2);
-    Batch batch;
-    record(&out, "batch_ms",
-           median_call_ms([&] { buffer.fill_batch(&batch, 128, rng); }, fast.repeats, fast.min_seconds), "ms");
-  }
+  const ObservationImage image = project(cloud, obs.robot);
+  std::vector<float> rotated(image.depth_m.size());
+  figures.add_calls("augment_ms", fast, [&] {
+    rotate_image_into(image, 0.7, rotated.data());
+    (void)rotate_action(NormalizedAction{1.0f, 0.5f, -0.25f, 0.1f, 0.0f}, 0.7, OutOfBoxRule::kScale);
+  });
+  const TrainingBuffer buffer({e}, BufferConfig{}, ActionLimits{});
+  Rng batch_rng(2);
+  Batch batch;
+  figures.add_calls("batch_ms", fast, [&] { buffer.fill_batch(&batch, 128, batch_rng); });
 
   const std::vector<Shape> steps = {
       {"seil_paper_b128", "seil", "paper", 128, o.precision},
@@ -237,28 +246,32 @@ nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
       {"cnn_cpu", "cnn_bc", "cpu", 0, ""},
       {"implicit_cpu", "implicit_bc", "cpu", 0, ""},
   };
-  out["train_step_ms"] = nlohmann::json::object();
-  for (const Shape& s : steps) record(&out["train_step_ms"], s.key, train_step_ms(s, o), "ms");
+  for (const Shape& s : steps) figures.add_calls("train_step_ms/" + s.key, timing(o, true), train_step(s, o));
   // The A/B of bf16: the same steps in fp32.
-  out["train_step_ms_fp32"] = nlohmann::json::object();
-  for (const Shape& s : {steps[0], steps[2]}) {
-    Shape f = s;
-    f.precision = "fp32";
-    record(&out["train_step_ms_fp32"], s.key, train_step_ms(f, o), "ms");
+  for (Shape s : {steps[0], steps[2]}) {
+    s.precision = "fp32";
+    figures.add_calls("train_step_ms_fp32/" + s.key, timing(o, true), train_step(s, o));
   }
-
   const std::vector<Shape> policies = {
       {"seil_paper", "seil", "paper", 0, o.precision},
       {"seil_cpu", "seil", "cpu", 0, ""},
       {"cnn_paper", "cnn_bc", "paper", 0, o.precision},
   };
-  out["inference_ms"] = nlohmann::json::object();
-  out["inference_ms_fp32"] = nlohmann::json::object();
-  for (const Shape& s : policies) record(&out["inference_ms"], s.key, inference_ms(s, o), "ms");
+  for (const Shape& s : policies) figures.add_calls("inference_ms/" + s.key, fast, inference(s, o));
   for (Shape s : policies) {
     s.precision = "fp32";
-    record(&out["inference_ms_fp32"], s.key, inference_ms(s, o), "ms");
+    figures.add_calls("inference_ms_fp32/" + s.key, fast, inference(s, o));
   }
+
+  nlohmann::json out = nlohmann::json::object();
+  auto record = [&](const std::string& name, double value, const char* unit) {
+    out[nlohmann::json::json_pointer("/" + name)] = value;
+    if (o.log) o.log(fmt::format("{:<34} {:10.3f} {}", name, value, unit));
+  };
+  figures.run(o.report, [&](const std::string& name, double ms) {
+    if (name == "env_step_ms") return record("env_steps_per_s", 1000.0 / ms, "steps/s");
+    record(name, ms, "ms");
+  });
 
   out["threads"] = o.threads;
   out["device"] = o.device;

@@ -1,8 +1,9 @@
 #pragma once
-// `seil bench`'s measurements of every stage of the pipeline, each the median of repeated
-// timed runs after a warm-up: simulation, observation, Transition Simulation, augmentation,
-// batch assembly, training steps and batch-1 inference of the policies. The keys and their
-// meaning are listed in docs/performance.md; figures are milliseconds unless named otherwise.
+// `seil bench`'s measurements of every stage of the pipeline, each the median of repetitions
+// timed by Google Benchmark's runner after warm-up calls: simulation, observation, Transition
+// Simulation, augmentation, batch assembly, training steps and batch-1 inference of the
+// policies. The keys and their meaning are listed in docs/performance.md; figures are
+// milliseconds unless named otherwise.
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -14,12 +15,9 @@ struct PipelineBenchOptions {
   int threads = 2;     // tensor-library threads of training steps and inference
   std::string device = "cpu";
   std::string precision = "bf16";               // of the paper-protocol networks (the cpu protocol uses its own)
+  std::string report;                           // the file of Google Benchmark's JSON report (every repetition)
   std::function<void(const std::string&)> log;  // one line per measured figure
 };
-
-// Median over `repeats` of the mean time per call (ms) of `fn`, each repeat calling it for
-// at least `min_seconds` (and at least once), after one untimed call.
-double median_call_ms(const std::function<void()>& fn, int repeats, double min_seconds);
 
 // Every figure but the training runs' peak memory (their own processes measure that).
 nlohmann::json measure_pipeline(const PipelineBenchOptions& options);
