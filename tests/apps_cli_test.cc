@@ -20,6 +20,7 @@
 #include "seil/jobs/inspect.h"
 #include "seil/jobs/train.h"
 #include "seil/obs/projection.h"
+#include "seil/perf/pipeline_bench.h"
 #include "seil/viz/observation_picture.h"
 
 namespace seil::app {
@@ -430,6 +431,14 @@ TEST(Bench, QuickWritesEveryFigure) {
   std::ifstream md(out + "/comparison.md");
   const std::string table((std::istreambuf_iterator<char>(md)), {});
   EXPECT_NE(table.find("train_step_ms/seil_paper_b128"), std::string::npos) << table;
+  // The figures order as their work does: --quick keeps these sizes (its training batches are
+  // all 4, so seil_paper_b128 and _b32 are not compared), each a single-threaded kernel whose
+  // work ratio is 2x or more, timed as a median of repetitions, so that noise cannot swap them.
+  const auto ms = [&](const char* path) { return s.at(nlohmann::json::json_pointer(path)).get<double>(); };
+  EXPECT_GT(ms("/batch_ms"), ms("/augment_ms")) << "a batch of 128 samples costs more than one sample";
+  EXPECT_GT(ms("/ts_transition_ms"), ms("/simulated_observation_ms")) << "TS with n = 4 costs more than n = 1";
+  EXPECT_GT(ms("/observation_ms"), ms("/projection_ms")) << "fusion and projection cost more than the projection";
+  EXPECT_EQ(inconsistent_figures(s), std::vector<std::string>{});  // the bench's own check agrees
   // Google Benchmark's report of every repetition, under the summary's names.
   const nlohmann::json report = read_json(out + "/benchmark.json");
   ASSERT_TRUE(report.contains("context") && report["benchmarks"].is_array()) << report.dump();

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <sstream>
+#include <vector>
 
 #include "seil/core/error.h"
 #include "seil/core/interrupt.h"
@@ -123,6 +124,9 @@ nlohmann::json run_bench(const BenchOptions& o) {
     summary["peak_rss_mb"][protocol] = mb;
     spdlog::info("bench: peak_rss_mb/{:<18} {:10.1f} MB", protocol, mb);
   }
+  const std::vector<std::string> inconsistent = inconsistent_figures(summary);
+  for (const std::string& line : inconsistent) spdlog::warn("bench: figures out of order (a busy machine?): {}", line);
+  if (inconsistent.empty()) spdlog::info("bench: the figures order as their work does (a batch above one sample, ...)");
   summary["seconds"] = clock.seconds();
   write_json(o.out + "/summary.json", summary);
   write_text_file(o.out + "/comparison.md", comparison_markdown(summary));

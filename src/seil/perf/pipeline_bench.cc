@@ -285,4 +285,27 @@ nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
   return out;
 }
 
+std::vector<std::string> inconsistent_figures(const nlohmann::json& s) {
+  struct Relation {
+    const char *more, *less, *why;
+    bool full_sizes_only;  // --quick trains at batch 4 throughout
+  };
+  const Relation relations[] = {
+      {"/batch_ms", "/augment_ms", "a batch of 128 samples, each rotated, against one sample", false},
+      {"/ts_transition_ms", "/simulated_observation_ms", "TS with n = 4 against n = 1", false},
+      {"/observation_ms", "/projection_ms", "fusion and projection against the projection alone", false},
+      {"/train_step_ms/seil_paper_b128", "/train_step_ms/seil_paper_b32", "batch 128 against 32", true},
+  };
+  std::vector<std::string> out;
+  for (const Relation& r : relations) {
+    if (r.full_sizes_only && s.value("quick", false)) continue;
+    const double more = s.at(nlohmann::json::json_pointer(r.more)).get<double>();
+    const double less = s.at(nlohmann::json::json_pointer(r.less)).get<double>();
+    if (!(more > less)) {
+      out.push_back(fmt::format("{} ({:.3f}) is not above {} ({:.3f}): {}", r.more + 1, more, r.less + 1, less, r.why));
+    }
+  }
+  return out;
+}
+
 }  // namespace seil

@@ -7,6 +7,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace seil {
 
@@ -21,5 +22,10 @@ struct PipelineBenchOptions {
 
 // Every figure but the training runs' peak memory (their own processes measure that).
 nlohmann::json measure_pipeline(const PipelineBenchOptions& options);
+
+// The orderings of figures that their work sizes imply (a batch of 128 costs more than one
+// sample, ...), each work ratio 2x or more at the sizes the summary was measured at: one
+// sentence for each that does not hold.
+std::vector<std::string> inconsistent_figures(const nlohmann::json& summary);
 
 }  // namespace seil
