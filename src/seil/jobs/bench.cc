@@ -122,7 +122,7 @@ nlohmann::json run_bench(const BenchOptions& o) {
   for (const std::string protocol : {"cpu", "paper"}) {
     const double mb = training_peak_rss_mb(o, collect.out + "/demos.h5", protocol);
     summary["peak_rss_mb"][protocol] = mb;
-    spdlog::info("bench: peak_rss_mb/{:<18} {:10.1f} MB", protocol, mb);
+    spdlog::info("bench: peak_rss_mb/{:<22} {:10.1f} MB", protocol, mb);  // aligned with the timings
   }
   const std::vector<std::string> inconsistent = inconsistent_figures(summary);
   for (const std::string& line : inconsistent) spdlog::warn("bench: figures out of order (a busy machine?): {}", line);

@@ -32,7 +32,9 @@ struct Timing {
   double min_seconds;
   benchmark::IterationCount iterations = 0;  // > 0: instead of min_seconds, and no warm-up
 };
-constexpr double kOneCall = 1e-3;  // shorter than any call measured with it: one call
+// Shorter than a training step, so one call of it (as the short kernels' warm-up: 1 ms of
+// calls).
+constexpr double kOneCall = 1e-3;
 
 // Short kernels: 5 repetitions of at least 0.3 s each; multi-second training steps: 3 single
 // calls. --quick: 3 repetitions of 0.02 s for the short kernels (their median, so that one
