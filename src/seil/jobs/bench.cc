@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <sstream>
+#include <vector>
 
 #include "seil/core/error.h"
 #include "seil/core/interrupt.h"
@@ -104,6 +105,7 @@ nlohmann::json run_bench(const BenchOptions& o) {
   p.threads = o.threads;
   p.device = o.device;
   p.precision = o.precision;
+  p.report = o.out + "/benchmark.json";
   p.log = [](const std::string& line) {
     spdlog::info("bench: {}", line);
     throw_if_interrupted();
@@ -120,13 +122,16 @@ nlohmann::json run_bench(const BenchOptions& o) {
   for (const std::string protocol : {"cpu", "paper"}) {
     const double mb = training_peak_rss_mb(o, collect.out + "/demos.h5", protocol);
     summary["peak_rss_mb"][protocol] = mb;
-    spdlog::info("bench: peak_rss_mb/{:<18} {:10.1f} MB", protocol, mb);
+    spdlog::info("bench: peak_rss_mb/{:<22} {:10.1f} MB", protocol, mb);  // aligned with the timings
   }
+  const std::vector<std::string> inconsistent = inconsistent_figures(summary);
+  for (const std::string& line : inconsistent) spdlog::warn("bench: figures out of order (a busy machine?): {}", line);
+  if (inconsistent.empty()) spdlog::info("bench: the figures order as their work does (a batch above one sample, ...)");
   summary["seconds"] = clock.seconds();
   write_json(o.out + "/summary.json", summary);
   write_text_file(o.out + "/comparison.md", comparison_markdown(summary));
-  spdlog::info("bench: {} figures in {:.0f} s -> {}/summary.json, {}/comparison.md", summary.size(), clock.seconds(),
-               o.out, o.out);
+  spdlog::info("bench: {} figures in {:.0f} s -> {}/summary.json, comparison.md, benchmark.json", summary.size(),
+               clock.seconds(), o.out);
   return summary;
 }
 
