@@ -227,6 +227,7 @@ add_executable(seil
   apps/collect_command.cc
   apps/config_command.cc
   apps/eval_command.cc
+  apps/flag_checks.cc
   apps/experiment_command.cc
   apps/inspect_command.cc
   apps/run_command.cc

@@ -2,6 +2,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "flag_checks.h"
 #include "seil/jobs/collect.h"
 
 namespace seil::app {
@@ -11,9 +12,7 @@ void add_collect_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("collect", "collect expert demonstrations into OUT/demos.h5");
   cmd->add_option("--task", options->task, "task name")->capture_default_str();
   cmd->add_option("--episodes", options->episodes, "successful demonstrations to keep")->capture_default_str();
-  cmd->add_option("--seed", options->seed, "seed of the initial states")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", options->seed, "seed of the initial states")->capture_default_str()->check(seed_value());
   cmd->add_option("--out", options->out, "output folder")->required();
   cmd->add_flag("--video", options->video, "write an animated GIF per episode under OUT/videos");
   cmd->add_option("--camera-resolution", options->camera_resolution, "pixels per side of each depth camera")

@@ -2,6 +2,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "flag_checks.h"
 #include "seil/jobs/eval.h"
 
 namespace seil::app {
@@ -13,9 +14,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--policy", o->policy, "'random': uniformly random actions (a floor)");
   cmd->add_option("--task", o->task, "task, with --policy random");
   cmd->add_option("--episodes", o->episodes, "episodes")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "seed of the initial states")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", o->seed, "seed of the initial states")->capture_default_str()->check(seed_value());
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_flag("--video", o->video, "write an animated GIF per episode under OUT/videos");
   cmd->add_option("--device", o->device, "cpu or cuda")->capture_default_str();

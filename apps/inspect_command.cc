@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "flag_checks.h"
 #include "seil/core/error.h"
 #include "seil/jobs/inspect.h"
 
@@ -22,7 +23,7 @@ void add_inspect_command(CLI::App& app) {
   cmd->add_option("--out", step->out, "folder for the pictures");
   cmd->add_option("--seed", step->seed, "seed of Transition Simulation and the angles")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(seed_value());
   cmd->add_option("--rotations", step->rotations, "rotated copies to draw")->capture_default_str();
   auto fit = std::make_shared<InspectFitOptions>();
   cmd->add_option("--checkpoint", fit->checkpoint,

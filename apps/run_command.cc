@@ -2,6 +2,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "flag_checks.h"
 #include "seil/jobs/main_job.h"
 #include "seil/train/train_config.h"
 
@@ -13,12 +14,12 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--task", o->task, "task")->capture_default_str();
   cmd->add_option("--method", o->method, name_list(method_names(), " or "))->capture_default_str();
   cmd->add_option("--protocol", o->protocol, name_list(protocol_names(), " or "))->capture_default_str();
-  cmd->add_option("--demos", o->demos, "expert demonstrations")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--demos", o->demos, "expert demonstrations")->capture_default_str()->check(at_least(1));
   cmd->add_option("--eval-episodes", o->eval_episodes, "final evaluation episodes")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", o->seed, "seed")->capture_default_str()->check(CLI::NonNegativeNumber);
-  cmd->add_option("--steps", o->steps, "gradient steps (default: the protocol's)")->check(CLI::PositiveNumber);
+      ->check(at_least(1));
+  cmd->add_option("--seed", o->seed, "seed")->capture_default_str()->check(seed_value());
+  cmd->add_option("--steps", o->steps, "gradient steps (default: the protocol's)")->check(at_least(1));
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->callback([o] { run_main_job(*o); });
 }

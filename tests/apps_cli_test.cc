@@ -214,11 +214,18 @@ TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile
 TEST(Cli, OutOfRangeFlagsAndFilesAreOneLineErrorsThatWriteNothing) {
   const std::string dir = tmp_dir("ranges");
   std::string err;
-  EXPECT_NE(run_seil("collect --task block_in_bowl --episodes 1 --seed -1 --out " + dir + "/c", &err), 0);
-  EXPECT_NE(err.find("--seed"), std::string::npos) << err;
-  EXPECT_FALSE(fs::exists(dir + "/c"));
+  // A 64-bit seed that does not fit is refused, not saturated or wrapped.
+  for (const std::string seed : {"-1", "99999999999999999999999", "18446744073709551616", "1e3"}) {
+    EXPECT_NE(run_seil("collect --task block_in_bowl --episodes 1 --seed '" + seed + "' --out " + dir + "/c", &err), 0)
+        << seed;
+    EXPECT_NE(err.find("--seed"), std::string::npos) << err;
+    EXPECT_NE(err.find("decimal integer from 0 to 18446744073709551615, got " + seed), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(dir + "/c"));
+  }
   EXPECT_NE(run_seil("train --data " + dir + "/none.h5 --out " + dir + "/t --steps -5", &err), 0);
-  EXPECT_NE(err.find("--steps"), std::string::npos) << err;
+  EXPECT_NE(err.find("--steps: must be at least 1, got -5"), std::string::npos) << err;
+  EXPECT_NE(run_seil("eval --policy random --task block_in_bowl --episodes 2x --out " + dir + "/e2", &err), 0);
+  EXPECT_NE(err.find("--episodes"), std::string::npos) << err;
   EXPECT_EQ(run_seil("eval --checkpoint " + dir + "/x.ckpt --device foo --episodes 1 --out " + dir + "/e", &err), 1);
   EXPECT_NE(err.find("unknown device 'foo'"), std::string::npos) << err;
   EXPECT_EQ(err.find("internal error"), std::string::npos) << err;

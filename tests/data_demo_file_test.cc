@@ -5,6 +5,7 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -416,6 +417,37 @@ TEST(DemoFileBadInput, ObservationLengthDiffersFromNumSamples) {
   });
   expect_bad([&] { read_demo(path, 1); }, path, "data/demo_1/obs/gripper_opening",
              "expected shape (N,) with N = 3, got (2,)");
+}
+
+// A non-finite number in a pose, an opening or an action is refused where it is read, naming
+// the dataset, the step and the component.
+void replace_with_one_nan(const h5::Node& f, const std::string& group, const std::string& name, std::size_t index) {
+  const h5::Node parent = h5::open_group(f, group);
+  std::vector<double> values;
+  std::vector<hsize_t> shape;
+  {
+    const h5::Dataset ds(parent, name);
+    values = ds.read<double>();
+    shape = ds.shape();
+  }
+  remove_link(f, group + "/" + name);
+  values.at(index) = std::numeric_limits<double>::quiet_NaN();
+  h5::write_dataset<double>(parent, name, shape, values);
+}
+
+TEST(DemoFileBadInput, NonFiniteNumbersNameTheirStep) {
+  const std::string pose = edited_file(
+      "nan_pose.h5", [](const h5::Node& f) { replace_with_one_nan(f, "data/demo_0/obs", "robot_pose", 4 * 2 + 1); });
+  expect_bad([&] { read_demo(pose, 0); }, pose, "data/demo_0/obs/robot_pose", "step 2 component 1 is nan");
+  EXPECT_THROW(read_demos(pose), Error);
+  EXPECT_NO_THROW(read_demo(pose, 1));
+  const std::string opening = edited_file("nan_opening.h5", [](const h5::Node& f) {
+    replace_with_one_nan(f, "data/demo_1/final_obs", "gripper_opening", 0);
+  });
+  expect_bad([&] { read_demo(opening, 1); }, opening, "data/demo_1/final_obs/gripper_opening", "step 0 is nan");
+  const std::string action = edited_file(
+      "nan_action.h5", [](const h5::Node& f) { replace_with_one_nan(f, "data/demo_0", "actions_metric", 5 * 1 + 4); });
+  expect_bad([&] { read_demo(action, 0); }, action, "data/demo_0/actions_metric", "step 1 component 4 is nan");
 }
 
 TEST(DemoFileBadInput, DepthWithoutIntrinsics) {

@@ -208,6 +208,18 @@ nlohmann::json complete_env_args(const std::string& path, nlohmann::json env_arg
 // ---- reading ----
 
 // Reads the per-step observation datasets of group `name` into observations[0..n).
+// NaN or infinity in a pose, an opening or an action would only surface far downstream (an
+// empty projection, a NaN loss): refused here, naming the dataset, the step and the component.
+void check_finite(const Node& node, const Dataset& ds, const std::vector<double>& values, std::size_t row_size) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (std::isfinite(values[i])) continue;
+    throw file_error(node.file(), ds.field(),
+                     "step " + std::to_string(i / row_size) +
+                         (row_size > 1 ? " component " + std::to_string(i % row_size) : std::string()) + " is " +
+                         std::to_string(values[i]) + ": expected a finite number");
+  }
+}
+
 void read_observations(const Node& demo, const std::string& name, hsize_t n, std::vector<Observation>& observations) {
   Node obs = h5::open_group(demo, name);
   Dataset pose_ds(obs, "robot_pose");
@@ -219,6 +231,8 @@ void read_observations(const Node& demo, const std::string& name, hsize_t n, std
   const auto pose = pose_ds.read<double>();
   const auto opening = opening_ds.read<double>();
   const auto holding = holding_ds.read<std::uint8_t>();
+  check_finite(obs, pose_ds, pose, kPoseSize);
+  check_finite(obs, opening_ds, opening, 1);
   for (hsize_t t = 0; t < n; ++t) {
     RobotState& robot = observations[t].robot;
     robot.pose = Pose{pose[4 * t], pose[4 * t + 1], pose[4 * t + 2], pose[4 * t + 3]};
@@ -441,6 +455,7 @@ class DemoReader {
     normalized_ds.expect_shape({Dim(n, "N"), kActionSize});
     const auto metric = metric_ds.read<double>();
     const auto normalized = normalized_ds.read<float>();
+    check_finite(demo, metric_ds, metric, kActionSize);
     std::vector<Action> actions(n);
     for (hsize_t t = 0; t < n; ++t) {
       const double* a = metric.data() + kActionSize * t;

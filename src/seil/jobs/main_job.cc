@@ -22,7 +22,7 @@ MainJobSummary run_main_job(const RunOptions& o) {
   train.method = o.method;
   train.protocol = o.protocol;
   train.out = o.out + "/train";
-  train.seed = static_cast<long long>(o.seed);
+  train.seed = o.seed;
   train.steps = o.steps;
   train_setup_of(train);  // a bad method or protocol fails now, not after the collection
   make_task(o.task);

@@ -75,7 +75,7 @@ TrainSetup train_setup_of(const TrainOptions& o) {
   }
   TrainConfig& config = setup.config;
   if (o.steps > 0) config.steps = o.steps;
-  if (o.seed >= 0) config.seed = static_cast<std::uint64_t>(o.seed);
+  if (o.seed) config.seed = *o.seed;
   if (o.eval_episodes >= 0) config.eval_episodes = o.eval_episodes;
   if (o.eval_every > 0) config.eval_every = o.eval_every;
   if (o.no_rotation_aug) config.buffer.rotation.enabled = false;

@@ -1,6 +1,8 @@
 #pragma once
 // `seil train --data FILE --method M --out DIR [--protocol P] [--config FILE] [--steps K] ...`
+#include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "seil/train/run_files.h"
@@ -14,9 +16,9 @@ struct TrainOptions {
   std::string protocol = "cpu";
   std::string config_file;  // JSON with any subset of the settings (see OUT/config.json of a run)
   std::string out;
-  int steps = 0;        // 0: the protocol's
-  long long seed = -1;  // -1: the default
-  int demos = 0;        // use the first N demonstrations (0: all)
+  int steps = 0;                      // 0: the protocol's
+  std::optional<std::uint64_t> seed;  // unset: the config's
+  int demos = 0;                      // use the first N demonstrations (0: all)
   int eval_episodes = -1;
   int eval_every = 0;
   bool no_rotation_aug = false;
