@@ -58,6 +58,7 @@ endfunction()
 # folders, wall time); depends on nothing but Eigen.
 add_library(seil_core
   src/seil/core/action.cc
+  src/seil/core/atomic_file.cc
   src/seil/core/camera_frame.cc
   src/seil/core/cpu_info.cc
   src/seil/core/error.cc

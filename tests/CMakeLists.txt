@@ -13,6 +13,7 @@ function(seil_add_test name)
 endfunction()
 
 seil_add_test(core_action_test seil_core)
+seil_add_test(core_atomic_file_test seil_core)
 seil_add_test(core_camera_frame_test seil_core)
 seil_add_test(core_cpu_info_test seil_core)
 seil_add_test(sim_depth_camera_test seil_tasks)
@@ -50,6 +51,9 @@ target_compile_definitions(experiment_grid_test PRIVATE SEIL_EXPERIMENTS_DIR="${
 seil_add_test(apps_experiment_test seil_jobs)
 target_compile_definitions(apps_experiment_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>")
 add_dependencies(apps_experiment_test seil)
+seil_add_test(apps_reliability_test seil_train)
+target_compile_definitions(apps_reliability_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>")
+add_dependencies(apps_reliability_test seil)
 
 # The diagnostics plot, on the committed diagnostics of the collapse probe; a missing run is a
 # one-line error naming the file.

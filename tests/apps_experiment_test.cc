@@ -13,6 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "tiny_grid.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -58,27 +60,11 @@ int run_experiment(const std::string& grid, const std::string& out, const std::v
   return wait_exit(start_experiment(grid, out, extra));
 }
 
-// Two tiny CNN BC runs (seeds 0 and 1) on one Block in Bowl demonstration each.
-std::string write_grid(const std::string& dir, int steps, int eval_every, int eval_episodes) {
-  const std::string path = dir + "/grid.json";
-  std::ofstream(path) << nlohmann::json{{"tasks", {"block_in_bowl"}},
-                                        {"methods", {"cnn_bc"}},
-                                        {"demos", {1}},
-                                        {"seeds", {0, 1}},
-                                        {"threads_per_run", 1},
-                                        {"config",
-                                         {{"steps", steps},
-                                          {"batch_size", 4},
-                                          {"eval_every", eval_every},
-                                          {"eval_episodes", eval_episodes},
-                                          {"precision", "fp32"},
-                                          {"policy", {{"n_hidden", 4}}}}}};
-  return path;
-}
+using seil::test::write_tiny_grid;
 
 TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
   const std::string dir = tmp_dir("limit");
-  const std::string grid = write_grid(dir, 4, 2, 1);
+  const std::string grid = write_tiny_grid(dir, 4, 2, 1);
   const std::string out = dir + "/exp";
   // This invocation may start only one run: the other stays pending.
   ASSERT_EQ(run_experiment(grid, out, {"--limit", "1"}), 0) << read_text(out + ".log");
@@ -161,7 +147,7 @@ TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
 
 TEST(Experiment, AnInterruptedRunResumesFromItsCheckpoint) {
   const std::string dir = tmp_dir("interrupt");
-  const std::string grid = write_grid(dir, 400, 10, 0);  // a checkpoint every 10 steps, no evaluations
+  const std::string grid = write_tiny_grid(dir, 400, 10, 0);  // a checkpoint every 10 steps, no evaluations
   const std::string out = dir + "/exp";
   const std::string run = out + "/runs/block_in_bowl/cnn_bc/demos1/seed0";
   const pid_t pid = start_experiment(grid, out, {"--parallel", "1"});
@@ -192,7 +178,7 @@ TEST(Experiment, ARunWithoutACheckpointStartsAfreshLogAndAll) {
   // As on a fresh clone of a grid whose checkpoints were not committed: an earlier attempt
   // left its log, and the run now starts from step 0.
   const std::string dir = tmp_dir("afresh");
-  const std::string grid = write_grid(dir, 4, 2, 1);
+  const std::string grid = write_tiny_grid(dir, 4, 2, 1);
   const std::string out = dir + "/exp";
   const std::string run = out + "/runs/block_in_bowl/cnn_bc/demos1/seed0";
   fs::create_directories(run);
@@ -207,7 +193,7 @@ TEST(Experiment, ARunWithoutACheckpointStartsAfreshLogAndAll) {
 TEST(Experiment, AnotherFoldersFinishedRunIsCopiedNotTrainedAgain) {
   const std::string dir = tmp_dir("reuse");
   const std::string first = dir + "/first";
-  ASSERT_EQ(run_experiment(write_grid(dir, 4, 2, 1), first), 0) << read_text(first + ".log");
+  ASSERT_EQ(run_experiment(write_tiny_grid(dir, 4, 2, 1), first), 0) << read_text(first + ".log");
 
   // The same CNN BC run under another name, and one with other settings.
   const std::string grid = dir + "/second.json";

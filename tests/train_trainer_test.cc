@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "checkpoint_weights.h"
 #include "seil/core/cpu_info.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
@@ -77,12 +78,7 @@ nlohmann::json run(const TrainConfig& c, const std::string& out) {
   return train(r);
 }
 
-torch::Tensor flat_weights(const std::string& checkpoint) {
-  const LoadedCheckpoint loaded = load_checkpoint(checkpoint, torch::kCPU);
-  std::vector<torch::Tensor> all;
-  for (const auto& p : loaded.policy->parameters()) all.push_back(p.detach().flatten());
-  return torch::cat(all);
-}
+using test::flat_weights;
 
 TEST(TrainConfig, JsonRoundTripAndBadFields) {
   TrainConfig c = make_train_config("cnn_bc_ts", "paper");

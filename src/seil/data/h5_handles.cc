@@ -4,11 +4,18 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <sstream>
 
 namespace seil::h5 {
 namespace {
+
+// A file whose close failed (the disk filled while HDF5 flushed it) stays in HDF5's table of
+// open files, and the library's exit handler then crashes closing it a second time (HDF5
+// 1.10.8). The process is exiting anyway: nothing is lost by skipping that handler. It must be
+// switched off before the library's first call, hence a static initialiser.
+const bool kExitHandlerOff = (H5dont_atexit(), true);
 
 std::string attr_field_of(const std::string& field, const std::string& attr) {
   return field.empty() ? "@" + attr : field + "/@" + attr;
@@ -20,9 +27,23 @@ std::string with_detail(const std::string& message) {
   return detail.empty() ? message : message + " (HDF5: " + detail + ")";
 }
 
+// HDF5's system-call failures read "file write failed: time = ..., filename = ..., errno = 28,
+// error message = '...', buf = ..." over two lines; the user needs the first words and the
+// errno's, on one line.
+std::string short_description(const std::string& desc) {
+  const std::size_t at = desc.find("errno = ");
+  if (at != std::string::npos) {
+    const int code = std::atoi(desc.c_str() + at + 8);
+    if (code > 0) return desc.substr(0, desc.find(':')) + ": " + std::strerror(code);
+  }
+  std::string line = desc;
+  std::replace(line.begin(), line.end(), '\n', ' ');
+  return line;
+}
+
 herr_t innermost_error(unsigned n, const H5E_error2_t* err, void* client) {
   // Walking upward, frame 0 is the innermost one: where the cause was detected.
-  if (n == 0 && err->desc != nullptr) *static_cast<std::string*>(client) = err->desc;
+  if (n == 0 && err->desc != nullptr) *static_cast<std::string*>(client) = short_description(err->desc);
   return 0;
 }
 

@@ -1,24 +1,13 @@
 #include "seil/data/json_file.h"
 
-#include <filesystem>
 #include <fstream>
 
+#include "seil/core/atomic_file.h"
 #include "seil/core/error.h"
 
 namespace seil {
 
-void write_text_file(const std::string& path, const std::string& text) {
-  const std::string partial = path + ".partial";
-  {
-    std::ofstream out(partial);
-    if (!out) throw Error(path + ": cannot write");
-    out << text;
-    if (!out) throw Error(path + ": write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(partial, path, ec);
-  if (ec) throw Error(path + ": cannot move into place: " + ec.message());
-}
+void write_text_file(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
 
 nlohmann::json read_json_file(const std::string& path, const std::string& what) {
   std::ifstream in(path);

@@ -84,7 +84,7 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
   const Grid grid = read_grid(o.grid);  // every run's settings are checked before anything runs
   std::vector<ReuseSource> sources;
   for (const std::string& dir : o.reuse) sources.push_back(read_reuse_source(dir));
-  prepare_out_dir(o.out);
+  const OutDirLock lock = lock_out_dir(o.out, "seil experiment");
   const Stopwatch clock;
   const int parallel = std::max(1, o.parallel > 0 ? o.parallel : grid.parallel);
   cpu_set_t allowed;

@@ -3,11 +3,7 @@
 #include <gif_lib.h>
 
 #include <array>
-#include <cerrno>
 #include <cstdint>
-#include <cstdio>
-#include <cstring>
-#include <filesystem>
 #include <vector>
 
 #include "seil/core/error.h"
@@ -70,14 +66,14 @@ bool put_loop_extension(GifFileType* gif) {
          EGifPutExtensionBlock(gif, 3, loop_forever) == GIF_OK && EGifPutExtensionTrailer(gif) == GIF_OK;
 }
 
+int write_to_file(GifFileType* gif, const GifByteType* bytes, int size) {
+  return static_cast<AtomicFile*>(gif->UserData)->try_write(bytes, static_cast<std::size_t>(size)) ? size : 0;
+}
+
 }  // namespace
 
 GifWriter::GifWriter(const std::string& path, int width, int height, int delay_centiseconds)
-    : path_(path),
-      partial_path_(path + ".partial"),
-      width_(width),
-      height_(height),
-      delay_centiseconds_(delay_centiseconds) {
+    : path_(path), width_(width), height_(height), delay_centiseconds_(delay_centiseconds) {
   if (width <= 0 || height <= 0 || width > 65535 || height > 65535) {
     throw Error(path + ": GIF size must be 1..65535 pixels per side, got " + std::to_string(width) + "x" +
                 std::to_string(height));
@@ -85,9 +81,13 @@ GifWriter::GifWriter(const std::string& path, int width, int height, int delay_c
   if (delay_centiseconds < 0 || delay_centiseconds > 65535) {
     throw Error(path + ": GIF frame delay must be 0..65535 centiseconds, got " + std::to_string(delay_centiseconds));
   }
+  file_ = std::make_unique<AtomicFile>(path);
   int code = 0;
-  gif_ = EGifOpenFileName(partial_path_.c_str(), /*TestExistence=*/false, &code);
-  if (gif_ == nullptr) throw Error(gif_error(partial_path_, "cannot create GIF", code));
+  gif_ = EGifOpen(file_.get(), write_to_file, &code);
+  if (gif_ == nullptr) {
+    abandon();
+    throw Error(gif_error(path, "cannot create GIF", code));
+  }
 
   // Version 89a is needed for the loop and delay extensions; giflib writes 87a unless told.
   EGifSetGifVersion(gif_, true);
@@ -99,8 +99,9 @@ GifWriter::GifWriter(const std::string& path, int width, int height, int delay_c
   GifFreeMapObject(palette);  // EGifPutScreenDesc keeps its own copy
   if (!ok) {
     const int error = gif_->Error;
+    const std::string message = failure("cannot write GIF header", error);
     abandon();
-    throw Error(gif_error(partial_path_, "cannot write GIF header", error));
+    throw Error(message);
   }
 }
 
@@ -114,7 +115,12 @@ void GifWriter::abandon() noexcept {
     EGifCloseFile(gif_, &code);  // frees gif_ even when it fails
     gif_ = nullptr;
   }
-  std::remove(partial_path_.c_str());
+  file_.reset();  // removes the partial file
+}
+
+std::string GifWriter::failure(const char* what, int code) const {
+  if (file_ && !file_->failure_message().empty()) return file_->failure_message();
+  return gif_error(file_ ? file_->partial_path() : path_, what, code);
 }
 
 void GifWriter::add(const RgbImage& frame) {
@@ -133,7 +139,7 @@ void GifWriter::add(const RgbImage& frame) {
   const size_t extension_size = EGifGCBToExtension(&control, extension);
   if (EGifPutExtension(gif_, GRAPHICS_EXT_FUNC_CODE, static_cast<int>(extension_size), extension) != GIF_OK ||
       EGifPutImageDesc(gif_, 0, 0, width_, height_, /*GifInterlace=*/false, /*GifColorMap=*/nullptr) != GIF_OK) {
-    throw Error(gif_error(partial_path_, "cannot write GIF frame", gif_->Error));
+    throw Error(failure("cannot write GIF frame", gif_->Error));
   }
   const QuantizeTables& q = quantize_tables();
   std::vector<GifPixelType> line(width_);
@@ -141,7 +147,7 @@ void GifWriter::add(const RgbImage& frame) {
     const std::uint8_t* p = frame.pixel(row, 0);
     for (int col = 0; col < width_; ++col, p += 3) line[col] = q.r[p[0]] + q.g[p[1]] + q.b[p[2]];
     if (EGifPutLine(gif_, line.data(), width_) != GIF_OK) {
-      throw Error(gif_error(partial_path_, "cannot write GIF frame", gif_->Error));
+      throw Error(failure("cannot write GIF frame", gif_->Error));
     }
   }
   ++frames_;
@@ -154,16 +160,8 @@ void GifWriter::finish() {
   int code = 0;
   const int closed = EGifCloseFile(gif_, &code);
   gif_ = nullptr;
-  if (closed != GIF_OK) throw Error(gif_error(partial_path_, "cannot finish GIF", code));
-  // giflib creates its file readable by the owner only; a video is for everyone to watch.
-  std::error_code ec;
-  std::filesystem::permissions(partial_path_,
-                               std::filesystem::perms::owner_read | std::filesystem::perms::owner_write |
-                                   std::filesystem::perms::group_read | std::filesystem::perms::others_read,
-                               ec);
-  if (std::rename(partial_path_.c_str(), path_.c_str()) != 0) {
-    throw Error(path_ + ": cannot rename " + partial_path_ + " to it: " + std::strerror(errno));
-  }
+  if (closed != GIF_OK) throw Error(failure("cannot finish GIF", code));
+  file_->commit();
   finished_ = true;
 }
 

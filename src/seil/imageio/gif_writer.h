@@ -5,8 +5,10 @@
 //
 // The file appears atomically: frames go to PATH.partial, finish() renames it to PATH; a writer
 // destroyed without finish() (an exception, an aborted run) removes the partial file.
+#include <memory>
 #include <string>
 
+#include "seil/core/atomic_file.h"
 #include "seil/core/rgb_image.h"
 
 // giflib's handle; declared here so that the header does not pull in gif_lib.h.
@@ -35,9 +37,11 @@ class GifWriter {
 
  private:
   void abandon() noexcept;  // closes (if open) and removes the partial file
+  // The reason for giflib's failure `code`: the file's own (errno's words) when a write failed.
+  std::string failure(const char* what, int code) const;
 
   std::string path_;
-  std::string partial_path_;
+  std::unique_ptr<AtomicFile> file_;
   int width_;
   int height_;
   int delay_centiseconds_;

@@ -3,7 +3,9 @@
 #include <png.h>
 
 #include <cstring>
+#include <string>
 
+#include "seil/core/atomic_file.h"
 #include "seil/core/error.h"
 
 namespace seil {
@@ -30,10 +32,20 @@ void write_png(const std::string& path, const RgbImage& image) {
   png.height = static_cast<png_uint_32>(image.height);
   png.format = PNG_FORMAT_RGB;
   const png_int_32 row_stride = image.width * 3;
-  if (!png_image_write_to_file(&png, path.c_str(), /*convert_to_8bit=*/0, image.rgb.data(), row_stride,
-                               /*colormap=*/nullptr)) {
-    throw png_error(path, "cannot write PNG", png);
+  // Encoded in memory, then written atomically: libpng's own file writer loses errno's reason
+  // for a failed write and leaves half a file behind.
+  png_alloc_size_t size = 0;
+  if (!png_image_write_get_memory_size(png, size, /*convert_to_8_bit=*/0, image.rgb.data(), row_stride,
+                                       /*colormap=*/nullptr)) {
+    throw png_error(path, "cannot encode PNG", png);
   }
+  std::string bytes(size, '\0');
+  if (!png_image_write_to_memory(&png, bytes.data(), &size, /*convert_to_8_bit=*/0, image.rgb.data(), row_stride,
+                                 /*colormap=*/nullptr)) {
+    throw png_error(path, "cannot encode PNG", png);
+  }
+  bytes.resize(size);
+  write_file_atomically(path, bytes);
 }
 
 RgbImage read_png(const std::string& path) {

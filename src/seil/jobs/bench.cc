@@ -92,7 +92,7 @@ nlohmann::json run_bench(const BenchOptions& o) {
   if (o.device != "cpu" && o.device != "cuda") throw Error("--device must be cpu or cuda, got '" + o.device + "'");
   if (o.device == "cuda" && !torch::cuda::is_available()) throw Error("bench: --device cuda but no CUDA device here");
   parse_enum<nn::Precision>(o.precision, "precision");
-  prepare_out_dir(o.out);
+  const OutDirLock lock = lock_out_dir(o.out, "seil bench");
   write_json(o.out + "/config.json", {{"command", "bench"},
                                       {"out", o.out},
                                       {"device", o.device},

@@ -46,7 +46,7 @@ CollectSummary run_collect(const CollectOptions& options) {
   }
   std::unique_ptr<Task> task = make_task(options.task);  // validates the name before any output
   const int max_attempts = options.max_attempts > 0 ? options.max_attempts : 2 * options.episodes + 10;
-  prepare_out_dir(options.out);
+  const OutDirLock lock = lock_out_dir(options.out, "seil collect");
 
   SimulationConfig sim_config;
   sim_config.rig = CameraRigConfig::reference(options.camera_resolution);

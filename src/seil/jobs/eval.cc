@@ -60,7 +60,7 @@ EvalSummary run_eval(const EvalRunOptions& o) {
     }
   }
   Environment env(make_task(task), sim_config);
-  prepare_out_dir(o.out);
+  const OutDirLock lock = lock_out_dir(o.out, "seil eval");
   write_json(o.out + "/config.json", {{"command", "eval"},
                                       {"checkpoint", o.checkpoint},
                                       {"policy", random ? "random" : "checkpoint"},

@@ -74,7 +74,7 @@ nlohmann::json inspect_step(const InspectStepOptions& o) {
     throw Error(o.data + ": --step " + std::to_string(o.step) + " is out of range: demo " + std::to_string(o.episode) +
                 " has " + std::to_string(episode.num_steps()) + " steps");
   }
-  prepare_out_dir(o.out);
+  const OutDirLock lock = lock_out_dir(o.out, "seil inspect");
   BufferConfig config;
   config.seed = o.seed;
   write_json(o.out + "/config.json",

@@ -43,7 +43,7 @@ MainJobSummary run_main_job(const RunOptions& o) {
                   std::to_string(o.seed) + " this run asks for: use another --out");
     }
   }
-  prepare_out_dir(o.out);
+  const OutDirLock lock = lock_out_dir(o.out, "seil run");
   write_json(o.out + "/config.json", {{"command", "run"},
                                       {"task", o.task},
                                       {"method", o.method},

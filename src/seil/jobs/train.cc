@@ -110,7 +110,7 @@ TrainSummary run_train(const TrainOptions& o) {
     throw Error(o.data + ": --demos " + std::to_string(request.max_demos) + " but the file holds " +
                 std::to_string(held) + " demonstrations");
   }
-  prepare_out_dir(o.out);
+  const OutDirLock lock = lock_out_dir(o.out, "seil train");
   const TrainSummary summary = train(request);
   spdlog::info("train {}: best success rate {:.2f} at step {}, last {}, {:.0f} s training + {:.0f} s evaluation",
                o.method, summary.best_success_rate, summary.best_step,

@@ -6,12 +6,13 @@
 #include <torch/torch.h>
 #include <torch/version.h>
 
-#include <fstream>
 #include <memory>
+#include <sstream>
 #include <vector>
 
 #include "seil/augment/rotation_augmentation.h"
 #include "seil/augment/transition_simulation.h"
+#include "seil/core/atomic_file.h"
 #include "seil/core/cpu_info.h"
 #include "seil/core/error.h"
 #include "seil/data/training_buffer.h"
@@ -73,15 +74,14 @@ class Figures : public benchmark::BenchmarkReporter {
 
   // Runs every figure: `done(name, ms)` as each is measured; the JSON report to `report`.
   void run(const std::string& report, std::function<void(const std::string&, double)> done) {
-    std::ofstream file(report);
-    if (!file) throw Error("bench: cannot write " + report);
-    json_.SetOutputStream(&file);
-    json_.SetErrorStream(&file);
+    std::ostringstream json;
+    json_.SetOutputStream(&json);
+    json_.SetErrorStream(&json);
     done_ = std::move(done);
     // Without benchmark::Initialize: every setting is the figure's own, and Google Benchmark
     // never reads seil's command line.
     benchmark::RunSpecifiedBenchmarks(this, "all");
-    if (!file.flush()) throw Error("bench: cannot write " + report);
+    write_file_atomically(report, json.str());
   }
 
   bool ReportContext(const Context& context) override { return json_.ReportContext(context); }

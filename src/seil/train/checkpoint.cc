@@ -1,7 +1,9 @@
 #include "seil/train/checkpoint.h"
 
 #include <filesystem>
+#include <sstream>
 
+#include "seil/core/atomic_file.h"
 #include "seil/core/error.h"
 
 namespace seil {
@@ -47,15 +49,14 @@ void save_checkpoint(const std::string& path, const CheckpointMeta& meta, nn::Po
     archive.write("optimizer", state);
   }
   archive.write("torch_rng", torch_rng_state());
-  const std::string partial = path + ".partial";
+  // Serialised in memory first: torch's own file writer loses errno's reason for a failure.
+  std::ostringstream bytes;
   try {
-    archive.save_to(partial);
+    archive.save_to(bytes);
   } catch (const c10::Error& e) {
-    throw Error(path + ": cannot write the checkpoint: " + e.what_without_backtrace());
+    throw Error(path + ": cannot serialise the checkpoint: " + e.what_without_backtrace());
   }
-  std::error_code ec;
-  std::filesystem::rename(partial, path, ec);
-  if (ec) throw Error(path + ": cannot move the checkpoint into place: " + ec.message());
+  write_file_atomically(path, bytes.str());
 }
 
 LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) {

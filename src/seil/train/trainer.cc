@@ -8,6 +8,7 @@
 #include <optional>
 #include <set>
 
+#include "seil/core/atomic_file.h"
 #include "seil/core/cpu_info.h"
 #include "seil/core/error.h"
 #include "seil/core/peak_memory.h"
@@ -30,10 +31,7 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-void append_line(const std::string& path, const nlohmann::json& j) {
-  std::ofstream out(path, std::ios::app);
-  out << j.dump() << "\n";
-}
+void append_line(const std::string& path, const nlohmann::json& j) { append_record(path, j.dump()); }
 
 torch::Tensor to_tensor(std::vector<float>& data, std::vector<int64_t> shape, const torch::Device& device) {
   return torch::from_blob(data.data(), shape, torch::kFloat32).to(device, /*non_blocking=*/false, /*copy=*/true);
