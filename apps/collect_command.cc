@@ -11,16 +11,21 @@ void add_collect_command(CLI::App& app) {
   auto options = std::make_shared<CollectOptions>();
   CLI::App* cmd = app.add_subcommand("collect", "collect expert demonstrations into OUT/demos.h5");
   cmd->add_option("--task", options->task, "task name")->capture_default_str();
-  cmd->add_option("--episodes", options->episodes, "successful demonstrations to keep")->capture_default_str();
+  cmd->add_option("--episodes", options->episodes, "successful demonstrations to keep")
+      ->capture_default_str()
+      ->check(at_least(1));
   cmd->add_option("--seed", options->seed, "seed of the initial states")->capture_default_str()->check(seed_value());
   cmd->add_option("--out", options->out, "output folder")->required();
   cmd->add_flag("--video", options->video, "write an animated GIF per episode under OUT/videos");
   cmd->add_option("--camera-resolution", options->camera_resolution, "pixels per side of each depth camera")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(int_in(16, 2048));
   cmd->add_option("--max-attempts", options->max_attempts, "expert episodes to try at most (0: 2 N + 10)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(at_least(0));
   cmd->add_option("--workers", options->workers, "expert episodes run in parallel threads (0: one per hardware thread)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(int_in(0, 1024));
   cmd->callback([options] { run_collect(*options); });
 }
 

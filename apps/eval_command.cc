@@ -13,13 +13,14 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--checkpoint", o->checkpoint, "a checkpoint written by seil train");
   cmd->add_option("--policy", o->policy, "'random': uniformly random actions (a floor)");
   cmd->add_option("--task", o->task, "task, with --policy random");
-  cmd->add_option("--episodes", o->episodes, "episodes")->capture_default_str();
+  cmd->add_option("--episodes", o->episodes, "episodes")->capture_default_str()->check(at_least(1));
   cmd->add_option("--seed", o->seed, "seed of the initial states")->capture_default_str()->check(seed_value());
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_flag("--video", o->video, "write an animated GIF per episode under OUT/videos");
   cmd->add_option("--device", o->device, "cpu or cuda")->capture_default_str();
   cmd->add_option("--workers", o->workers, "episodes run in parallel threads (0: one per hardware thread)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(int_in(0, 1024));
   cmd->callback([o] { run_eval(*o); });
 }
 

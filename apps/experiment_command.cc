@@ -2,6 +2,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "flag_checks.h"
 #include "seil/experiment/experiment_run.h"
 
 namespace seil::app {
@@ -11,8 +12,8 @@ void add_experiment_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("experiment", "a grid of training runs, resumable; table, CSV and plots");
   cmd->add_option("--grid", o->grid, "grid file (JSON; README: Grid files)")->required();
   cmd->add_option("--out", o->out, "experiment folder")->required();
-  cmd->add_option("--parallel", o->parallel, "runs at once (default: the grid's, else 1)");
-  cmd->add_option("--limit", o->limit, "start at most N runs now (the rest stay pending)");
+  cmd->add_option("--parallel", o->parallel, "runs at once (default: the grid's, else 1)")->check(at_least(1));
+  cmd->add_option("--limit", o->limit, "start at most N runs now (the rest stay pending)")->check(at_least(1));
   cmd->add_option("--reuse", o->reuse,
                   "another experiment folder: its finished runs with the same task, demonstrations and settings "
                   "are copied, not trained again (repeatable)");

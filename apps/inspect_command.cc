@@ -18,17 +18,20 @@ void add_inspect_command(CLI::App& app) {
       "on its demonstrations (--checkpoint)");
   cmd->add_option("file", *file, "demonstration file (demos.h5) to summarise");
   cmd->add_option("--data", step->data, "demonstration file whose step to draw");
-  cmd->add_option("--episode", step->episode, "demonstration index")->capture_default_str();
-  cmd->add_option("--step", step->step, "step index within the demonstration")->capture_default_str();
+  cmd->add_option("--episode", step->episode, "demonstration index")->capture_default_str()->check(at_least(0));
+  cmd->add_option("--step", step->step, "step index within the demonstration")
+      ->capture_default_str()
+      ->check(at_least(0));
   cmd->add_option("--out", step->out, "folder for the pictures");
   cmd->add_option("--seed", step->seed, "seed of Transition Simulation and the angles")
       ->capture_default_str()
       ->check(seed_value());
-  cmd->add_option("--rotations", step->rotations, "rotated copies to draw")->capture_default_str();
+  cmd->add_option("--rotations", step->rotations, "rotated copies to draw")->capture_default_str()->check(at_least(0));
   auto fit = std::make_shared<InspectFitOptions>();
   cmd->add_option("--checkpoint", fit->checkpoint,
                   "a trained checkpoint: its per-dimension fit on the demonstrations (--data, default its own)");
-  cmd->add_option("--demos", fit->demos, "with --checkpoint: the first N demonstrations of the file (default: all)");
+  cmd->add_option("--demos", fit->demos, "with --checkpoint: the first N demonstrations of the file (default: all)")
+      ->check(at_least(1));
   cmd->callback([file, step, fit] {
     if (!fit->checkpoint.empty()) {
       if (!step->out.empty()) throw Error("inspect: --checkpoint and --out are two different inspections; give one");

@@ -211,6 +211,46 @@ TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile
   EXPECT_EQ(error_of(o), dir + "/threads.json: field 'threads': must be at least 1, got 0");
 }
 
+TEST(Cli, AFileTrainWouldRefuseIsRefusedByInspectWithTheSameMessage) {
+  const std::string dir = tmp_dir("far_pose");
+  run_collect(small_collect(dir + "/c"));
+  const DemoFileHeader header = read_demo_header(dir + "/c/demos.h5");
+  std::vector<Episode> demos = read_demos(dir + "/c/demos.h5");
+  demos[1].observations[3].robot.pose.x = 5.0;  // finite, but 5 m from the scene
+  const std::string far = dir + "/far.h5";
+  DemoWriter writer(far, header.env_args, header.limits, "");
+  for (const Episode& e : demos) writer.add(e);
+  writer.finish();
+  const std::string expected = far + ": demo_1 step 3: observation: no point of the cloud lies in the image";
+  std::string err;
+  EXPECT_EQ(run_seil("inspect " + far, &err), 1);
+  EXPECT_NE(err.find(expected), std::string::npos) << err;
+  EXPECT_EQ(run_seil("train --data " + far + " --out " + dir + "/t --steps 1 --eval-episodes 0", &err), 1);
+  EXPECT_NE(err.find(expected), std::string::npos) << err;
+}
+
+TEST(Cli, EveryIntegerFlagIsRangeChecked) {
+  const std::string dir = tmp_dir("int_flags");
+  std::string err;
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"collect --out " + dir + "/c --episodes 99999999999", "--episodes: expected an integer from 1 to 2147483647"},
+      {"collect --out " + dir + "/c --max-attempts -3", "--max-attempts: must be at least 0, got -3"},
+      {"collect --out " + dir + "/c --camera-resolution 4096", "--camera-resolution: must be from 16 to 2048"},
+      {"collect --out " + dir + "/c --workers 5000", "--workers: must be from 0 to 1024, got 5000"},
+      {"eval --policy random --task block_in_bowl --out " + dir + "/e --episodes 0", "--episodes: must be at least 1"},
+      {"experiment --grid g.json --out " + dir + "/x --parallel 0", "--parallel: must be at least 1, got 0"},
+      {"experiment --grid g.json --out " + dir + "/x --limit 1.5", "--limit: expected an integer from 1"},
+      {"inspect --data d.h5 --out " + dir + "/i --step -1", "--step: must be at least 0, got -1"},
+      {"bench --out " + dir + "/b --threads 0", "--threads: must be from 1 to 1024, got 0"},
+      {"train --data d.h5 --out " + dir + "/t --steps 1e3", "--steps: expected an integer from 1 to 2147483647"},
+  };
+  for (const auto& [args, message] : cases) {
+    EXPECT_NE(run_seil(args, &err), 0) << args;
+    EXPECT_NE(err.find(message), std::string::npos) << args << ": " << err;
+  }
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
 TEST(Cli, OutOfRangeFlagsAndFilesAreOneLineErrorsThatWriteNothing) {
   const std::string dir = tmp_dir("ranges");
   std::string err;

@@ -458,6 +458,35 @@ TEST(DemoFileBadInput, DepthWithoutIntrinsics) {
   expect_bad([&] { read_demo(path, 0); }, path, "data/demo_0/obs/side_depth/@fx", "missing attribute");
 }
 
+// Replaces attribute `name` of the side camera's depth of demo_0 with `values`.
+void replace_depth_attr(const h5::Node& f, const char* name, const std::vector<double>& values) {
+  const h5::Dataset depth(h5::open_group(f, "data/demo_0/obs"), "side_depth");
+  ASSERT_GE(H5Adelete(depth.id(), name), 0);
+  if (values.size() == 1) {
+    h5::write_attr<double>(depth.id(), f.file(), depth.field(), name, values[0]);
+  } else {
+    h5::write_attr_array<double>(depth.id(), f.file(), depth.field(), name, values);
+  }
+}
+
+TEST(DemoFileBadInput, CamerasWithImpossibleIntrinsicsOrPoses) {
+  const std::string zero_fx = edited_file("zero_fx.h5", [](const h5::Node& f) { replace_depth_attr(f, "fx", {0.0}); });
+  expect_bad([&] { read_demo(zero_fx, 0); }, zero_fx, "data/demo_0/obs/side_depth/@fx",
+             "must be a positive finite number, got 0.000000");
+  const std::string nan_cy = edited_file(
+      "nan_cy.h5", [](const h5::Node& f) { replace_depth_attr(f, "cy", {std::numeric_limits<double>::quiet_NaN()}); });
+  expect_bad([&] { read_demo(nan_cy, 0); }, nan_cy, "data/demo_0/obs/side_depth/@cy", "must be a finite number");
+  const std::string scaled = edited_file("scaled_pose.h5", [](const h5::Node& f) {
+    replace_depth_attr(f, "X_WC", {2, 0, 0, 0.1, 0, 2, 0, 0.2, 0, 0, 2, 0.3, 0, 0, 0, 1});
+  });
+  expect_bad([&] { read_demo(scaled, 0); }, scaled, "data/demo_0/obs/side_depth/@X_WC",
+             "not a rigid transform: its rotation part is not orthonormal (R^T R differs from I by 3.000000)");
+  const std::string mirrored = edited_file("mirrored_pose.h5", [](const h5::Node& f) {
+    replace_depth_attr(f, "X_WC", {-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
+  });
+  expect_bad([&] { read_demo(mirrored, 0); }, mirrored, "data/demo_0/obs/side_depth/@X_WC", "a reflection");
+}
+
 TEST(DemoFileBadInput, TotalDisagreesWithDemos) {
   const std::string path = edited_file(
       "total.h5", [](const h5::Node& f) { h5::write_attr<std::int64_t>(h5::open_group(f, "data"), "total", 5); });

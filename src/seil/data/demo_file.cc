@@ -220,6 +220,44 @@ void check_finite(const Node& node, const Dataset& ds, const std::vector<double>
   }
 }
 
+// A camera's focal length (positive) or principal point (any finite number).
+double read_intrinsic(hid_t id, const std::string& file, const std::string& field, const char* name, bool positive) {
+  const double v = h5::read_attr<double>(id, file, field, name);
+  if (!std::isfinite(v) || (positive && !(v > 0.0))) {
+    throw file_error(
+        file, field + "/@" + name,
+        std::string("must be a ") + (positive ? "positive " : "") + "finite number, got " + std::to_string(v));
+  }
+  return v;
+}
+
+// A 4 x 4 row-major camera pose: finite, its last row (0, 0, 0, 1), its rotation orthonormal
+// and right-handed (a scaled or mirrored "pose" would bend every cloud fused from it).
+Eigen::Matrix4d read_rigid_transform(hid_t id, const std::string& file, const std::string& field, const char* name) {
+  const auto X = h5::read_attr_array<double>(id, file, field, name, 16);
+  const std::string where = field + "/@" + name;
+  Eigen::Matrix4d T;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) T(r, c) = X[4 * r + c];
+  }
+  if (!T.allFinite()) throw file_error(file, where, "expected finite numbers, got a NaN or an infinity");
+  if (T.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) {
+    throw file_error(file, where,
+                     "last row must be (0, 0, 0, 1), got (" + std::to_string(X[12]) + ", " + std::to_string(X[13]) +
+                         ", " + std::to_string(X[14]) + ", " + std::to_string(X[15]) + ")");
+  }
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+  const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (off > 1e-6 || R.determinant() < 0.0) {
+    throw file_error(
+        file, where,
+        "not a rigid transform: its rotation part is " +
+            std::string(off > 1e-6 ? "not orthonormal (R^T R differs from I by " + std::to_string(off) + ")"
+                                   : "a reflection (determinant -1)"));
+  }
+  return T;
+}
+
 void read_observations(const Node& demo, const std::string& name, hsize_t n, std::vector<Observation>& observations) {
   Node obs = h5::open_group(demo, name);
   Dataset pose_ds(obs, "robot_pose");
@@ -272,20 +310,11 @@ void read_observations(const Node& demo, const std::string& name, hsize_t n, std
     }
     frame.K.width = static_cast<int>(width);
     frame.K.height = static_cast<int>(height);
-    frame.K.fx = h5::read_attr<double>(id, file, field, "fx");
-    frame.K.fy = h5::read_attr<double>(id, file, field, "fy");
-    frame.K.cx = h5::read_attr<double>(id, file, field, "cx");
-    frame.K.cy = h5::read_attr<double>(id, file, field, "cy");
-    const auto X = h5::read_attr_array<double>(id, file, field, "X_WC", 16);
-    Eigen::Matrix4d X_WC;
-    for (int r = 0; r < 4; ++r) {
-      for (int c = 0; c < 4; ++c) X_WC(r, c) = X[4 * r + c];
-    }
-    if (X_WC.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) {
-      throw file_error(file, field + "/@X_WC",
-                       "last row must be (0, 0, 0, 1), got (" + std::to_string(X[12]) + ", " + std::to_string(X[13]) +
-                           ", " + std::to_string(X[14]) + ", " + std::to_string(X[15]) + ")");
-    }
+    frame.K.fx = read_intrinsic(id, file, field, "fx", /*positive=*/true);
+    frame.K.fy = read_intrinsic(id, file, field, "fy", /*positive=*/true);
+    frame.K.cx = read_intrinsic(id, file, field, "cx", /*positive=*/false);
+    frame.K.cy = read_intrinsic(id, file, field, "cy", /*positive=*/false);
+    const Eigen::Matrix4d X_WC = read_rigid_transform(id, file, field, "X_WC");
     frame.X_WC.matrix() = X_WC;
     const double scale = h5::read_attr<double>(id, file, field, "depth_scale_m");
     if (!(scale > 0.0)) {

@@ -35,26 +35,32 @@ TrainingBuffer::TrainingBuffer(const std::vector<Episode>& episodes, const Buffe
       throw Error("training buffer: episode " + std::to_string(e) + " needs one more observation than actions");
     }
     for (std::size_t t = 0; t < episode.num_steps(); ++t) {
-      auto cloud = std::make_shared<const PointCloud>(fuse_frames(episode.observations[t].frames, config.fusion));
-      std::vector<SampleSpec> specs;
-      if (config.transition_simulation && episode.success) {
-        specs = simulator.simulate(episode, t, *cloud, rng, &counts_);
-      } else {
-        specs.push_back(SampleSpec{static_cast<int>(t), episode.observations[t].robot,
-                                   normalize(clip_action(episode.actions[t], limits), limits), SampleOrigin::kExpert});
-        ++counts_.expert;
-      }
-      for (const SampleSpec& spec : specs) {
-        TrainingSample sample;
-        sample.image = project(*cloud, spec.robot, config.observation);
-        sample.action = spec.action;
-        sample.origin = spec.origin;
-        sample.episode = static_cast<int>(e);
-        sample.step = spec.step;
-        sample.robot = spec.robot;
-        sample.angle_seed = angle_seeds.next();
-        samples_.push_back(std::move(sample));
-        if (config.rotation.enabled && config.rotation.reproject) clouds_.push_back(cloud);
+      try {
+        auto cloud = std::make_shared<const PointCloud>(fuse_frames(episode.observations[t].frames, config.fusion));
+        std::vector<SampleSpec> specs;
+        if (config.transition_simulation && episode.success) {
+          specs = simulator.simulate(episode, t, *cloud, rng, &counts_);
+        } else {
+          specs.push_back(SampleSpec{static_cast<int>(t), episode.observations[t].robot,
+                                     normalize(clip_action(episode.actions[t], limits), limits),
+                                     SampleOrigin::kExpert});
+          ++counts_.expert;
+        }
+        for (const SampleSpec& spec : specs) {
+          TrainingSample sample;
+          sample.image = project(*cloud, spec.robot, config.observation);
+          sample.action = spec.action;
+          sample.origin = spec.origin;
+          sample.episode = static_cast<int>(e);
+          sample.step = spec.step;
+          sample.robot = spec.robot;
+          sample.angle_seed = angle_seeds.next();
+          samples_.push_back(std::move(sample));
+          if (config.rotation.enabled && config.rotation.reproject) clouds_.push_back(cloud);
+        }
+      } catch (const Error& error) {
+        // A pose far from the scene is finite, so the file reader keeps it; say where it is.
+        throw Error("demo_" + std::to_string(e) + " step " + std::to_string(t) + ": " + error.what());
       }
     }
   }

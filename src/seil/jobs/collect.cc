@@ -45,7 +45,9 @@ CollectSummary run_collect(const CollectOptions& options) {
     throw Error("--camera-resolution must be in [16, 2048], got " + std::to_string(options.camera_resolution));
   }
   std::unique_ptr<Task> task = make_task(options.task);  // validates the name before any output
-  const int max_attempts = options.max_attempts > 0 ? options.max_attempts : 2 * options.episodes + 10;
+  const int max_attempts = options.max_attempts > 0
+                               ? options.max_attempts
+                               : static_cast<int>(std::min<long long>(INT_MAX, 2LL * options.episodes + 10));
   const OutDirLock lock = lock_out_dir(options.out, "seil collect");
 
   SimulationConfig sim_config;

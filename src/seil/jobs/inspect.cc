@@ -41,12 +41,24 @@ std::string describe_demo_file(const std::string& path) {
       throw Error(path + ": field 'env_args/env_kwargs/simulation/cameras' is damaged (" + e.what() + ")");
     }
   }
-  for (int i = 0; i < header.num_demos; ++i) {
-    const Episode e = read_demo(path, i);
+  const std::vector<Episode> demos = read_demos(path);
+  for (std::size_t i = 0; i < demos.size(); ++i) {
+    const Episode& e = demos[i];
     const Pose& p0 = e.observations.front().robot.pose;
     text +=
         fmt::format("demo_{}: {} steps, seed {}, {}, start ({:.3f}, {:.3f}, {:.3f}), {} cameras\n", i, e.num_steps(),
                     e.seed, e.success ? "success" : "failure", p0.x, p0.y, p0.z, e.observations.front().frames.size());
+  }
+  // Every step's observation, built as training builds it: a file that `seil train` would
+  // refuse (a pose far from the scene, say) is refused here with the same message.
+  BufferConfig observations;
+  observations.transition_simulation = false;
+  observations.rotation.enabled = false;
+  try {
+    const TrainingBuffer buffer(demos, observations, header.limits,
+                                simulation_config_of_env_args(header.env_args, path).workspace);
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
   }
   return text;
 }

@@ -284,7 +284,13 @@ TrainSummary train(const TrainRequest& request) {
   write_run_config(request, in);
 
   const auto build_start = Clock::now();
-  const TrainingBuffer buffer(in.demos, config.buffer, in.limits, in.simulation.workspace);
+  const TrainingBuffer buffer = [&] {
+    try {
+      return TrainingBuffer(in.demos, config.buffer, in.limits, in.simulation.workspace);
+    } catch (const Error& e) {
+      throw Error(request.data + ": " + e.what());
+    }
+  }();
   const double build_seconds = seconds_since(build_start);
   const SimulationCounts& c = buffer.counts();
   log(fmt::format("buffer: {} samples from {} demos ({} expert, {} simulated, {} balanced) in {:.1f} s, {:.0f} MB",
