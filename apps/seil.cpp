@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <new>
 
 #include "commands.h"
 #include "seil/core/error.h"
@@ -28,6 +29,11 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const seil::Error& e) {
     std::fprintf(stderr, "seil: error: %s\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr,
+                 "seil: error: out of memory (a size in the settings, the batch or the observation's, may be too "
+                 "large for this machine)\n");
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "seil: internal error: %s\n", e.what());

@@ -208,7 +208,7 @@ TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile
       << error_of(o);
   std::ofstream(dir + "/threads.json") << R"({"threads": 0})";
   o.config_file = dir + "/threads.json";
-  EXPECT_EQ(error_of(o), dir + "/threads.json: field 'threads': must be at least 1, got 0");
+  EXPECT_EQ(error_of(o), dir + "/threads.json: field 'threads': must be from 1 to 1024, got 0");
 }
 
 TEST(Cli, AFileTrainWouldRefuseIsRefusedByInspectWithTheSameMessage) {

@@ -116,7 +116,7 @@ TEST(ExperimentGrid, MistakesNameTheFileAndTheField) {
   // Every run's settings within their ranges before anything runs.
   EXPECT_NE(
       error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}}, {"config", {{"batch_size", 0}}}})
-          .find("field 'batch_size': must be at least 1, got 0"),
+          .find("field 'batch_size': must be from 1 to 65536, got 0"),
       std::string::npos);
   EXPECT_NE(
       error_of(

@@ -128,15 +128,20 @@ TEST(TrainConfig, EveryValueOutOfItsRangeIsAnErrorNamingTheFileFieldAndValue) {
     }
     return std::string("no error");
   };
-  EXPECT_EQ(error_of({{"threads", 0}}), "f.json: field 'threads': must be at least 1, got 0");
-  EXPECT_EQ(error_of({{"batch_size", -2}}), "f.json: field 'batch_size': must be at least 1, got -2");
+  EXPECT_EQ(error_of({{"threads", 0}}), "f.json: field 'threads': must be from 1 to 1024, got 0");
+  EXPECT_EQ(error_of({{"batch_size", -2}}), "f.json: field 'batch_size': must be from 1 to 65536, got -2");
   EXPECT_EQ(error_of({{"steps", 0}}), "f.json: field 'steps': must be at least 1, got 0");
   EXPECT_EQ(error_of({{"eval_episodes", -1}}), "f.json: field 'eval_episodes': must be at least 0, got -1");
   EXPECT_NE(error_of({{"lr", 0.0}}).find("f.json: field 'lr': must be a positive number"), std::string::npos);
   EXPECT_EQ(error_of({{"device", "foo"}}), "f.json: field 'device': unknown device 'foo' (known: cpu, cuda, cuda:N)");
   EXPECT_EQ(error_of({{"method", "dqn"}}).substr(0, 22), "f.json: field 'method'");
   EXPECT_EQ(error_of({{"buffer", {{"rotation", {{"angles_per_sample", 0}}}}}}),
-            "f.json: field 'buffer/rotation/angles_per_sample': must be at least 1, got 0");
+            "f.json: field 'buffer/rotation/angles_per_sample': must be from 1 to 1024, got 0");
+  // Sizes that would exhaust memory long before training: bounded, not a bad_alloc.
+  EXPECT_EQ(error_of({{"buffer", {{"observation", {{"size_px", 100000}}}}}}),
+            "f.json: field 'buffer/observation/size_px': must be from 8 to 1024, got 100000");
+  EXPECT_EQ(error_of({{"policy", {{"ibc_iterations", 5000}}}}),
+            "f.json: field 'policy/ibc_iterations': must be from 1 to 1000, got 5000");
   // Shapes the policy's layout cannot take, named before any network is built.
   EXPECT_NE(error_of({{"policy", {{"n_hidden", 12}}}}).find("n_hidden must be a positive multiple of 8"),
             std::string::npos);

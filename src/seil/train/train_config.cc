@@ -33,6 +33,7 @@ using json_fields::number_text;
 
 // "must be at least 1", "must be a positive number", ...: how a setting's range reads.
 std::string range_text(const Setting& s, bool integral) {
+  if (s.hi != kInf && integral) return "must be from " + number_text(s.lo) + " to " + number_text(s.hi);
   if (s.hi != kInf) return "must be in [" + number_text(s.lo) + ", " + number_text(s.hi) + "]";
   if (integral) return "must be at least " + number_text(s.lo_open ? s.lo + 1 : s.lo);
   if (s.lo == 0) return s.lo_open ? "must be a positive number" : "must be a non-negative number";
@@ -48,7 +49,7 @@ void visit_fields(TrainConfig& c, Visit&& v) {
   v("/method", c.method, Setting{"the method: its policy, TS and own settings (the table below)"});
   v("/protocol", c.protocol, Setting{"the protocol: sizes, steps and evaluations (apply_protocol)"});
   v("/steps", c.steps, Setting{"gradient steps", 1});
-  v("/batch_size", c.batch_size, Setting{"samples per step", 1});
+  v("/batch_size", c.batch_size, Setting{"samples per step", 1, 65536});
   v("/lr", c.lr, Setting{"Adam learning rate", 0, kInf, true});
   v("/weight_decay", c.weight_decay, Setting{"Adam's L2 weight decay", 0});
   v("/lr_step_every", c.lr_step_every, Setting{"StepLR period in steps (0: a constant rate)", 0});
@@ -61,25 +62,25 @@ void visit_fields(TrainConfig& c, Visit&& v) {
             0});
   v("/seed", c.seed, Setting{"seed of the network, the buffer and the batches (64-bit)"});
   v("/eval_seed", c.eval_seed, Setting{"seed of the evaluations' initial states, never a demonstration's (64-bit)"});
-  v("/threads", c.threads, Setting{"CPU threads of the training steps and evaluation workers", 1});
+  v("/threads", c.threads, Setting{"CPU threads of the training steps and evaluation workers", 1, 1024});
   v("/device", c.device, Setting{"cpu, cuda or cuda:N"});
   v("/precision", c.precision, Setting{"the convolutions' number format (docs/method.md, \"Precision\")"});
   v("/log_every", c.log_every, Setting{"steps between progress lines", 1});
   v("/policy/architecture", p.architecture, Setting{"the policy network"});
   v("/policy/input_size", p.input_size,
-    Setting{"the network's input side in pixels (the observation's, for the equivariant one)", 8});
-  v("/policy/n_hidden", p.n_hidden, Setting{"width: the equivariant network's fields, the CNNs' channels", 1});
+    Setting{"the network's input side in pixels (the observation's, for the equivariant one)", 8, 1024});
+  v("/policy/n_hidden", p.n_hidden, Setting{"width: the equivariant network's fields, the CNNs' channels", 1, 1024});
   v("/policy/dihedral", p.dihedral, Setting{"equivariant: D4 (true) or C4 (false)"});
   v("/policy/first_pool", p.first_pool, Setting{"equivariant: the first max-pool (off for 64 x 64 inputs)"});
   v("/policy/field_norm", p.field_norm, Setting{"equivariant: a batch norm of every stage's fields before its ReLU"});
   v("/policy/output", p.output, Setting{"how the head's output becomes the action (tanh: the reference's)"});
-  v("/policy/ibc_negatives", p.ibc_negatives, Setting{"implicit: counter-examples per sample for InfoNCE", 1});
-  v("/policy/ibc_samples", p.ibc_samples, Setting{"implicit: the derivative-free optimiser's population", 1});
-  v("/policy/ibc_iterations", p.ibc_iterations, Setting{"implicit: the optimiser's iterations", 1});
+  v("/policy/ibc_negatives", p.ibc_negatives, Setting{"implicit: counter-examples per sample for InfoNCE", 1, 65536});
+  v("/policy/ibc_samples", p.ibc_samples, Setting{"implicit: the derivative-free optimiser's population", 1, 65536});
+  v("/policy/ibc_iterations", p.ibc_iterations, Setting{"implicit: the optimiser's iterations", 1, 1000});
   v("/policy/ibc_noise", p.ibc_noise, Setting{"implicit: resampling noise, halved every iteration", 0});
   v("/policy/ibc_bound", p.ibc_bound, Setting{"implicit: samples live in [-bound, bound]^5", 0, kInf, true});
   v("/buffer/seed", b.seed, Setting{"seed of Transition Simulation and the rotation angles (64-bit)"});
-  v("/buffer/observation/size_px", b.observation.size_px, Setting{"the observation image's side in pixels", 8});
+  v("/buffer/observation/size_px", b.observation.size_px, Setting{"the observation image's side in pixels", 8, 1024});
   v("/buffer/observation/extent_m", b.observation.extent_m, Setting{"the observation's side in metres", 0, kInf, true});
   v("/buffer/observation/rotate_with_yaw", b.observation.rotate_with_yaw,
     Setting{"image axes follow the gripper's yaw (the reference: false)"});
@@ -91,8 +92,8 @@ void visit_fields(TrainConfig& c, Visit&& v) {
   v("/buffer/fusion/drop_gripper", b.fusion.drop_gripper, Setting{"remove the robot's own points from the cloud"});
   v("/buffer/fusion/max_height_m", b.fusion.max_height_m, Setting{"drop points above this height", 0, kInf, true});
   v("/buffer/transition_simulation", b.transition_simulation, Setting{"Transition Simulation on (seil, cnn_bc_ts)"});
-  v("/buffer/ts/breadth_n", b.ts.breadth_n, Setting{"TS: simulated transitions per expert step (n)", 0});
-  v("/buffer/ts/depth_m", b.ts.depth_m, Setting{"TS: chained steps per simulated transition (m)", 0});
+  v("/buffer/ts/breadth_n", b.ts.breadth_n, Setting{"TS: simulated transitions per expert step (n)", 0, 1000});
+  v("/buffer/ts/depth_m", b.ts.depth_m, Setting{"TS: chained steps per simulated transition (m)", 0, 1000});
   v("/buffer/ts/sigma", b.ts.sigma, Setting{"TS: noise std in normalised action units", 0});
   v("/buffer/ts/validity_check", b.ts.validity_check,
     Setting{"TS: the paper's check (in the workspace, fingers free, not holding)"});
@@ -103,7 +104,7 @@ void visit_fields(TrainConfig& c, Visit&& v) {
     Setting{"TS: the reference's z clip, without the validity check"});
   v("/buffer/rotation/enabled", b.rotation.enabled, Setting{"the SO(2) rotation augmentation"});
   v("/buffer/rotation/angles_per_sample", b.rotation.angles_per_sample,
-    Setting{"K: angles drawn once per sample, one chosen per batch", 1});
+    Setting{"K: angles drawn once per sample, one chosen per batch", 1, 1024});
   v("/buffer/rotation/include_identity", b.rotation.include_identity,
     Setting{"the unrotated sample is one more choice"});
   v("/buffer/rotation/reproject", b.rotation.reproject,
