@@ -201,6 +201,7 @@ add_library(seil_experiment
   src/seil/experiment/paper_results.cc
   src/seil/experiment/plots.cc
   src/seil/experiment/results.cc
+  src/seil/experiment/slurm_backend.cc
 )
 target_link_libraries(seil_experiment PUBLIC seil_train spdlog::spdlog fmt::fmt)
 target_compile_definitions(seil_experiment PRIVATE SEIL_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_experiment.py")

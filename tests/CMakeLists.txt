@@ -51,6 +51,10 @@ target_compile_definitions(experiment_grid_test PRIVATE SEIL_EXPERIMENTS_DIR="${
 seil_add_test(apps_experiment_test seil_jobs)
 target_compile_definitions(apps_experiment_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>")
 add_dependencies(apps_experiment_test seil)
+seil_add_test(apps_experiment_slurm_test seil_core)
+target_compile_definitions(apps_experiment_slurm_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>"
+                                                              SEIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(apps_experiment_slurm_test seil)
 seil_add_test(apps_reliability_test seil_train)
 target_compile_definitions(apps_reliability_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>")
 add_dependencies(apps_reliability_test seil)

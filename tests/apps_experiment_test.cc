@@ -127,9 +127,10 @@ TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
   EXPECT_NE(read_text(out + ".log").find("other settings than the grid now gives it (field 'lr')"), std::string::npos)
       << read_text(out + ".log");
   EXPECT_EQ(read_text(out + "/grid.json"), read_text(grid));
+  const std::string invocation = read_text(out + "/config.json");
   ASSERT_EQ(run_experiment(grid, out, {"--aggregate-only"}), 0);
-  EXPECT_FALSE(fs::exists(out + "/plots/stale.png"));  // only this grid's plots
-  EXPECT_EQ(nlohmann::json::parse(read_text(out + "/config.json"))["aggregate_only"], true);
+  EXPECT_FALSE(fs::exists(out + "/plots/stale.png"));      // only this grid's plots
+  EXPECT_EQ(read_text(out + "/config.json"), invocation);  // the invocation that ran the grid, kept
 
   // Without its plot script the experiment still aggregates, and says why it drew nothing.
   setenv("SEIL_PLOT_SCRIPT", "/nonexistent/plot_experiment.py", 1);

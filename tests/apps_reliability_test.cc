@@ -209,17 +209,6 @@ TEST(KilledAtAnyMoment, TrainingRunAgainEndsWithTheSameWeights) {
   EXPECT_TRUE(partial_files(dir).empty());
 }
 
-// results.csv without its two timing columns, which differ between any two runs.
-std::string results_without_times(const std::string& path) {
-  std::istringstream in(read_text(path));
-  std::string out, line;
-  while (std::getline(in, line)) {
-    for (int i = 0; i < 2; ++i) line = line.substr(0, line.rfind(','));
-    out += line + "\n";
-  }
-  return out;
-}
-
 TEST(KilledAtAnyMoment, AnExperimentRunAgainGivesTheSameResults) {
   const std::string dir = tmp_dir("kill_experiment");
   const std::string grid = test::write_tiny_grid(dir, 200, 50, 1);
@@ -227,7 +216,8 @@ TEST(KilledAtAnyMoment, AnExperimentRunAgainGivesTheSameResults) {
   const double duration = seconds_of([&] { ASSERT_EQ(run(dir, experiment + dir + "/whole").status, 0); });
   const CommandResult r = run_killing(dir, experiment + dir + "/parts", duration, 3, 3);
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(results_without_times(dir + "/parts/results.csv"), results_without_times(dir + "/whole/results.csv"));
+  EXPECT_EQ(test::results_without_times(dir + "/parts/results.csv"),
+            test::results_without_times(dir + "/whole/results.csv"));
   EXPECT_TRUE(partial_files(dir).empty());
 }
 

@@ -1,5 +1,6 @@
 #include "seil/experiment/experiment_run.h"
 
+#include <fmt/format.h>
 #include <sched.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
@@ -7,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <deque>
 #include <filesystem>
 #include <fstream>
@@ -23,6 +25,7 @@
 #include "seil/experiment/job_pool.h"
 #include "seil/experiment/plots.h"
 #include "seil/experiment/results.h"
+#include "seil/experiment/slurm_backend.h"
 
 namespace seil {
 namespace {
@@ -78,7 +81,115 @@ void copy_run(const std::string& from, const std::string& dir) {
   write_json(dir + "/reused.json", {{"from", from}});
 }
 
+// Demonstrations first: every run of a (task, seed) shares them. `skip`: labels already queued.
+std::vector<Job> collection_jobs(const Grid& grid, const std::string& out, const std::string& exe,
+                                 const std::map<std::string, std::string>& skip) {
+  std::vector<Job> jobs;
+  for (const GridData& d : grid.data) {
+    const std::string dir = out + "/" + d.dir;
+    const std::string label = "collect " + d.dir;
+    if (has_demos(dir + "/demos.h5", d.episodes) || skip.count(label) > 0) continue;
+    prepare_out_dir(dir);
+    jobs.push_back({label,
+                    {exe, "collect", "--task", d.task, "--episodes", std::to_string(d.episodes), "--seed",
+                     std::to_string(d.seed), "--out", dir},
+                    dir + "/collect.log"});
+  }
+  return jobs;
+}
+
+struct TrainingPlan {
+  std::vector<Job> jobs;
+  int done = 0, reused = 0, queued = 0;
+};
+
+// A job for every run not finished, not reused from another experiment and not already
+// queued (`skip`). With `collected`, a run whose demonstrations are missing (their collection
+// failed) is left out; without it (Slurm: the collection is still to come) it is planned.
+TrainingPlan training_jobs(const Grid& grid, const ExperimentOptions& o, const std::vector<RunResult>& before,
+                           const std::vector<ReuseSource>& sources, int threads, const std::string& exe, bool collected,
+                           const std::map<std::string, std::string>& skip) {
+  TrainingPlan plan;
+  for (std::size_t i = 0; i < grid.runs.size(); ++i) {
+    const GridRun& run = grid.runs[i];
+    if (before[i].status == RunStatus::kDone) {
+      ++plan.done;
+      continue;
+    }
+    if (skip.count(run.dir) > 0) {
+      ++plan.queued;
+      continue;
+    }
+    const bool has_data = has_demos(o.out + "/" + run.data, run.demos);
+    if (!has_data && collected) continue;  // its collection failed
+    if (has_data && !sources.empty()) {
+      const std::vector<std::uint64_t> seeds = demo_seeds(o.out + "/" + run.data, run.demos);
+      bool copied = false;
+      for (const ReuseSource& source : sources) {
+        const int k = find_reusable_run(run, seeds, source.grid, source.results);
+        if (k < 0) continue;
+        const std::string from = source.dir + "/" + source.grid.runs[k].dir;
+        copy_run(from, o.out + "/" + run.dir);
+        spdlog::info("experiment: {} reused from {}", run.dir, from);
+        copied = true;
+        break;
+      }
+      if (copied) {
+        ++plan.reused;
+        continue;
+      }
+    }
+    if (o.limit > 0 && static_cast<int>(plan.jobs.size()) >= o.limit) break;
+    const std::string dir = o.out + "/" + run.dir;
+    prepare_out_dir(dir);
+    // A run without a checkpoint starts from step 0 (a fresh clone has none: they are not
+    // committed), so an earlier attempt's log lines would describe a run that no longer exists.
+    if (!std::filesystem::exists(dir + "/last.ckpt")) std::filesystem::remove(dir + "/train.log");
+    TrainConfig config = run.config;
+    config.threads = threads;
+    write_json(dir + "/run_config.json", to_json(config));
+    plan.jobs.push_back(
+        {run.dir,
+         {exe, "train", "--data", o.out + "/" + run.data, "--method", run.variant.method, "--config",
+          dir + "/run_config.json", "--out", dir, "--demos", std::to_string(run.demos), "--device", config.device},
+         dir + "/train.log"});
+  }
+  return plan;
+}
+
+std::deque<Job> to_deque(const std::vector<Job>& jobs) { return std::deque<Job>(jobs.begin(), jobs.end()); }
+
+// Every job of one experiment folder carries this name in Slurm's queue.
+std::string slurm_job_name(const std::string& out) {
+  const std::string absolute = std::filesystem::absolute(out).lexically_normal().string();
+  return "seil-" + std::to_string(std::hash<std::string>{}(absolute) % 1000000007u);
+}
+
+// Follows this experiment's Slurm jobs until none is queued or running.
+void wait_for_slurm(const std::string& out, const std::string& job_name) {
+  std::size_t last = 0;
+  for (;;) {
+    const std::map<std::string, std::string> active = active_slurm_jobs(out, job_name);
+    if (active.empty()) return;
+    if (active.size() != last) {
+      int running = 0;
+      for (const auto& [label, state] : active) running += state == "RUNNING";
+      spdlog::info("experiment: {} Slurm jobs left ({} running)", active.size(), running);
+      last = active.size();
+    }
+    if (interrupt_requested()) {
+      throw Error("experiment: stopped waiting; the Slurm jobs go on (`seil experiment --status` follows them)");
+    }
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+  }
+}
+
 }  // namespace
+
+const std::vector<EnumName<Backend>>& enum_names(Backend) {
+  static const std::vector<EnumName<Backend>> names = {{Backend::kLocal, "local"}, {Backend::kSlurm, "slurm"}};
+  return names;
+}
 
 nlohmann::json run_experiment(const ExperimentOptions& o) {
   const Grid grid = read_grid(o.grid);  // every run's settings are checked before anything runs
@@ -86,12 +197,14 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
   for (const std::string& dir : o.reuse) sources.push_back(read_reuse_source(dir));
   const OutDirLock lock = lock_out_dir(o.out, "seil experiment");
   const Stopwatch clock;
+  const bool slurm = o.backend == Backend::kSlurm;
   const int parallel = std::max(1, o.parallel > 0 ? o.parallel : grid.parallel);
   cpu_set_t allowed;
   const int cores = sched_getaffinity(0, sizeof(allowed), &allowed) == 0
                         ? std::max(1, CPU_COUNT(&allowed))
                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int threads = grid.threads_per_run > 0 ? grid.threads_per_run : std::max(1, cores / parallel);
+  // On Slurm each run gets its own allocation: the grid's threads_per_run, else one core.
+  const int threads = grid.threads_per_run > 0 ? grid.threads_per_run : slurm ? 1 : std::max(1, cores / parallel);
   // A run folder made with other settings than the grid now gives it is an error before
   // anything is written: aggregating it under this grid's name would misreport it.
   // Collection never touches run folders, so this reading also tells which runs are done.
@@ -102,87 +215,77 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
                   before[i].mismatch.substr(1) + "'): remove that folder or use another --out");
     }
   }
-  write_text_file(o.out + "/grid.json", read_text(o.grid));  // the grid beside its results
-  std::vector<std::string> reuse_dirs;
-  for (const ReuseSource& s : sources) reuse_dirs.push_back(s.dir);
-  write_json(o.out + "/config.json", {{"command", "experiment"},
-                                      {"grid", o.grid},
-                                      {"out", o.out},
-                                      {"parallel", parallel},
-                                      {"threads_per_run", threads},
-                                      {"limit", o.limit},
-                                      {"reuse", reuse_dirs},
-                                      {"aggregate_only", o.aggregate_only}});
+  if (!o.aggregate_only) {
+    // The grid and the invocation beside the results; aggregating alone keeps those of the
+    // invocation that ran the grid.
+    write_text_file(o.out + "/grid.json", read_text(o.grid));
+    std::vector<std::string> reuse_dirs;
+    for (const ReuseSource& s : sources) reuse_dirs.push_back(s.dir);
+    write_json(o.out + "/config.json", {{"command", "experiment"},
+                                        {"grid", o.grid},
+                                        {"out", o.out},
+                                        {"backend", name_of(o.backend)},
+                                        {"parallel", parallel},
+                                        {"threads_per_run", threads},
+                                        {"limit", o.limit},
+                                        {"reuse", reuse_dirs}});
+  }
 
   std::vector<std::string> failed;
   bool interrupted = false;
-  int started = 0;
-  if (!o.aggregate_only) {
-    const std::string exe = self_executable();
-    // Demonstrations first: every run of a (task, seed) shares them.
-    std::deque<Job> collect;
-    for (const GridData& d : grid.data) {
-      const std::string dir = o.out + "/" + d.dir;
-      if (has_demos(dir + "/demos.h5", d.episodes)) continue;
-      prepare_out_dir(dir);
-      collect.push_back({"collect " + d.dir,
-                         {exe, "collect", "--task", d.task, "--episodes", std::to_string(d.episodes), "--seed",
-                          std::to_string(d.seed), "--out", dir},
-                         dir + "/collect.log"});
+  nlohmann::json submitted;
+  const std::string exe = self_executable();
+  if (!o.aggregate_only && slurm) {
+    const std::string job_name = slurm_job_name(o.out);
+    const std::map<std::string, std::string> queued = active_slurm_jobs(o.out, job_name);
+    const std::vector<Job> collect = collection_jobs(grid, o.out, exe, queued);
+    const TrainingPlan plan = training_jobs(grid, o, before, sources, threads, exe, /*collected=*/false, queued);
+    spdlog::info(
+        "experiment: {} runs in the grid, {} finished before, {} reused from other experiments, {} already in "
+        "Slurm's queue, {} to submit ({} demonstration sets to collect first)",
+        grid.runs.size(), plan.done, plan.reused, plan.queued, plan.jobs.size(), collect.size());
+    if (!collect.empty() || !plan.jobs.empty()) {
+      SlurmOptions slurm_options;
+      slurm_options.experiment_dir = o.out;
+      slurm_options.job_name = job_name;
+      slurm_options.extra_args = o.slurm_args;
+      slurm_options.cpus_per_task = threads;
+      if (!o.wait)
+        slurm_options.aggregate_argv = {exe,     "experiment", "--grid",          o.out + "/grid.json",
+                                        "--out", o.out,        "--aggregate-only"};
+      const SlurmSubmission s = submit_to_slurm(collect, plan.jobs, slurm_options);
+      submitted = {{"folder", s.folder},
+                   {"collect_job", s.collect_job},
+                   {"train_job", s.train_job},
+                   {"aggregate_job", s.aggregate_job}};
+      spdlog::info("experiment: submitted to Slurm (collect {}, train {}, aggregate {}); scripts in {}",
+                   s.collect_job.empty() ? "-" : s.collect_job, s.train_job.empty() ? "-" : s.train_job,
+                   s.aggregate_job.empty() ? "-" : s.aggregate_job, s.folder);
     }
-    PoolOutcome c = run_pool(std::move(collect), parallel);
+    if (!o.wait) {
+      nlohmann::json summary = {{"runs", grid.runs.size()}, {"finished", plan.done}, {"submitted", submitted}};
+      write_json(o.out + "/submission.json", summary);
+      spdlog::info(
+          "experiment: `seil experiment --grid {} --out {} --status` follows the jobs; results.csv, "
+          "table.md and the plots appear when the last one ends",
+          o.grid, o.out);
+      return summary;
+    }
+    wait_for_slurm(o.out, job_name);
+  } else if (!o.aggregate_only) {
+    PoolOutcome c = run_pool(to_deque(collection_jobs(grid, o.out, exe, {})), parallel);
     failed = c.failed;
     interrupted = c.interrupted;
-
-    std::deque<Job> train;
-    int done = 0, reused = 0;
-    for (std::size_t i = 0; i < grid.runs.size() && !interrupted; ++i) {
-      const GridRun& run = grid.runs[i];
-      if (before[i].status == RunStatus::kDone) {
-        ++done;
-        continue;
-      }
-      if (!has_demos(o.out + "/" + run.data, run.demos)) continue;  // its collection failed
-      if (!sources.empty()) {
-        const std::vector<std::uint64_t> seeds = demo_seeds(o.out + "/" + run.data, run.demos);
-        bool copied = false;
-        for (const ReuseSource& source : sources) {
-          const int k = find_reusable_run(run, seeds, source.grid, source.results);
-          if (k < 0) continue;
-          const std::string from = source.dir + "/" + source.grid.runs[k].dir;
-          copy_run(from, o.out + "/" + run.dir);
-          spdlog::info("experiment: {} reused from {}", run.dir, from);
-          copied = true;
-          break;
-        }
-        if (copied) {
-          ++reused;
-          continue;
-        }
-      }
-      if (o.limit > 0 && started >= o.limit) break;
-      const std::string dir = o.out + "/" + run.dir;
-      prepare_out_dir(dir);
-      // A run without a checkpoint starts from step 0 (a fresh clone has none: they are not
-      // committed), so an earlier attempt's log lines would describe a run that no longer exists.
-      if (!std::filesystem::exists(dir + "/last.ckpt")) std::filesystem::remove(dir + "/train.log");
-      TrainConfig config = run.config;
-      config.threads = threads;
-      write_json(dir + "/run_config.json", to_json(config));
-      train.push_back(
-          {run.dir,
-           {exe, "train", "--data", o.out + "/" + run.data, "--method", run.variant.method, "--config",
-            dir + "/run_config.json", "--out", dir, "--demos", std::to_string(run.demos), "--device", config.device},
-           dir + "/train.log"});
-      ++started;
+    if (!interrupted) {
+      const TrainingPlan plan = training_jobs(grid, o, before, sources, threads, exe, /*collected=*/true, {});
+      spdlog::info(
+          "experiment: {} runs in the grid, {} finished before, {} reused from other experiments, {} to run now "
+          "({} at once, {} threads each)",
+          grid.runs.size(), plan.done, plan.reused, plan.jobs.size(), parallel, threads);
+      PoolOutcome t = run_pool(to_deque(plan.jobs), parallel);
+      failed.insert(failed.end(), t.failed.begin(), t.failed.end());
+      interrupted = t.interrupted;
     }
-    spdlog::info(
-        "experiment: {} runs in the grid, {} finished before, {} reused from other experiments, {} to run now "
-        "({} at once, {} threads each)",
-        grid.runs.size(), done, reused, train.size(), parallel, threads);
-    PoolOutcome t = run_pool(std::move(train), parallel);
-    failed.insert(failed.end(), t.failed.begin(), t.failed.end());
-    interrupted = interrupted || t.interrupted;
   }
 
   // Aggregate whatever exists, finished or not.
@@ -219,6 +322,37 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
     throw Error(std::to_string(failed.size()) + " job(s) failed:" + list);
   }
   return summary;
+}
+
+nlohmann::json experiment_status(const ExperimentOptions& o) {
+  const Grid grid = read_grid(o.grid);
+  const std::vector<RunResult> results = read_results(grid, o.out);
+  const bool submitted = std::filesystem::exists(o.out + "/slurm");
+  const std::map<std::string, std::string> queued =
+      submitted ? active_slurm_jobs(o.out, slurm_job_name(o.out)) : std::map<std::string, std::string>{};
+  nlohmann::json runs = nlohmann::json::array();
+  std::map<std::string, int> counts;
+  std::string table;
+  for (std::size_t i = 0; i < grid.runs.size(); ++i) {
+    const std::string folder_state = name_of(results[i].status);
+    const auto q = queued.find(grid.runs[i].dir);
+    const std::string slurm_state = q == queued.end() ? "" : q->second;
+    ++counts[slurm_state.empty() ? folder_state : slurm_state];
+    runs.push_back({{"run", grid.runs[i].dir},
+                    {"folder", folder_state},
+                    {"steps_done", results[i].steps_done},
+                    {"steps", results[i].steps},
+                    {"slurm", slurm_state}});
+    table += fmt::format("{:<60} {:<8} {:>6}/{:<6} {}\n", grid.runs[i].dir, folder_state, results[i].steps_done,
+                         results[i].steps, slurm_state);
+  }
+  for (const auto& [label, state] : queued) {
+    if (label.rfind("collect ", 0) == 0 || label == "aggregate") table += fmt::format("{:<60} {}\n", label, state);
+  }
+  std::string totals;
+  for (const auto& [state, n] : counts) totals += (totals.empty() ? "" : ", ") + std::to_string(n) + " " + state;
+  std::printf("%s%zu runs: %s\n", table.c_str(), grid.runs.size(), totals.c_str());
+  return {{"runs", runs}, {"counts", counts}};
 }
 
 }  // namespace seil

@@ -2,6 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <charconv>
+#include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -80,6 +83,17 @@ TrainSetup train_setup_of(const TrainOptions& o) {
   if (o.eval_every > 0) config.eval_every = o.eval_every;
   if (o.no_rotation_aug) config.buffer.rotation.enabled = false;
   if (!o.device.empty()) config.device = o.device;
+  // Under Slurm the allocation decides how many threads a run may use (threads do not change
+  // what a run learns, so a resumed or requeued run may get another count).
+  if (const char* cpus = std::getenv("SLURM_CPUS_PER_TASK")) {
+    int n = 0;
+    const char* end = cpus + std::strlen(cpus);
+    const auto [ptr, ec] = std::from_chars(cpus, end, n);
+    if (ec != std::errc() || ptr != end || n < 1) {
+      throw Error(std::string("SLURM_CPUS_PER_TASK: expected a positive integer, got '") + cpus + "'");
+    }
+    config.threads = n;
+  }
   check_train_config(config, o.config_file.empty() ? "seil train" : o.config_file + " with the flags");
   // A run's own config.json trains on as many demonstrations as that run did, unless --demos
   // says otherwise.
