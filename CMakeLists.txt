@@ -184,6 +184,7 @@ target_link_libraries(seil_eval PUBLIC seil_nn seil_data seil_tasks)
 # train: training settings and methods, the trainer, checkpoints, training diagnostics.
 add_library(seil_train
   src/seil/train/checkpoint.cc
+  src/seil/train/data_parallel.cc
   src/seil/train/methods.cc
   src/seil/train/run_files.cc
   src/seil/train/train_config.cc

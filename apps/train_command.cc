@@ -25,6 +25,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--diagnose-every", o->diagnose_every,
                   "every N steps, append the equivariant trunk's and head's state to OUT/diagnostics.jsonl")
       ->check(at_least(1));
+  cmd->add_option("--nproc", o->nproc,
+                  "train one run over N processes here (data-parallel; a launcher's RANK/WORLD_SIZE work too)")
+      ->check(int_in(1, 64));
   cmd->callback([o] { run_train(*o); });
 }
 

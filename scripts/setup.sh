@@ -14,7 +14,7 @@ PACKAGES=(
   libegl-dev libegl-mesa0 libgl-dev libosmesa6-dev
   libpng-dev libgif-dev zlib1g-dev
   python3-matplotlib clang-format
-  slurm-wlm munge
+  slurm-wlm munge libgloo-dev
 )
 
 missing=()

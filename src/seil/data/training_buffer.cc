@@ -103,19 +103,26 @@ Batch TrainingBuffer::batch(int batch_size, Rng& rng) const {
   return b;
 }
 
-void TrainingBuffer::fill_batch(Batch* b, int batch_size, Rng& rng) const {
+void TrainingBuffer::fill_batch(Batch* b, int batch_size, Rng& rng, int begin, int end) const {
   if (batch_size <= 0) throw Error("batch size must be positive, got " + std::to_string(batch_size));
-  b->size = batch_size;
+  if (begin < 0 || end > batch_size || begin >= end) {
+    throw Error("batch rows [" + std::to_string(begin) + ", " + std::to_string(end) + ") of " +
+                std::to_string(batch_size) + ": not a range of the batch");
+  }
+  const int rows = end - begin;
+  b->size = rows;
   b->height = b->width = config_.observation.size_px;
   const std::size_t plane = static_cast<std::size_t>(b->height) * b->width;
-  b->images.resize(static_cast<std::size_t>(batch_size) * 2 * plane);
-  b->actions.resize(static_cast<std::size_t>(batch_size) * 5);
-  b->indices.resize(batch_size);
-  b->angles.resize(batch_size);
+  b->images.resize(static_cast<std::size_t>(rows) * 2 * plane);
+  b->actions.resize(static_cast<std::size_t>(rows) * 5);
+  b->indices.resize(rows);
+  b->angles.resize(rows);
   b->out_of_box = 0;
-  for (int k = 0; k < batch_size; ++k) {
+  for (int row = 0; row < batch_size; ++row) {
     const std::size_t i = rng.below(samples_.size());
     const int choice = static_cast<int>(rng.below(static_cast<std::uint64_t>(choices())));
+    if (row < begin || row >= end) continue;
+    const int k = row - begin;
     const TrainingSample& base = samples_[i];
     const double theta = angle(i, choice);
     float* image = b->images.data() + static_cast<std::size_t>(k) * 2 * plane;

@@ -65,7 +65,10 @@ class TrainingBuffer {
   // B samples drawn uniformly with replacement, each under a uniformly drawn choice.
   Batch batch(int batch_size, Rng& rng) const;
   // The same into an existing batch, reusing its memory (what a training loop calls).
-  void fill_batch(Batch* batch, int batch_size, Rng& rng) const;
+  void fill_batch(Batch* batch, int batch_size, Rng& rng) const { fill_batch(batch, batch_size, rng, 0, batch_size); }
+  // Rows [begin, end) of the batch of `batch_size` the stream gives: every row's random draws
+  // are made and only these rows rendered (a data-parallel rank's shard of the global batch).
+  void fill_batch(Batch* batch, int batch_size, Rng& rng, int begin, int end) const;
   // Bytes held by the samples (and kept clouds when re-projecting).
   std::size_t memory_bytes() const;
 

@@ -22,16 +22,17 @@ std::string self_executable() {
   return std::string(buf, static_cast<std::size_t>(n));
 }
 
-pid_t start_process(const std::vector<std::string>& argv, const std::string& log_path) {
-  const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (fd < 0) throw Error(log_path + ": cannot open the log: " + std::strerror(errno));
+pid_t start_process(const std::vector<std::string>& argv, const std::string& log_path,
+                    const std::vector<std::string>& env) {
+  const int fd = log_path.empty() ? -1 : open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (!log_path.empty() && fd < 0) throw Error(log_path + ": cannot open the log: " + std::strerror(errno));
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
-    close(fd);
+    if (fd >= 0) close(fd);
     throw Error(std::string("cannot start a process: ") + std::strerror(errno));
   }
   if (pid == 0) {
@@ -41,12 +42,15 @@ pid_t start_process(const std::vector<std::string>& argv, const std::string& log
     setpgid(0, 0);
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(127);  // died before prctl took effect
-    dup2(fd, STDOUT_FILENO);
-    dup2(fd, STDERR_FILENO);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+    }
+    for (const std::string& e : env) putenv(const_cast<char*>(e.c_str()));
     execv(args[0], args.data());
     _exit(127);
   }
-  close(fd);
+  if (fd >= 0) close(fd);
   track_child(pid);
   return pid;
 }

@@ -11,9 +11,11 @@ namespace seil {
 // The path of the running executable (/proc/self/exe).
 std::string self_executable();
 
-// Starts `argv` (argv[0] the program) with stdout and stderr appended to `log_path`;
-// throws seil::Error if it cannot.
-pid_t start_process(const std::vector<std::string>& argv, const std::string& log_path);
+// Starts `argv` (argv[0] the program) with stdout and stderr appended to `log_path` (an empty
+// path: this process's own), with `env` ("NAME=VALUE") added to its environment; throws
+// seil::Error if it cannot.
+pid_t start_process(const std::vector<std::string>& argv, const std::string& log_path,
+                    const std::vector<std::string>& env = {});
 
 // Waits for child `pid` to end: its exit code (128 + signal when killed).
 int wait_child(pid_t pid);

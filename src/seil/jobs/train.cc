@@ -1,12 +1,22 @@
 #include "seil/jobs/train.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
 #include <spdlog/spdlog.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <map>
 #include <memory>
 #include <optional>
+#include <thread>
 #include <utility>
 
 #include "seil/core/error.h"
@@ -14,6 +24,7 @@
 #include "seil/core/output_dir.h"
 #include "seil/data/demo_file.h"
 #include "seil/data/json_file.h"
+#include "seil/experiment/child_process.h"
 #include "seil/train/run_files.h"
 #include "seil/train/trainer.h"
 
@@ -107,8 +118,93 @@ TrainSetup train_setup_of(const TrainOptions& o) {
   return setup;
 }
 
+namespace {
+
+// This process's command line without its --nproc flag.
+std::vector<std::string> command_line_without_nproc() {
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  std::vector<std::string> args;
+  for (std::string a; std::getline(in, a, '\0');) args.push_back(a);
+  std::vector<std::string> kept = {self_executable()};
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    if (args[i] == "--nproc") {
+      ++i;
+    } else if (args[i].rfind("--nproc=", 0) != 0) {
+      kept.push_back(args[i]);
+    }
+  }
+  return kept;
+}
+
+// A TCP port on 127.0.0.1 that nothing listens on now, for rank 0's rendezvous store.
+int free_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t size = sizeof address;
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 ||
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &size) != 0) {
+    if (fd >= 0) ::close(fd);
+    throw Error(std::string("--nproc: cannot find a free port on 127.0.0.1: ") + std::strerror(errno));
+  }
+  ::close(fd);
+  return ntohs(address.sin_port);
+}
+
+// `seil train --nproc N`: N processes of this command on this machine, in torchrun's
+// convention; rank 0 prints and writes, rank K > 0 logs to OUT/rank_K.log. The first rank to
+// fail stops the others.
+TrainSummary launch_ranks(const TrainOptions& o) {
+  read_demo_header(o.data);  // a missing or damaged file fails here, once
+  prepare_out_dir(o.out);
+  const std::vector<std::string> argv = command_line_without_nproc();
+  const std::string port = std::to_string(free_port());
+  std::map<pid_t, int> ranks;
+  for (int r = 0; r < o.nproc; ++r) {
+    const std::string rank = std::to_string(r);
+    const pid_t pid =
+        start_process(argv, r == 0 ? "" : o.out + "/rank_" + rank + ".log",
+                      {"RANK=" + rank, "LOCAL_RANK=" + rank, "WORLD_SIZE=" + std::to_string(o.nproc),
+                       "LOCAL_WORLD_SIZE=" + std::to_string(o.nproc), "MASTER_ADDR=127.0.0.1", "MASTER_PORT=" + port});
+    ranks[pid] = r;
+  }
+  bool forwarded = false;
+  std::string failure;
+  while (!ranks.empty()) {
+    int code = 0;
+    const pid_t done = poll_child(&code);
+    if (done > 0 && ranks.count(done) > 0) {
+      const int r = ranks[done];
+      ranks.erase(done);
+      if (code != 0 && failure.empty()) {
+        failure = "rank " + std::to_string(r) + " exited with " + std::to_string(code) +
+                  (r == 0 ? "" : " (its log: " + o.out + "/rank_" + std::to_string(r) + ".log)");
+        for (const auto& [pid, other] : ranks) ::kill(pid, SIGTERM);
+      }
+      continue;
+    }
+    if (interrupt_requested() && !forwarded) {
+      for (const auto& [pid, r] : ranks) ::kill(pid, SIGTERM);  // every rank stops after the same step
+      forwarded = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (!failure.empty()) throw Error("train --nproc " + std::to_string(o.nproc) + ": " + failure);
+  return read_train_summary(o.out + "/summary.json");
+}
+
+}  // namespace
+
 TrainSummary run_train(const TrainOptions& o) {
   if (o.data.empty()) throw Error("train needs --data FILE");
+  if (o.nproc < 1) throw Error("--nproc must be at least 1, got " + std::to_string(o.nproc));
+  if (o.nproc > 1) {
+    if (std::getenv("WORLD_SIZE") != nullptr) {
+      throw Error("--nproc and a launcher's WORLD_SIZE both given: use one of them");
+    }
+    return launch_ranks(o);
+  }
   TrainSetup setup = train_setup_of(o);
   TrainRequest request;
   request.config = std::move(setup.config);
@@ -117,14 +213,25 @@ TrainSummary run_train(const TrainOptions& o) {
   request.max_demos = setup.max_demos;
   request.diagnose_every = o.diagnose_every;
   request.should_stop = interrupt_requested;
-  request.log = [&o](const std::string& line) { spdlog::info("train {}: {}", o.method, line); };
+  request.process_group = process_group_from_environment();
+  const bool main_rank = !request.process_group || request.process_group->rank == 0;
+  const std::string who = request.process_group ? " rank " + std::to_string(request.process_group->rank) : "";
+  request.log = [&o, who](const std::string& line) { spdlog::info("train {}{}: {}", o.method, who, line); };
+  if (request.process_group) {
+    // The ranks on one machine share its cores.
+    const char* local = std::getenv("LOCAL_WORLD_SIZE");
+    const int here = local != nullptr ? std::max(1, std::atoi(local)) : 1;
+    request.config.threads = std::max(1, request.config.threads / here);
+  }
   // A missing or damaged file, or one with too few demonstrations, fails before OUT is made.
   const int held = read_demo_header(o.data).num_demos;
   if (request.max_demos > held) {
     throw Error(o.data + ": --demos " + std::to_string(request.max_demos) + " but the file holds " +
                 std::to_string(held) + " demonstrations");
   }
-  const OutDirLock lock = lock_out_dir(o.out, "seil train");
+  // Rank 0 writes the folder and holds it; the other ranks only read its checkpoint.
+  const OutDirLock lock = main_rank ? lock_out_dir(o.out, "seil train") : OutDirLock();
+  if (!main_rank) prepare_out_dir(o.out);
   const TrainSummary summary = train(request);
   spdlog::info("train {}: best success rate {:.2f} at step {}, last {}, {:.0f} s training + {:.0f} s evaluation",
                o.method, summary.best_success_rate, summary.best_step,

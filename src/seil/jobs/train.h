@@ -24,6 +24,7 @@ struct TrainOptions {
   bool no_rotation_aug = false;
   std::string device;      // empty: the config's (cpu unless a --config file says otherwise)
   int diagnose_every = 0;  // OUT/diagnostics.jsonl every N steps (0: none)
+  int nproc = 1;           // processes of one data-parallel run on this machine
 };
 
 // What these options describe, from one read of the --config file.

@@ -8,7 +8,8 @@
 namespace seil::nn {
 
 torch::Tensor train_step(PolicyImpl& policy, torch::optim::Optimizer& optimizer, const torch::Tensor& images,
-                         const torch::Tensor& actions, Precision precision) {
+                         const torch::Tensor& actions, Precision precision,
+                         const std::function<void()>& before_update) {
   const torch::Tensor x = to_input_layout(images, precision);
   optimizer.zero_grad();
   torch::Tensor loss;
@@ -17,6 +18,7 @@ torch::Tensor train_step(PolicyImpl& policy, torch::optim::Optimizer& optimizer,
     loss = policy.loss(x, actions).to(torch::kFloat32);
   }
   loss.backward();
+  if (before_update) before_update();
   optimizer.step();
   return loss.detach();
 }

@@ -13,9 +13,11 @@
 
 namespace seil::nn {
 
-// Returns the batch's loss (fp32, detached from the graph).
+// Returns the batch's loss (fp32, detached from the graph). `before_update` runs between the
+// backward pass and the optimiser's step (data parallelism averages the gradients there).
 torch::Tensor train_step(PolicyImpl& policy, torch::optim::Optimizer& optimizer, const torch::Tensor& images,
-                         const torch::Tensor& actions, Precision precision);
+                         const torch::Tensor& actions, Precision precision,
+                         const std::function<void()>& before_update = nullptr);
 
 // Recomputes the running statistics of every field norm of `policy` at its current weights:
 // `batches` forward passes (training mode, no gradient, the loss's own path at `precision`)

@@ -83,7 +83,8 @@ struct TrainingState {
 
 // A fresh run, or the one OUT/last.ckpt left, which must have been made with the same config.
 TrainingState start_or_resume(const TrainRequest& request, const TrainingInputs& in, const RunPaths& paths,
-                              const torch::Device& device, const std::function<void(const std::string&)>& log) {
+                              const torch::Device& device, const std::function<void(const std::string&)>& log,
+                              bool writes) {
   const TrainConfig& config = request.config;
   torch::manual_seed(config.seed);
   TrainingState state;
@@ -111,8 +112,10 @@ TrainingState start_or_resume(const TrainRequest& request, const TrainingInputs&
   } else {
     state.policy = nn::make_policy(config.policy);
     state.policy->to(device);
-    std::filesystem::remove(paths.metrics);
-    std::filesystem::remove(paths.diagnostics);
+    if (writes) {
+      std::filesystem::remove(paths.metrics);
+      std::filesystem::remove(paths.diagnostics);
+    }
   }
   for (const Episode& e : in.demos) state.meta.demo_seeds.push_back(e.seed);
   state.optimizer = std::make_unique<torch::optim::Adam>(
@@ -136,7 +139,8 @@ void write_run_config(const TrainRequest& request, const TrainingInputs& in) {
 // checkpoints on the way; returns the wall time of the run, over all its processes.
 double run_steps(const TrainRequest& request, const TrainingInputs& in, const TrainingBuffer& buffer,
                  const RunPaths& paths, const torch::Device& device, TrainingState& state,
-                 const std::function<void(const std::string&)>& log) {
+                 const std::function<void(const std::string&)>& log, DataParallel* parallel) {
+  const bool writes = parallel == nullptr || parallel->is_main();
   const TrainConfig& config = request.config;
   CheckpointMeta& meta = state.meta;
   nn::PolicyImpl& policy = *state.policy;
@@ -156,7 +160,7 @@ double run_steps(const TrainRequest& request, const TrainingInputs& in, const Tr
   auto checkpoint = [&](const std::string& path) {
     meta.batch_rng_state = state.batch_rng.state();
     meta.train_seconds = seconds_before + seconds_since(train_start);
-    save_checkpoint(path, meta, policy, state.optimizer.get());
+    if (writes) save_checkpoint(path, meta, policy, state.optimizer.get());
   };
   auto run_evaluation = [&]() {
     // Evaluation must not disturb the training streams: the implicit policy samples.
@@ -187,19 +191,33 @@ double run_steps(const TrainRequest& request, const TrainingInputs& in, const Tr
   double loss_sum = 0.0;
   int loss_count = 0;
   const int start_step = meta.step;
+  const auto [shard_begin, shard_end] =
+      parallel ? parallel->shard(config.batch_size) : std::make_pair(0, config.batch_size);
+  std::function<void()> average;
+  if (parallel) average = [&] { parallel->average_gradients(policy); };
+  bool stop = request.should_stop && request.should_stop();
   while (meta.step < config.steps) {
-    if (request.should_stop && request.should_stop()) {
+    if (stop) {
       checkpoint(paths.last);
+      if (parallel) parallel->barrier();  // the others wait for rank 0's checkpoint
       throw Error("interrupted at step " + std::to_string(meta.step) + ": " + paths.last +
                   " saved; run the same command again to resume");
     }
     nn::set_lr(*state.optimizer, learning_rate_at(config, meta.step));  // config.lr itself without a schedule
-    buffer.fill_batch(&batch, config.batch_size, state.batch_rng);
+    buffer.fill_batch(&batch, config.batch_size, state.batch_rng, shard_begin, shard_end);
     const auto [images, actions] = tensors(batch);
-    const torch::Tensor loss = nn::train_step(policy, *state.optimizer, images, actions, config.precision);
+    torch::Tensor loss = nn::train_step(policy, *state.optimizer, images, actions, config.precision, average);
+    stop = request.should_stop && request.should_stop();
+    if (parallel) {
+      // One small all-reduce per step: the global batch's loss, and whether any rank was asked
+      // to stop, so that every rank stops after the same step.
+      const std::vector<double> sums = parallel->sum({loss.item<double>(), stop ? 1.0 : 0.0});
+      loss = torch::tensor(sums[0] / parallel->world_size());
+      stop = sums[1] > 0;
+    }
     ++meta.step;
     if (request.diagnose_every > 0 && (meta.step % request.diagnose_every == 0 || meta.step == 1)) {
-      if (auto record = training_diagnostics(policy, images, actions, config, meta.step)) {
+      if (auto record = training_diagnostics(policy, images, actions, config, meta.step); record && writes) {
         append_line(paths.diagnostics, *record);
       }
     }
@@ -208,14 +226,14 @@ double run_steps(const TrainRequest& request, const TrainingInputs& in, const Tr
     if (meta.step % config.log_every == 0 || meta.step == config.steps) {
       const double elapsed = seconds_since(train_start);
       const double per_step = elapsed / (meta.step - start_step);
-      append_line(paths.metrics, metrics_loss_line(meta.step, loss_sum / loss_count));
+      if (writes) append_line(paths.metrics, metrics_loss_line(meta.step, loss_sum / loss_count));
       log(fmt::format("step {}/{}  loss {:.5f}  {:.0f} ms/step  {:.0f} s elapsed", meta.step, config.steps,
                       loss_sum / loss_count, 1000 * per_step, elapsed));
       loss_sum = 0.0;
       loss_count = 0;
     }
     if (meta.step % config.eval_every == 0 || meta.step == config.steps) {
-      if (config.norm_statistics_batches > 0) {
+      if (config.norm_statistics_batches > 0 && writes) {
         // Its own stream, a function of the step: the training batches and a resume are untouched.
         Rng stats_rng(derive_seed(derive_seed(config.seed, 13), static_cast<std::uint64_t>(meta.step)));
         Batch stats_batch;
@@ -227,8 +245,9 @@ double run_steps(const TrainRequest& request, const TrainingInputs& in, const Tr
             },
             config.norm_statistics_batches, config.precision);
       }
-      if (config.eval_episodes > 0) run_evaluation();
+      if (config.eval_episodes > 0 && writes) run_evaluation();
       checkpoint(paths.last);
+      if (parallel) parallel->barrier();
     }
   }
   return seconds_before + seconds_since(train_start);
@@ -277,11 +296,19 @@ TrainSummary train(const TrainRequest& request) {
         "): bf16 is emulated there, about 2x slower than fp32; \"precision\": \"fp32\" in a --config trains faster");
   }
 
+  std::unique_ptr<DataParallel> parallel;
+  if (request.process_group) {
+    // A generous bound: the other ranks wait at a barrier while rank 0 evaluates.
+    parallel = std::make_unique<DataParallel>(*request.process_group, std::chrono::minutes(30));
+    parallel->shard(config.batch_size);  // refuses a batch that does not split evenly, on every rank
+  }
+  const bool writes = parallel == nullptr || parallel->is_main();
   const TrainingInputs in = load_inputs(request);
   std::filesystem::create_directories(request.out);
   const RunPaths paths(request.out);
-  TrainingState state = start_or_resume(request, in, paths, device, log);
-  write_run_config(request, in);
+  TrainingState state = start_or_resume(request, in, paths, device, log, writes);
+  if (parallel) parallel->broadcast(*state.policy);
+  if (writes) write_run_config(request, in);
 
   const auto build_start = Clock::now();
   const TrainingBuffer buffer = [&] {
@@ -297,9 +324,9 @@ TrainSummary train(const TrainRequest& request) {
                   buffer.size(), in.demos.size(), c.expert, c.simulated, c.balanced, build_seconds,
                   buffer.memory_bytes() / 1e6));
 
-  const double train_seconds = run_steps(request, in, buffer, paths, device, state, log);
+  const double train_seconds = run_steps(request, in, buffer, paths, device, state, log, parallel.get());
   const TrainSummary summary = summarise(config, in, state.meta, buffer, build_seconds, train_seconds, paths);
-  write_json(request.out + "/summary.json", summary);
+  if (writes) write_json(request.out + "/summary.json", summary);
   return summary;
 }
 

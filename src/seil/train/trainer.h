@@ -6,8 +6,10 @@
 // (train/run_files.h).
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
+#include "seil/train/data_parallel.h"
 #include "seil/train/run_files.h"
 #include "seil/train/train_config.h"
 
@@ -21,6 +23,8 @@ struct TrainRequest {
   int diagnose_every = 0;                       // append OUT/diagnostics.jsonl every N steps (0: never)
   std::function<bool()> should_stop;            // polled every step; true: checkpoint and stop
   std::function<void(const std::string&)> log;  // progress lines
+  // One rank of a data-parallel run (train/data_parallel.h); none: this process alone.
+  std::optional<ProcessGroupSpec> process_group;
 };
 
 // Runs (or resumes) the training; returns the summary written to OUT/summary.json. A stop
