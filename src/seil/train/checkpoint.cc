@@ -123,8 +123,8 @@ LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) 
                 " policy its config describes");
   }
   out.policy->to(device);
-  torch::serialize::InputArchive optimizer;
-  if (archive.try_read("optimizer", optimizer)) out.optimizer = std::move(optimizer);
+  auto optimizer = std::make_unique<torch::serialize::InputArchive>();
+  if (archive.try_read("optimizer", *optimizer)) out.optimizer = std::move(optimizer);
   torch::Tensor rng;
   if (archive.try_read("torch_rng", rng)) out.torch_rng_state = rng;
   return out;

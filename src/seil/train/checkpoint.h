@@ -39,8 +39,10 @@ void save_checkpoint(const std::string& path, const CheckpointMeta& meta, nn::Po
 struct LoadedCheckpoint {
   CheckpointMeta meta;
   std::shared_ptr<nn::PolicyImpl> policy;
-  std::optional<torch::serialize::InputArchive> optimizer;  // present when saved with one
-  torch::Tensor torch_rng_state;                            // the CPU generator, when saved
+  // Present when saved with one. Not std::optional: the archive's copy constructor is declared
+  // deleted with a non-const parameter, which clang rejects inside libstdc++'s optional.
+  std::unique_ptr<torch::serialize::InputArchive> optimizer;
+  torch::Tensor torch_rng_state;  // the CPU generator, when saved
 };
 
 // Throws seil::Error naming the file for a missing, damaged, foreign or mismatched checkpoint.
