@@ -14,6 +14,9 @@ endif()
 
 option(SEIL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SEIL_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# scripts/sanitize.sh and scripts/fuzz.sh share one such build folder (docs/reliability-fuzzing.md).
+option(SEIL_SANITIZE "Instrument every target with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SEIL_FUZZ "Also build the libFuzzer targets of fuzz/ (clang only; implies SEIL_SANITIZE)" OFF)
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
@@ -33,6 +36,28 @@ pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+if(SEIL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SEIL_FUZZ needs clang (CC=clang CXX=clang++): libFuzzer comes with it")
+  endif()
+  set(SEIL_SANITIZE ON)
+  # Coverage feedback for the fuzzers in every library; the test programs link without libFuzzer,
+  # and the sanitizer runtime's no-op hooks then absorb the callbacks.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(SEIL_SANITIZE)
+  # Every finding is fatal, so that a test or a fuzz run cannot pass over one.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The allocator the programs link: tcmalloc (page faults are very expensive on the development
+# machine, platform-facts.md), except under the sanitizers, whose own allocator finds the bugs.
+add_library(seil_malloc INTERFACE)
+if(NOT SEIL_SANITIZE)
+  target_link_libraries(seil_malloc INTERFACE PkgConfig::TCMALLOC)
+endif()
 
 # seil_embed_files(TARGET FUNCTION FILES...): compiles the files' text into TARGET, returned by
 # seil::FUNCTION() as a map from file name to text (cmake/embed_files.cmake), so that the program
@@ -234,8 +259,10 @@ add_executable(seil
   apps/seil.cpp
   apps/train_command.cc
 )
-# tcmalloc: page faults are very expensive on the development machine (platform-facts.md).
-target_link_libraries(seil PRIVATE seil_jobs CLI11::CLI11 PkgConfig::TCMALLOC)
+target_link_libraries(seil PRIVATE seil_jobs CLI11::CLI11 seil_malloc)
+if(SEIL_SANITIZE)
+  set_target_properties(seil PROPERTIES EXCLUDE_FROM_ALL ON)  # only the skipped apps_* tests run it
+endif()
 
 if(SEIL_BUILD_TESTS)
   enable_testing()
@@ -243,4 +270,7 @@ if(SEIL_BUILD_TESTS)
 endif()
 if(SEIL_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(SEIL_FUZZ)
+  add_subdirectory(fuzz)
 endif()

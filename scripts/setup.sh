@@ -14,6 +14,7 @@ PACKAGES=(
   libegl-dev libegl-mesa0 libgl-dev libosmesa6-dev
   libpng-dev libgif-dev zlib1g-dev
   python3-matplotlib clang-format
+  clang libclang-rt-14-dev  # scripts/sanitize.sh and scripts/fuzz.sh: the sanitizers and libFuzzer
 )
 
 missing=()

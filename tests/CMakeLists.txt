@@ -4,9 +4,19 @@ include(GoogleTest)
 # One test program per module file under test: seil_add_test(NAME LIBS...) builds NAME.cc.
 # The statistical checks over 100 seeds (*Of100Seeds) carry the label "slow": a developer runs
 # the rest alone with `ctest --test-dir build -LE slow`.
+#
+# Under SEIL_SANITIZE (scripts/sanitize.sh) the programs below are not built: they spend minutes
+# training or rendering in libtorch, MuJoCo and Mesa, which are not instrumented, and would more
+# than double the CI's time; the sanitizers see seil's share of that code through the fuzz
+# targets and the other tests (docs/reliability-fuzzing.md).
+set(SEIL_SANITIZE_SKIPPED_TESTS nn_equivariant_policy_test nn_equivariant_diagnostics_test nn_precision_test
+    train_trainer_test eval_policy_fit_test apps_cli_test apps_experiment_test sim_scene_renderer_test)
 function(seil_add_test name)
+  if(SEIL_SANITIZE AND name IN_LIST SEIL_SANITIZE_SKIPPED_TESTS)
+    return()
+  endif()
   add_executable(${name} ${name}.cc)
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main PkgConfig::TCMALLOC)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main seil_malloc)
   target_compile_definitions(${name} PRIVATE SEIL_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-*Of100Seeds" PROPERTIES TIMEOUT 900)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "*Of100Seeds" PROPERTIES TIMEOUT 900 LABELS slow)
@@ -23,12 +33,15 @@ seil_add_test(tasks_block_stacking_test seil_tasks)
 seil_add_test(tasks_block_in_bowl_test seil_tasks)
 seil_add_test(tasks_rollout_test seil_tasks)
 seil_add_test(data_demo_file_test seil_data seil_tasks)
+target_compile_definitions(data_demo_file_test PRIVATE SEIL_FUZZ_CORPUS="${PROJECT_SOURCE_DIR}/fuzz/corpus")
 seil_add_test(obs_projection_test seil_obs)
 seil_add_test(imageio_test seil_imageio)
 seil_add_test(sim_scene_renderer_test seil_render seil_sim)
 seil_add_test(apps_cli_test seil_jobs)
-target_compile_definitions(apps_cli_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>" SEIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(apps_cli_test seil)
+if(TARGET apps_cli_test)
+  target_compile_definitions(apps_cli_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>" SEIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(apps_cli_test seil)
+endif()
 seil_add_test(augment_transition_simulation_test seil_augment)
 seil_add_test(augment_rotation_augmentation_test seil_augment seil_obs)
 seil_add_test(data_training_buffer_test seil_data seil_tasks)
@@ -41,15 +54,20 @@ seil_add_test(tasks_drawer_opening_test seil_tasks)
 seil_add_test(tasks_shoe_packing_test seil_tasks)
 seil_add_test(tasks_task_scene_test seil_tasks)
 seil_add_test(train_trainer_test seil_train)
-target_compile_definitions(train_trainer_test PRIVATE SEIL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+if(TARGET train_trainer_test)
+  target_compile_definitions(train_trainer_test PRIVATE SEIL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                                                        SEIL_FUZZ_CORPUS="${PROJECT_SOURCE_DIR}/fuzz/corpus")
+endif()
 seil_add_test(eval_policy_fit_test seil_train)
 seil_add_test(train_run_files_test seil_train)
 target_compile_definitions(train_run_files_test PRIVATE SEIL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 seil_add_test(experiment_grid_test seil_experiment)
 target_compile_definitions(experiment_grid_test PRIVATE SEIL_EXPERIMENTS_DIR="${PROJECT_SOURCE_DIR}/experiments")
 seil_add_test(apps_experiment_test seil_jobs)
-target_compile_definitions(apps_experiment_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>")
-add_dependencies(apps_experiment_test seil)
+if(TARGET apps_experiment_test)
+  target_compile_definitions(apps_experiment_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>")
+  add_dependencies(apps_experiment_test seil)
+endif()
 
 # The diagnostics plot, on the committed diagnostics of the collapse probe; a missing run is a
 # one-line error naming the file.
@@ -76,6 +94,7 @@ set_tests_properties(scripts_plot_experiment_bad_csv PROPERTIES
 file(GLOB_RECURSE seil_sources RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/*.h ${PROJECT_SOURCE_DIR}/src/*.cc ${PROJECT_SOURCE_DIR}/apps/*.h
      ${PROJECT_SOURCE_DIR}/apps/*.cc ${PROJECT_SOURCE_DIR}/apps/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.h
-     ${PROJECT_SOURCE_DIR}/tests/*.cc ${PROJECT_SOURCE_DIR}/bench/*.cc)
+     ${PROJECT_SOURCE_DIR}/tests/*.cc ${PROJECT_SOURCE_DIR}/bench/*.cc
+     ${PROJECT_SOURCE_DIR}/fuzz/*.h ${PROJECT_SOURCE_DIR}/fuzz/*.cc)
 add_test(NAME style_clang_format COMMAND clang-format --dry-run --Werror ${seil_sources}
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

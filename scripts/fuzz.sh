@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# scripts/fuzz.sh TARGET SECONDS: builds the libFuzzer target TARGET (demo_file, checkpoint,
+# train_config, grid) in the sanitizer build folder if needed and fuzzes it for SECONDS from
+# its committed seed corpus, fuzz/corpus/TARGET/. New inputs go to a scratch corpus in the
+# build folder (kept between runs, so that runs add up); crashing inputs to its findings/.
+# Exits non-zero if the run found anything.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+TARGETS="demo_file checkpoint train_config grid"
+if [ $# -ne 2 ] || ! [[ " $TARGETS " == *" $1 "* ]] || ! [[ $2 =~ ^[0-9]+$ ]]; then
+  echo "usage: scripts/fuzz.sh TARGET SECONDS (TARGET: ${TARGETS// /, })" >&2
+  exit 2
+fi
+target=$1
+seconds=$2
+. scripts/sanitizer_env.sh
+sanitize_configure
+cmake --build "$SANITIZE_BUILD" -j"$SANITIZE_JOBS" --target "${target}_fuzz" >/dev/null
+
+scratch="$SANITIZE_BUILD/fuzz/$target"
+mkdir -p "$scratch/corpus" "$scratch/findings"
+cp -n fuzz/corpus/"$target"/* "$scratch/corpus/"
+before=$(ls "$scratch/findings" | wc -l)
+# -timeout: an input taking 10 s is a hang; -rss_limit_mb: 2 GB in use is a runaway allocation.
+# -malloc_limit_mb: one request alone is not (HDF5 reserves a damaged length's gigabytes, finds
+# the file too short and frees them; what is used still counts against the RSS limit).
+set +e
+start=$SECONDS
+"$SANITIZE_BUILD/fuzz/${target}_fuzz" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=65536 \
+  -print_final_stats=1 -artifact_prefix="$scratch/findings/" "$scratch/corpus" >"$scratch/log" 2>&1
+status=$?
+elapsed=$((SECONDS - start))
+set -e
+execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$scratch/log")
+rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$scratch/log")
+found=$(($(ls "$scratch/findings" | wc -l) - before))
+echo "fuzz $target: ${execs:-?} executions in ${elapsed} s (${rate:-?}/s), corpus $(ls "$scratch/corpus" | wc -l) inputs, $found new finding(s)"
+if [ "$status" -ne 0 ] || [ "$found" -ne 0 ]; then
+  grep -E "ERROR: |SUMMARY: |fuzz: |runtime error" "$scratch/log" | head -20 || true
+  echo "fuzz $target: FAILED (exit $status); the log is $scratch/log, the inputs are in $scratch/findings/"
+  exit 1
+fi
