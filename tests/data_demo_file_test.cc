@@ -335,6 +335,28 @@ void remove_link(const h5::Node& file, const std::string& path) {
   ASSERT_GE(H5Ldelete(file.id(), path.c_str(), H5P_DEFAULT), 0);
 }
 
+// Found by fuzz/demo_file_fuzz: object headers whose stored lengths are damaged (HDF5 asks for
+// 200 GB, or 3 GB beyond the end of the file) fail in HDF5 while the header is read; that is
+// no wrong object type.
+TEST(DemoFileBadInput, DamagedObjectHeadersFoundByFuzzingNameTheObject) {
+  const std::string dir = SEIL_FUZZ_CORPUS "/demo_file/";
+  const auto message_of = [](const std::string& path) {
+    std::string message;
+    try {
+      read_demos(path);
+    } catch (const Error& e) {
+      message = e.what();
+    }
+    return message.substr(0, message.find(" (HDF5: "));
+  };
+  EXPECT_EQ(message_of(dir + "damaged_group_header.h5"),
+            dir + "damaged_group_header.h5: field 'data': cannot read the object's header (damaged file?)");
+  EXPECT_EQ(message_of(dir + "damaged_dataset_header.h5"),
+            dir +
+                "damaged_dataset_header.h5: field 'data/demo_0/obs/cam_left_depth': cannot read the object's "
+                "header (damaged file?)");
+}
+
 TEST(DemoFileBadInput, MissingFile) { expect_unreadable(tmp_path("does_not_exist.h5"), "", "no such file"); }
 
 TEST(DemoFileBadInput, NotHdf5) {

@@ -394,6 +394,19 @@ TEST(Checkpoint, RoundTripGivesIdenticalOutputsAndBadFilesAreClearErrors) {
   EXPECT_THROW(load_checkpoint(dir + "/mismatch.ckpt", torch::kCPU), Error);
 }
 
+// Found by fuzz/checkpoint_fuzz: one byte of the archive's TorchScript code changed makes
+// libtorch's loader throw its compiler's torch::jit::ErrorReport, which is no c10::Error.
+TEST(Checkpoint, DamagedTorchScriptCodeIsAnErrorNamingTheFile) {
+  const std::string path = SEIL_FUZZ_CORPUS "/checkpoint/damaged_torchscript.ckpt";
+  std::string message;
+  try {
+    load_checkpoint(path, torch::kCPU);
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  EXPECT_EQ(message.substr(0, message.find(" (")), path + ": not a seil checkpoint, or damaged");
+}
+
 TEST(ImplicitPolicy, DerivativeFreeOptimiserFindsTheMinimumOfAKnownEnergy) {
   torch::manual_seed(2);
   nn::PolicyConfig c;

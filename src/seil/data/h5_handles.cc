@@ -187,9 +187,11 @@ Node open_group(const Node& parent, const std::string& name) {
   const std::string field = parent.child(name);
   if (!has_link(parent, name)) throw parent.error(field, "missing group");
   H5O_info_t info;
-  if (H5Oget_info_by_name(parent.id(), name.c_str(), &info, H5P_DEFAULT) < 0 || info.type != H5O_TYPE_GROUP) {
-    throw parent.error(field, with_detail("expected a group"));
+  // A damaged header is not a wrong type: say which, so that "expected a group" is never a guess.
+  if (H5Oget_info_by_name(parent.id(), name.c_str(), &info, H5P_DEFAULT) < 0) {
+    throw parent.error(field, with_detail("cannot read the object's header (damaged file?)"));
   }
+  if (info.type != H5O_TYPE_GROUP) throw parent.error(field, "expected a group");
   Handle group(H5Gopen2(parent.id(), name.c_str(), H5P_DEFAULT));
   if (!group.valid()) throw parent.error(field, with_detail("cannot open group"));
   return Node(parent.file(), field, std::move(group));
@@ -237,9 +239,10 @@ void write_dataset_raw(const Node& parent, const std::string& name, const std::v
 Dataset::Dataset(const Node& parent, const std::string& name) : file_(parent.file()), field_(parent.child(name)) {
   if (!has_link(parent, name)) throw file_error(file_, field_, "missing dataset");
   H5O_info_t info;
-  if (H5Oget_info_by_name(parent.id(), name.c_str(), &info, H5P_DEFAULT) < 0 || info.type != H5O_TYPE_DATASET) {
-    throw file_error(file_, field_, with_detail("expected a dataset"));
+  if (H5Oget_info_by_name(parent.id(), name.c_str(), &info, H5P_DEFAULT) < 0) {
+    throw file_error(file_, field_, with_detail("cannot read the object's header (damaged file?)"));
   }
+  if (info.type != H5O_TYPE_DATASET) throw file_error(file_, field_, "expected a dataset");
   handle_ = Handle(H5Dopen2(parent.id(), name.c_str(), H5P_DEFAULT));
   if (!handle_.valid()) throw file_error(file_, field_, with_detail("cannot open dataset"));
   Handle space(H5Dget_space(handle_.get()));

@@ -63,8 +63,11 @@ LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) 
   torch::serialize::InputArchive archive;
   try {
     archive.load_from(path, device);
-  } catch (const c10::Error& e) {
-    const std::string why = e.what_without_backtrace();
+  } catch (const std::exception& e) {
+    // Not only c10::Error: damaged TorchScript code in the archive throws the TorchScript
+    // compiler's torch::jit::ErrorReport (found by fuzz/checkpoint_fuzz). The first line is the
+    // message without libtorch's backtrace.
+    const std::string why = e.what();
     throw Error(path + ": not a seil checkpoint, or damaged (cannot read it as a torch archive: " +
                 why.substr(0, why.find('\n')) + ")");
   }
