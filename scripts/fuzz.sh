@@ -3,7 +3,7 @@
 # train_config, grid) in the sanitizer build folder if needed and fuzzes it for SECONDS from
 # its committed seed corpus, fuzz/corpus/TARGET/. New inputs go to a scratch corpus in the
 # build folder (kept between runs, so that runs add up); crashing inputs to its findings/.
-# Exits non-zero if the run found anything.
+# SECONDS 0 replays the corpus without mutating it. Exits non-zero if the run found anything.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 TARGETS="demo_file checkpoint train_config grid"
@@ -26,7 +26,9 @@ before=$(ls "$scratch/findings" | wc -l)
 # the file too short and frees them; what is used still counts against the RSS limit).
 set +e
 start=$SECONDS
-"$SANITIZE_BUILD/fuzz/${target}_fuzz" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=65536 \
+length=(-max_total_time="$seconds")
+[ "$seconds" -ne 0 ] || length=(-runs=0)
+"$SANITIZE_BUILD/fuzz/${target}_fuzz" "${length[@]}" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=65536 \
   -print_final_stats=1 -artifact_prefix="$scratch/findings/" "$scratch/corpus" >"$scratch/log" 2>&1
 status=$?
 elapsed=$((SECONDS - start))
