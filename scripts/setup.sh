@@ -15,6 +15,7 @@ PACKAGES=(
   libpng-dev libgif-dev zlib1g-dev
   python3-matplotlib clang-format
   slurm-wlm munge libgloo-dev
+  clang libclang-rt-14-dev  # scripts/sanitize.sh and scripts/fuzz.sh: the sanitizers and libFuzzer
 )
 
 missing=()

@@ -64,8 +64,11 @@ LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) 
   torch::serialize::InputArchive archive;
   try {
     archive.load_from(path, device);
-  } catch (const c10::Error& e) {
-    const std::string why = e.what_without_backtrace();
+  } catch (const std::exception& e) {
+    // Not only c10::Error: damaged TorchScript code in the archive throws the TorchScript
+    // compiler's torch::jit::ErrorReport (found by fuzz/checkpoint_fuzz). The first line is the
+    // message without libtorch's backtrace.
+    const std::string why = e.what();
     throw Error(path + ": not a seil checkpoint, or damaged (cannot read it as a torch archive: " +
                 why.substr(0, why.find('\n')) + ")");
   }
@@ -124,8 +127,8 @@ LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) 
                 " policy its config describes");
   }
   out.policy->to(device);
-  torch::serialize::InputArchive optimizer;
-  if (archive.try_read("optimizer", optimizer)) out.optimizer = std::move(optimizer);
+  auto optimizer = std::make_unique<torch::serialize::InputArchive>();
+  if (archive.try_read("optimizer", *optimizer)) out.optimizer = std::move(optimizer);
   torch::Tensor rng;
   if (archive.try_read("torch_rng", rng)) out.torch_rng_state = rng;
   return out;
