@@ -383,10 +383,74 @@ TEST(DemoFileBadInput, EnvArgsWithoutEnvName) {
 }
 
 TEST(DemoFileBadInput, WrongFormatVersion) {
-  const std::string path = edited_file("version_2.h5", [](const h5::Node& f) {
-    set_env_args(f, R"({"format_version": 2, "env_name": "block_stacking", "type": 1, "env_kwargs": {}})");
+  const std::string path = edited_file("version_3.h5", [](const h5::Node& f) {
+    set_env_args(f, R"({"format_version": 3, "env_name": "block_stacking", "type": 1, "env_kwargs": {}})");
   });
-  expect_unreadable(path, "data/@env_args", "format_version 2");
+  expect_unreadable(path, "data/@env_args", "format_version 3 is not supported (this build reads versions 1 and 2)");
+}
+
+// ---- fused clouds (format version 2) ----
+
+// An episode as `seil import` makes it: no camera frames, a fused cloud per observation.
+Episode cloud_episode(int steps) {
+  Episode e = make_episode(3, steps, true, 0);
+  for (std::size_t t = 0; t < e.observations.size(); ++t) {
+    Observation& obs = e.observations[t];
+    obs.frames.clear();
+    for (int i = 0; i < 5 + static_cast<int>(t); ++i) {
+      obs.cloud.push_back(Eigen::Vector3f(0.3f + 0.01f * i, -0.1f + 0.002f * t, 0.001f * i * i), kSegmentUnlabelled);
+    }
+  }
+  return e;
+}
+
+TEST(DemoFileClouds, RoundTripExactlyAndMarkTheFileVersion2) {
+  const std::string path = tmp_path("clouds.h5");
+  const Episode want = cloud_episode(3);
+  write_file(path, {want});
+  EXPECT_EQ(read_demo_header(path).env_args["format_version"], kDemoFormatVersionClouds);
+  const Episode got = read_demo(path, 0);
+  ASSERT_EQ(got.observations.size(), want.observations.size());
+  for (std::size_t t = 0; t < want.observations.size(); ++t) {
+    EXPECT_TRUE(got.observations[t].frames.empty());
+    EXPECT_EQ(got.observations[t].cloud.p_W, want.observations[t].cloud.p_W) << "observation " << t;
+    EXPECT_EQ(got.observations[t].cloud.segments, want.observations[t].cloud.segments);
+    EXPECT_EQ(got.observations[t].robot.pose.x, want.observations[t].robot.pose.x);
+  }
+  // The training path takes the stored cloud as the state, not a fusion of (absent) frames.
+  EXPECT_EQ(state_cloud(got.observations[2], FusionOptions{}).p_W, want.observations[2].cloud.p_W);
+}
+
+TEST(DemoFileClouds, FilesOfFramesStayVersion1) {
+  const std::string path = tmp_path("frames_version.h5");
+  write_file(path, {make_episode(1, 2, true)});
+  EXPECT_EQ(read_demo_header(path).env_args["format_version"], kDemoFormatVersion);
+  EXPECT_TRUE(read_demo(path, 0).observations[0].cloud.empty());
+}
+
+TEST(DemoFileClouds, RefusesEpisodesWithCloudsOnlySometimes) {
+  Episode e = cloud_episode(2);
+  e.observations[1].cloud = PointCloud{};
+  DemoWriter writer(tmp_path("some_clouds.h5"), env_args(), kLimits);
+  expect_bad([&] { writer.add(e); }, tmp_path("some_clouds.h5"), "data/demo_0/obs/cloud_points",
+             "observation 1: no fused cloud, observation 0 has one");
+  e = cloud_episode(2);
+  e.observations[2].cloud.p_W[1].y() = std::nanf("");
+  expect_bad([&] { writer.add(e); }, tmp_path("some_clouds.h5"), "data/demo_0/obs/cloud_points",
+             "observation 2: a point is not finite");
+}
+
+TEST(DemoFileBadInput, CloudSizesDisagreeWithPoints) {
+  const std::string path = tmp_path("cloud_sizes.h5");
+  write_file(path, {cloud_episode(2)});
+  {
+    const h5::Node file = h5::open_file(path, /*writable=*/true);
+    const h5::Node obs = h5::open_group(h5::open_group(h5::open_group(file, "data"), "demo_0"), "obs");
+    H5Ldelete(obs.id(), "cloud_sizes", H5P_DEFAULT);
+    h5::write_dataset(obs, "cloud_sizes", {2}, std::vector<std::int64_t>{5, 7});
+  }
+  expect_bad([&] { read_demo(path, 0); }, path, "data/demo_0/obs/cloud_sizes",
+             "the sizes sum to 12 points, but cloud_points holds 11");
 }
 
 TEST(DemoFileBadInput, IndexOutOfRange) {

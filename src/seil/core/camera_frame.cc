@@ -1,5 +1,7 @@
 #include "seil/core/camera_frame.h"
 
+#include "seil/core/episode.h"
+
 namespace seil {
 
 Eigen::Vector3d CameraFrame::p_C(int row, int col, double depth) const {
@@ -31,6 +33,10 @@ PointCloud fuse_frames(const std::vector<CameraFrame>& frames, const FusionOptio
     }
   }
   return cloud;
+}
+
+PointCloud state_cloud(const Observation& observation, const FusionOptions& options) {
+  return observation.cloud.empty() ? fuse_frames(observation.frames, options) : observation.cloud;
 }
 
 }  // namespace seil

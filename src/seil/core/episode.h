@@ -18,12 +18,17 @@ struct RobotState {
   bool holding = false;  // the holding detector's verdict
 };
 
-// One state s_t: the robot state plus the camera frames captured at it.
+// One state s_t: the robot state plus the camera frames captured at it, or the cloud fused
+// from them already (real cameras: sensors/sensor_fusion.h).
 struct Observation {
   RobotState robot;
   std::vector<CameraFrame> frames;
   std::vector<double> sim_state;  // simulator state that restores the scene exactly (empty for real data)
+  PointCloud cloud;               // world frame; when non-empty it is the state and `frames` are not fused
 };
+
+// The state's fused cloud: `cloud` when the observation holds one, else its frames fused.
+PointCloud state_cloud(const Observation& observation, const FusionOptions& options);
 
 struct Transition {
   const Observation* s = nullptr;

@@ -3,6 +3,7 @@
 // between the finger tips) in metres, yaw the rotation about +z in radians.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <string>
 
 namespace seil {
 
@@ -16,6 +17,13 @@ struct Pose {
   // X_WG: the gripper frame G in the world.
   Eigen::Isometry3d transform() const;
 };
+
+// Why a 4 x 4 matrix (X[4 * row + col], row-major, as numpy and JSON files write it) is not a
+// rigid transform, or "" when it is one: finite, last row (0, 0, 0, 1), rotation orthonormal and
+// right-handed. A scaled or mirrored "pose" would bend every cloud fused through it.
+std::string rigid_transform_problem(const Eigen::Matrix4d& X);
+// The matrix of 16 row-major values.
+Eigen::Matrix4d matrix_of_row_major(const double* values);
 
 // Wraps an angle into [-pi, pi).
 double wrap_angle(double radians);

@@ -12,5 +12,8 @@ inline constexpr SegmentLabel kSegmentNone = 0;      // no return (beyond the fa
 inline constexpr SegmentLabel kSegmentTable = 1;     // table / floor
 inline constexpr SegmentLabel kSegmentGripper = 2;   // the robot's own geometry
 inline constexpr SegmentLabel kSegmentObject0 = 10;  // task object i is kSegmentObject0 + i
+// A real camera's point: no segmentation exists, the robot was removed by geometry
+// (sensors/robot_removal.h).
+inline constexpr SegmentLabel kSegmentUnlabelled = 255;
 
 }  // namespace seil

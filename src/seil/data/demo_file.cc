@@ -81,6 +81,16 @@ std::vector<CameraLayout> check_episode(const std::string& path, const std::stri
   for (std::size_t t = 0; t < episode.observations.size(); ++t) {
     const Observation& obs = episode.observations[t];
     const std::string step = "observation " + std::to_string(t) + ": ";
+    if (obs.cloud.empty() != first.cloud.empty()) {
+      throw fail("obs/cloud_points", step + (obs.cloud.empty() ? "no fused cloud, observation 0 has one"
+                                                               : "a fused cloud, observation 0 has none"));
+    }
+    if (obs.cloud.segments.size() != obs.cloud.p_W.size()) {
+      throw fail("obs/cloud_points", step + "the cloud's labels do not match its points");
+    }
+    for (const Eigen::Vector3f& p : obs.cloud.p_W) {
+      if (!p.allFinite()) throw fail("obs/cloud_points", step + "a point is not finite");
+    }
     if (obs.sim_state.size() != first.sim_state.size()) {
       throw fail("states", step + "sim_state has " + std::to_string(obs.sim_state.size()) +
                                " values, observation 0 has " + std::to_string(first.sim_state.size()));
@@ -136,6 +146,29 @@ void write_camera_attrs(const Node& obs, const std::string& dataset, const Camer
   h5::write_attr_array<double>(ds.id(), file, field, "X_WC", X_WC);
 }
 
+h5::DatasetOptions cloud_options(std::size_t points) {
+  h5::DatasetOptions options;
+  options.chunk_dims = {std::min<hsize_t>(points, 65536), 3};
+  options.deflate_level = kDeflateLevel;
+  options.shuffle = true;
+  return options;
+}
+
+// The fused clouds of observations [first, first + count): their points one after another, and
+// how many each has. Labels are not stored: a fused real cloud has none (kSegmentUnlabelled).
+void write_clouds(const Node& obs, const Episode& episode, std::size_t first, std::size_t count) {
+  std::vector<float> points;
+  std::vector<std::int64_t> sizes;
+  for (std::size_t t = first; t < first + count; ++t) {
+    const PointCloud& cloud = episode.observations[t].cloud;
+    sizes.push_back(static_cast<std::int64_t>(cloud.size()));
+    for (const Eigen::Vector3f& p : cloud.p_W) points.insert(points.end(), {p.x(), p.y(), p.z()});
+  }
+  const hsize_t m = points.size() / 3;
+  h5::write_dataset(obs, "cloud_points", {m, 3}, points, cloud_options(m));
+  h5::write_dataset(obs, "cloud_sizes", {static_cast<hsize_t>(count)}, sizes);
+}
+
 // Writes observations [first, first + count) as group `name` of the demo.
 void write_observations(const Node& demo, const std::string& name, const Episode& episode, std::size_t first,
                         std::size_t count, const std::vector<CameraLayout>& cameras) {
@@ -173,6 +206,7 @@ void write_observations(const Node& demo, const std::string& name, const Episode
     h5::write_dataset(obs, camera.name + "_segmentation", dims, segments, image_options(camera.K));
   }
   h5::write_attr_string(obs, "cameras", names.dump());
+  if (!episode.observations[first].cloud.empty()) write_clouds(obs, episode, first, count);
 }
 
 // sim_state of observations [first, first + count) as a (count, D) matrix.
@@ -231,31 +265,48 @@ double read_intrinsic(hid_t id, const std::string& file, const std::string& fiel
   return v;
 }
 
-// A 4 x 4 row-major camera pose: finite, its last row (0, 0, 0, 1), its rotation orthonormal
-// and right-handed (a scaled or mirrored "pose" would bend every cloud fused from it).
+// A 4 x 4 row-major camera pose that must be rigid (core/pose.h).
 Eigen::Matrix4d read_rigid_transform(hid_t id, const std::string& file, const std::string& field, const char* name) {
   const auto X = h5::read_attr_array<double>(id, file, field, name, 16);
-  const std::string where = field + "/@" + name;
-  Eigen::Matrix4d T;
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) T(r, c) = X[4 * r + c];
-  }
-  if (!T.allFinite()) throw file_error(file, where, "expected finite numbers, got a NaN or an infinity");
-  if (T.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) {
-    throw file_error(file, where,
-                     "last row must be (0, 0, 0, 1), got (" + std::to_string(X[12]) + ", " + std::to_string(X[13]) +
-                         ", " + std::to_string(X[14]) + ", " + std::to_string(X[15]) + ")");
-  }
-  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
-  const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (off > 1e-6 || R.determinant() < 0.0) {
-    throw file_error(
-        file, where,
-        "not a rigid transform: its rotation part is " +
-            std::string(off > 1e-6 ? "not orthonormal (R^T R differs from I by " + std::to_string(off) + ")"
-                                   : "a reflection (determinant -1)"));
-  }
+  const Eigen::Matrix4d T = matrix_of_row_major(X.data());
+  const std::string problem = rigid_transform_problem(T);
+  if (!problem.empty()) throw file_error(file, field + "/@" + name, problem);
   return T;
+}
+
+void read_clouds(const Node& obs, hsize_t n, std::vector<Observation>& observations) {
+  Dataset sizes_ds(obs, "cloud_sizes");
+  sizes_ds.expect_shape({Dim(n, "N")});
+  Dataset points_ds(obs, "cloud_points");
+  points_ds.expect_shape({Dim::kAny, 3});
+  const auto sizes = sizes_ds.read<std::int64_t>();
+  std::int64_t total = 0;
+  for (hsize_t t = 0; t < n; ++t) {
+    if (sizes[t] <= 0) {
+      throw file_error(obs.file(), sizes_ds.field(),
+                       "step " + std::to_string(t) + " has " + std::to_string(sizes[t]) + " points: expected some");
+    }
+    total += sizes[t];
+  }
+  if (total != static_cast<std::int64_t>(points_ds.shape()[0])) {
+    throw file_error(obs.file(), sizes_ds.field(),
+                     "the sizes sum to " + std::to_string(total) + " points, but cloud_points holds " +
+                         std::to_string(points_ds.shape()[0]));
+  }
+  const auto points = points_ds.read<float>();
+  std::size_t at = 0;
+  for (hsize_t t = 0; t < n; ++t) {
+    PointCloud& cloud = observations[t].cloud;
+    cloud.reserve(static_cast<std::size_t>(sizes[t]));
+    for (std::int64_t i = 0; i < sizes[t]; ++i, at += 3) {
+      const Eigen::Vector3f p(points[at], points[at + 1], points[at + 2]);
+      if (!p.allFinite()) {
+        throw file_error(obs.file(), points_ds.field(),
+                         "point " + std::to_string(at / 3) + " (step " + std::to_string(t) + ") is not finite");
+      }
+      cloud.push_back(p, kSegmentUnlabelled);
+    }
+  }
 }
 
 void read_observations(const Node& demo, const std::string& name, hsize_t n, std::vector<Observation>& observations) {
@@ -277,6 +328,8 @@ void read_observations(const Node& demo, const std::string& name, hsize_t n, std
     robot.opening = opening[t];
     robot.holding = holding[t] != 0;
   }
+
+  if (h5::has_link(obs, "cloud_points")) read_clouds(obs, n, observations);
 
   nlohmann::json names;
   const std::string names_text = h5::read_attr_string(obs, "cameras");
@@ -410,9 +463,11 @@ class DemoReader {
       throw data_.error(field, "missing \"format_version\" (not a seil demo file, or one older than version 1)");
     }
     const auto& version = env_args["format_version"];
-    if (!version.is_number_integer() || version.get<long>() != kDemoFormatVersion) {
-      throw data_.error(field, "format_version " + version.dump() + " is not supported (this build reads version " +
-                                   std::to_string(kDemoFormatVersion) + ")");
+    if (!version.is_number_integer() ||
+        (version.get<long>() != kDemoFormatVersion && version.get<long>() != kDemoFormatVersionClouds)) {
+      throw data_.error(field, "format_version " + version.dump() + " is not supported (this build reads versions " +
+                                   std::to_string(kDemoFormatVersion) + " and " +
+                                   std::to_string(kDemoFormatVersionClouds) + ")");
     }
     if (!env_args.contains("env_name") || !env_args["env_name"].is_string()) {
       throw data_.error(field, "missing string \"env_name\"");
@@ -524,6 +579,7 @@ struct DemoWriter::Impl {
   std::optional<Node> data;
   int num_demos = 0;
   long total = 0;
+  bool clouds = false;  // some demo holds fused clouds: the file is version 2
   bool finished = false;
   bool broken = false;  // a write failed half-way: the file must not be published
 
@@ -543,7 +599,6 @@ DemoWriter::DemoWriter(const std::string& path, nlohmann::json env_args, ActionL
   try {
     impl_->file.emplace(h5::create_file(impl_->partial));
     impl_->data.emplace(h5::create_group(*impl_->file, "data"));
-    h5::write_attr_string(*impl_->data, "env_args", impl_->env_args.dump(4));
   } catch (...) {
     impl_->close();
     std::remove(impl_->partial.c_str());
@@ -614,6 +669,7 @@ void DemoWriter::add(const Episode& episode) {
   }
   ++w.num_demos;
   w.total += static_cast<long>(n);
+  w.clouds = w.clouds || !episode.observations.front().cloud.empty();
 }
 
 void DemoWriter::finish() {
@@ -623,6 +679,9 @@ void DemoWriter::finish() {
   // Whatever fails from here on, the destructor removes the .partial and PATH stays as it was.
   w.broken = true;
   h5::write_attr<std::int64_t>(*w.data, "total", w.total);
+  // Written last: only now is it known whether the file needs version 2.
+  w.env_args["format_version"] = w.clouds ? kDemoFormatVersionClouds : kDemoFormatVersion;
+  h5::write_attr_string(*w.data, "env_args", w.env_args.dump(4));
   w.data.reset();
   // Closing flushes; a failure here (disk full) must not publish a damaged file.
   const bool closed = w.file->handle().reset();

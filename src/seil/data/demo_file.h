@@ -6,6 +6,7 @@
 //   data/demo_K               @num_samples N, @seed, @success, [@model_file]
 //     actions (N,5) f32 normalised   actions_metric (N,5) f64   rewards (N,)   dones (N,)
 //     states (N,D)   obs/...  (observations 0..N-1)   final_obs/... (observation N)
+//     obs/cloud_points (M,3) f32, obs/cloud_sizes (N,) i64   version 2: fused clouds, world frame
 //
 // Depth is stored as uint16 in units of 1e-4 m, so it reads back within 5e-5 m. Every
 // failure (bad input, I/O) throws seil::Error: "FILE: field 'HDF5/PATH': what was found".
@@ -20,7 +21,12 @@
 
 namespace seil {
 
+// Version 1: each step holds its camera frames. Version 2 adds, per step, a fused cloud
+// (obs/cloud_points, obs/cloud_sizes: what `seil import` writes from real cameras). A writer
+// marks its file version 2 only if it holds clouds, so files of camera frames stay readable by
+// builds that know only version 1; this build reads both.
 inline constexpr int kDemoFormatVersion = 1;
+inline constexpr int kDemoFormatVersionClouds = 2;
 inline constexpr double kDepthScaleM = 1e-4;  // metres per stored depth unit
 
 // What data/@env_args holds, the counts, each demo's seed and the action limits.
@@ -52,8 +58,8 @@ class DemoWriter {
 
   // Becomes data/demo_K, K = 0, 1, ... in call order. The episode must have
   // observations.size() == actions.size() + 1, the same cameras (name, size, intrinsics,
-  // X_WC) in every observation, and sim_state of one length. Throws seil::Error otherwise,
-  // before writing anything.
+  // X_WC) in every observation, and sim_state of one length; a fused cloud (finite points) in
+  // every observation or in none. Throws seil::Error otherwise, before writing anything.
   void add(const Episode& episode);
   // Writes data/@total, closes the file and renames it to PATH.
   void finish();

@@ -36,7 +36,7 @@ TrainingBuffer::TrainingBuffer(const std::vector<Episode>& episodes, const Buffe
     }
     for (std::size_t t = 0; t < episode.num_steps(); ++t) {
       try {
-        auto cloud = std::make_shared<const PointCloud>(fuse_frames(episode.observations[t].frames, config.fusion));
+        auto cloud = std::make_shared<const PointCloud>(state_cloud(episode.observations[t], config.fusion));
         std::vector<SampleSpec> specs;
         if (config.transition_simulation && episode.success) {
           specs = simulator.simulate(episode, t, *cloud, rng, &counts_);

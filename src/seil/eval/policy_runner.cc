@@ -35,7 +35,7 @@ Action PolicyRunner::act(const PointCloud& cloud, const RobotState& robot) const
 void PolicyRunner::begin_episode(std::uint64_t seed) const { nn::seed_sampling(seed); }
 
 Action PolicyRunner::operator()(const Observation& observation) const {
-  return act(fuse_frames(observation.frames, fusion_), observation.robot);
+  return act(state_cloud(observation, fusion_), observation.robot);
 }
 
 }  // namespace seil
