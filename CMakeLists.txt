@@ -133,6 +133,7 @@ target_link_libraries(seil_augment PUBLIC seil_core)
 
 # imageio: PNG and animated GIF files.
 add_library(seil_imageio
+  src/seil/imageio/depth_png.cc
   src/seil/imageio/gif_writer.cc
   src/seil/imageio/png_writer.cc
 )
@@ -156,6 +157,24 @@ add_library(seil_data
 # the public header (demo_file.h) does not include hdf5.h.
 target_include_directories(seil_data PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(seil_data PUBLIC seil_core seil_obs seil_augment nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+
+# sensors: real depth cameras: calibration files, depth -> world-frame cloud, fusion of N cameras
+# with geometric robot removal, crop, voxels, outlier removal (nanoflann) and the synthetic floor;
+# the recording format robots write.
+find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+add_library(seil_sensors
+  src/seil/sensors/calibration.cc
+  src/seil/sensors/deprojection.cc
+  src/seil/sensors/floor_fill.cc
+  src/seil/sensors/outlier_removal.cc
+  src/seil/sensors/recording.cc
+  src/seil/sensors/robot_removal.cc
+  src/seil/sensors/sensor_fusion.cc
+  src/seil/sensors/synthetic_scene.cc
+  src/seil/sensors/voxel_filter.cc
+)
+target_include_directories(seil_sensors PRIVATE ${NANOFLANN_INCLUDE_DIR})
+target_link_libraries(seil_sensors PUBLIC seil_data seil_imageio Threads::Threads)
 
 # nn: equivariant layers and the policies (libtorch appears only in nn/ and the modules above it).
 add_library(seil_nn
@@ -209,13 +228,14 @@ target_compile_definitions(seil_experiment PRIVATE SEIL_PLOT_SCRIPT="${PROJECT_S
 add_library(seil_perf
   src/seil/perf/pipeline_bench.cc
 )
-target_link_libraries(seil_perf PUBLIC seil_train PRIVATE benchmark::benchmark fmt::fmt)
+target_link_libraries(seil_perf PUBLIC seil_train seil_sensors PRIVATE benchmark::benchmark fmt::fmt)
 
 # jobs: what each command does, as one library call (options in; files and a summary out).
 add_library(seil_jobs
   src/seil/jobs/bench.cc
   src/seil/jobs/collect.cc
   src/seil/jobs/eval.cc
+  src/seil/jobs/import.cc
   src/seil/jobs/inspect.cc
   src/seil/jobs/main_job.cc
   src/seil/jobs/train.cc
@@ -230,6 +250,7 @@ add_executable(seil
   apps/eval_command.cc
   apps/flag_checks.cc
   apps/experiment_command.cc
+  apps/import_command.cc
   apps/inspect_command.cc
   apps/run_command.cc
   apps/seil.cpp

@@ -7,6 +7,7 @@
 namespace seil::app {
 
 void add_collect_command(CLI::App& app);
+void add_import_command(CLI::App& app);
 void add_inspect_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_eval_command(CLI::App& app);

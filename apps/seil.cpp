@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   CLI::App app{"seil: sample-efficient equivariant imitation learning for robot manipulation"};
   app.require_subcommand(1);
   seil::app::add_collect_command(app);
+  seil::app::add_import_command(app);
   seil::app::add_inspect_command(app);
   seil::app::add_train_command(app);
   seil::app::add_eval_command(app);

@@ -12,7 +12,7 @@ PACKAGES=(
   libgoogle-perftools-dev libopenblas-dev
   libtorch-dev
   libegl-dev libegl-mesa0 libgl-dev libosmesa6-dev
-  libpng-dev libgif-dev zlib1g-dev
+  libpng-dev libgif-dev zlib1g-dev libnanoflann-dev
   python3-matplotlib clang-format
 )
 

@@ -1,0 +1,81 @@
+#include "seil/sensors/sensor_fusion.h"
+
+#include <chrono>
+
+#include "seil/core/error.h"
+#include "seil/sensors/floor_fill.h"
+#include "seil/sensors/outlier_removal.h"
+#include "seil/sensors/robot_removal.h"
+#include "seil/sensors/voxel_filter.h"
+
+namespace seil {
+
+SensorFusion::SensorFusion(const CameraSet& cameras, const WorkspaceCalibration& workspace)
+    : cameras_(cameras), workspace_(workspace), X_WB_(workspace.X_WB()) {
+  crop_lo_W_ = (X_WB_ * workspace.crop_lo_B()).cast<float>();
+  crop_hi_W_ = (X_WB_ * workspace.crop_hi_B()).cast<float>();
+  for (const CameraCalibration& camera : cameras.cameras) deprojectors_.emplace_back(camera, X_WB_);
+  floor_ = floor_points(workspace.floor, crop_lo_W_.head<2>().cast<double>(), crop_hi_W_.head<2>().cast<double>());
+}
+
+RobotState SensorFusion::to_world(const RobotState& robot_B) const {
+  RobotState robot = robot_B;
+  const Eigen::Vector3d p_W = X_WB_ * robot_B.pose.position();
+  robot.pose.x = p_W.x();
+  robot.pose.y = p_W.y();
+  robot.pose.z = p_W.z();
+  return robot;
+}
+
+PointCloud SensorFusion::fuse(const std::vector<DepthImage>& images, const RobotState& robot_W,
+                              FusionTimings* timings) const {
+  if (images.size() != deprojectors_.size()) {
+    throw Error("sensor fusion: " + std::to_string(images.size()) + " depth images for " +
+                std::to_string(deprojectors_.size()) + " cameras");
+  }
+  FusionTimings t;
+  auto last = std::chrono::steady_clock::now();
+  const auto lap_ms = [&last] {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last).count();
+    last = now;
+    return ms;
+  };
+  const RobotMask robot(workspace_.robot_removal, robot_W);
+  const Eigen::Array3f lo = crop_lo_W_.array(), hi = crop_hi_W_.array();
+  const auto keep = [&](const Eigen::Vector3f& p) {
+    return (p.array() >= lo).all() && (p.array() <= hi).all() && !robot.removes(p);
+  };
+  thread_local std::vector<Eigen::Vector3f> points;
+  points.clear();
+  for (std::size_t c = 0; c < images.size(); ++c) {
+    const CameraCalibration& camera = cameras_.cameras[c];
+    if (images[c].width != camera.width || images[c].height != camera.height ||
+        images[c].units.size() != static_cast<std::size_t>(camera.width) * camera.height) {
+      throw Error("sensor fusion: camera " + camera.name + ": a " + std::to_string(images[c].width) + "x" +
+                  std::to_string(images[c].height) + " image, but its calibration is " + std::to_string(camera.width) +
+                  "x" + std::to_string(camera.height));
+    }
+    deprojectors_[c].deproject(images[c], keep, &points);
+  }
+  t.deprojected = points.size();
+  t.deproject_ms = lap_ms();
+  if (workspace_.voxel_m > 0.0) voxel_downsample(&points, workspace_.voxel_m);
+  t.voxels = points.size();
+  t.voxel_ms = lap_ms();
+  t.removed_outliers =
+      remove_statistical_outliers(&points, workspace_.outliers.neighbours, workspace_.outliers.std_ratio).removed;
+  t.outliers_ms = lap_ms();
+
+  PointCloud cloud;
+  cloud.reserve(points.size() + floor_.size());
+  cloud.p_W.assign(points.begin(), points.end());
+  cloud.segments.assign(points.size(), kSegmentUnlabelled);
+  cloud.p_W.insert(cloud.p_W.end(), floor_.begin(), floor_.end());
+  cloud.segments.resize(cloud.p_W.size(), kSegmentTable);
+  t.floor_ms = lap_ms();
+  if (timings != nullptr) *timings = t;
+  return cloud;
+}
+
+}  // namespace seil
