@@ -19,6 +19,10 @@
 #include "seil/nn/precision.h"
 #include "seil/nn/train_step.h"
 #include "seil/obs/projection.h"
+#include "seil/sensors/outlier_removal.h"
+#include "seil/sensors/sensor_fusion.h"
+#include "seil/sensors/synthetic_scene.h"
+#include "seil/sensors/voxel_filter.h"
 #include "seil/tasks/registry.h"
 #include "seil/tasks/rollout.h"
 #include "seil/train/train_config.h"
@@ -133,6 +137,87 @@ void add_env_steps(Figures* figures, const PipelineBenchOptions& o) {
                });
 }
 
+// A real robot's rig as the paper's: three 640 x 480 depth cameras around a table, in a base frame
+// offset as the reference's (desk centre (-0.527, -0.005), table top at z = -0.075), seeing a
+// table, three blocks and the gripper (which fusion must remove), with 1 mm depth noise and 0.1 %
+// flying pixels.
+struct RealRig {
+  std::unique_ptr<SensorFusion> fusion;
+  std::vector<DepthImage> images;
+  RobotState robot_W;
+};
+
+RealRig real_rig(double voxel_m) {
+  WorkspaceCalibration w;
+  w.crop = {{-0.727, -0.327}, {-0.205, 0.195}, {-0.095, 0.225}};
+  w.table_height = -0.075;
+  w.voxel_m = voxel_m;
+  CameraSet cameras;
+  const Eigen::Vector3d target_B(-0.527, -0.005, -0.075);
+  const Eigen::Vector3d eyes_B[3] = {{-0.527, 0.55, 0.55}, {-0.527, -0.56, 0.55}, {-1.15, -0.005, 0.6}};
+  for (int c = 0; c < 3; ++c) {
+    cameras.cameras.push_back(look_at_camera("cam" + std::to_string(c), 640, 480, 58.0, eyes_B[c], target_B));
+  }
+  RealRig rig;
+  rig.fusion = std::make_unique<SensorFusion>(cameras, w);
+  rig.robot_W = RobotState{Pose{0.47, 0.02, 0.06, 0.3}, 0.8, false};
+  SyntheticScene scene;
+  scene.noise_std_m = 0.001;
+  scene.flying_pixels = 0.001;
+  const auto box = [](double x, double y, double half, double height) {
+    return Eigen::AlignedBox3d(Eigen::Vector3d(x - half, y - half, 0.0), Eigen::Vector3d(x + half, y + half, height));
+  };
+  scene.boxes = {box(0.40, -0.08, 0.025, 0.05), box(0.52, 0.10, 0.025, 0.05), box(0.40, -0.08, 0.025, 0.1)};
+  const Pose& g = rig.robot_W.pose;  // the gripper's palm and the arm above it, axis-aligned
+  scene.boxes.emplace_back(Eigen::Vector3d(g.x - 0.06, g.y - 0.02, g.z), Eigen::Vector3d(g.x + 0.06, g.y + 0.02, 0.6));
+  for (int c = 0; c < 3; ++c) {
+    scene.seed = c;
+    rig.images.push_back(render_depth(scene, rig.fusion->deprojector(c)));
+  }
+  return rig;
+}
+
+// real_observation_ms: three cameras' depth images to the policy's image, and each stage alone;
+// the same with no voxel filter (outlier removal over every point, as the reference) as the
+// figure before that optimisation.
+void add_real_observation(Figures* figures, const PipelineBenchOptions& o) {
+  auto rig = std::make_shared<RealRig>(real_rig(0.002));
+  const Timing fast = timing(o, false);
+  figures->add_calls("real_observation_ms", fast,
+                     [rig] { (void)project(rig->fusion->fuse(rig->images, rig->robot_W), rig->robot_W); });
+  const WorkspaceCalibration& w = rig->fusion->workspace();
+  auto deprojected = std::make_shared<std::vector<Eigen::Vector3f>>();
+  auto deproject = [rig, deprojected] {
+    deprojected->clear();
+    const Eigen::Vector3d lo_W = rig->fusion->X_WB() * rig->fusion->workspace().crop_lo_B();
+    const Eigen::Vector3d hi_W = rig->fusion->X_WB() * rig->fusion->workspace().crop_hi_B();
+    const auto keep = [&](const Eigen::Vector3f& p) {
+      return (p.cast<double>().array() >= lo_W.array()).all() && (p.cast<double>().array() <= hi_W.array()).all();
+    };
+    for (std::size_t c = 0; c < rig->images.size(); ++c)
+      rig->fusion->deprojector(c).deproject(rig->images[c], keep, deprojected.get());
+  };
+  deproject();
+  figures->add_calls("real_observation_stage_ms/deproject_crop", fast, [rig, deproject] { deproject(); });
+  figures->add_calls("real_observation_stage_ms/voxels", fast, [w, deprojected] {
+    std::vector<Eigen::Vector3f> points = *deprojected;
+    voxel_downsample(&points, w.voxel_m);
+  });
+  auto voxels = std::make_shared<std::vector<Eigen::Vector3f>>(*deprojected);
+  voxel_downsample(voxels.get(), w.voxel_m);
+  figures->add_calls("real_observation_stage_ms/outliers", fast, [w, voxels] {
+    std::vector<Eigen::Vector3f> points = *voxels;
+    (void)remove_statistical_outliers(&points, w.outliers.neighbours, w.outliers.std_ratio);
+  });
+  auto cloud = std::make_shared<PointCloud>(rig->fusion->fuse(rig->images, rig->robot_W));
+  figures->add_calls("real_observation_stage_ms/projection", fast,
+                     [rig, cloud] { (void)project(*cloud, rig->robot_W); });
+  auto unvoxelled = std::make_shared<RealRig>(real_rig(0.0));
+  figures->add_calls("real_observation_ms_unvoxelled", timing(o, true), [unvoxelled] {
+    (void)project(unvoxelled->fusion->fuse(unvoxelled->images, unvoxelled->robot_W), unvoxelled->robot_W);
+  });
+}
+
 struct Shape {
   std::string key, method, protocol;
   int batch;              // 0: the protocol's
@@ -212,6 +297,7 @@ nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
   figures.add_calls("observation_ms", fast, [&] { (void)project(fuse_frames(obs.frames), obs.robot); });
   const PointCloud cloud = fuse_frames(obs.frames);
   figures.add_calls("projection_ms", fast, [&] { (void)project(cloud, obs.robot); });
+  add_real_observation(&figures, o);
 
   // TS from the cached cloud: poses, validity checks, and the projection of every sample.
   auto ts_call = [&](int breadth) {
@@ -296,6 +382,8 @@ std::vector<std::string> inconsistent_figures(const nlohmann::json& s) {
       {"/batch_ms", "/augment_ms", "a batch of 128 samples, each rotated, against one sample", false},
       {"/ts_transition_ms", "/simulated_observation_ms", "TS with n = 4 against n = 1", false},
       {"/observation_ms", "/projection_ms", "fusion and projection against the projection alone", false},
+      {"/real_observation_ms", "/real_observation_stage_ms/projection",
+       "real fusion and projection against the projection", false},
       {"/train_step_ms/seil_paper_b128", "/train_step_ms/seil_paper_b32", "batch 128 against 32", true},
   };
   std::vector<std::string> out;
