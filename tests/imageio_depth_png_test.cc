@@ -18,7 +18,8 @@ std::string tmp(const std::string& name) {
 
 TEST(DepthPng, RoundTripsEverySixteenBitValue) {
   DepthImage image{256, 256, {}};
-  for (int i = 0; i < 65536; ++i) image.units.push_back(static_cast<std::uint16_t>((i * 40503) & 0xFFFF));
+  // An odd multiplier permutes the 16-bit values: each appears once (unsigned, so it wraps).
+  for (std::uint32_t i = 0; i < 65536; ++i) image.units.push_back(static_cast<std::uint16_t>((i * 40503u) & 0xFFFFu));
   write_depth_png(tmp("all.png"), image);
   const DepthImage got = read_depth_png(tmp("all.png"));
   EXPECT_EQ(got.width, 256);
