@@ -85,6 +85,7 @@ add_library(seil_core
   src/seil/core/action.cc
   src/seil/core/atomic_file.cc
   src/seil/core/camera_frame.cc
+  src/seil/core/environment.cc
   src/seil/core/cpu_info.cc
   src/seil/core/error.cc
   src/seil/core/interrupt.cc

@@ -8,7 +8,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -19,6 +18,7 @@
 #include <thread>
 #include <utility>
 
+#include "seil/core/environment.h"
 #include "seil/core/error.h"
 #include "seil/core/interrupt.h"
 #include "seil/core/output_dir.h"
@@ -96,15 +96,7 @@ TrainSetup train_setup_of(const TrainOptions& o) {
   if (!o.device.empty()) config.device = o.device;
   // Under Slurm the allocation decides how many threads a run may use (threads do not change
   // what a run learns, so a resumed or requeued run may get another count).
-  if (const char* cpus = std::getenv("SLURM_CPUS_PER_TASK")) {
-    int n = 0;
-    const char* end = cpus + std::strlen(cpus);
-    const auto [ptr, ec] = std::from_chars(cpus, end, n);
-    if (ec != std::errc() || ptr != end || n < 1) {
-      throw Error(std::string("SLURM_CPUS_PER_TASK: expected a positive integer, got '") + cpus + "'");
-    }
-    config.threads = n;
-  }
+  if (const std::optional<int> cpus = environment_int("SLURM_CPUS_PER_TASK", 1, 1024)) config.threads = *cpus;
   check_train_config(config, o.config_file.empty() ? "seil train" : o.config_file + " with the flags");
   // A run's own config.json trains on as many demonstrations as that run did, unless --demos
   // says otherwise.
@@ -219,8 +211,7 @@ TrainSummary run_train(const TrainOptions& o) {
   request.log = [&o, who](const std::string& line) { spdlog::info("train {}{}: {}", o.method, who, line); };
   if (request.process_group) {
     // The ranks on one machine share its cores.
-    const char* local = std::getenv("LOCAL_WORLD_SIZE");
-    const int here = local != nullptr ? std::max(1, std::atoi(local)) : 1;
+    const int here = environment_int("LOCAL_WORLD_SIZE", 1, 65536).value_or(1);
     request.config.threads = std::max(1, request.config.threads / here);
   }
   // A missing or damaged file, or one with too few demonstrations, fails before OUT is made.

@@ -1,11 +1,10 @@
 #include "seil/train/data_parallel.h"
 
-#include <charconv>
 #include <cstdlib>
-#include <cstring>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 
+#include "seil/core/environment.h"
 #include "seil/core/error.h"
 
 namespace seil {
@@ -15,19 +14,9 @@ constexpr std::size_t kBucketBytes = 4 << 20;
 
 // An integer environment variable in [lo, hi], or `fallback` when it is unset.
 int int_variable(const char* name, int lo, int hi, std::optional<int> fallback) {
-  const char* text = std::getenv(name);
-  if (text == nullptr) {
-    if (fallback) return *fallback;
-    throw Error(std::string(name) + ": not set (a distributed run needs RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT)");
-  }
-  int v = 0;
-  const char* end = text + std::strlen(text);
-  const auto [ptr, ec] = std::from_chars(text, end, v);
-  if (ec != std::errc() || ptr != end || v < lo || v > hi) {
-    throw Error(std::string(name) + ": expected an integer from " + std::to_string(lo) + " to " + std::to_string(hi) +
-                ", got '" + text + "'");
-  }
-  return v;
+  if (const std::optional<int> v = environment_int(name, lo, hi)) return *v;
+  if (fallback) return *fallback;
+  throw Error(std::string(name) + ": not set (a distributed run needs RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT)");
 }
 
 bool is_loopback(const std::string& address) {
