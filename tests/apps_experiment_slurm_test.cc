@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "command_runner.h"
+#include "seil/experiment/slurm_backend.h"
 #include "tiny_grid.h"
 
 namespace seil {
@@ -76,8 +77,8 @@ TEST_F(SlurmCluster, AGridRunsARequeuedTaskResumesFinishedRunsAreSkippedAndResul
   ASSERT_EQ(run("scontrol update jobid=" + train_job + "_0 starttime=now").status, 0);
 
   // Everything ends, the aggregation job included.
-  const std::string queue =
-      "squeue --noheader --array --jobs=" + train_job + "," + std::string(submitted["aggregate_job"]);
+  const std::string queue = "squeue --noheader --array --states=" + std::string(kUnfinishedJobStates) +
+                            " --jobs=" + train_job + "," + std::string(submitted["aggregate_job"]);
   ASSERT_TRUE(wait_until([&] { return run(queue).err.empty(); }, 240)) << run("squeue").err;
   const std::string log = read_text(seed0 + "/train.log");
   EXPECT_NE(log.find("resuming from " + seed0 + "/last.ckpt at step"), std::string::npos) << log;

@@ -168,7 +168,8 @@ std::map<std::string, std::string> active_slurm_jobs(const std::string& experime
   }
   std::map<std::string, std::string> active;
   if (labels.empty()) return active;
-  const Captured c = capture({"squeue", "--noheader", "--array", "--name=" + job_name, "--format=%F %K %T"});
+  const Captured c = capture({"squeue", "--noheader", "--array", "--name=" + job_name,
+                              std::string("--states=") + kUnfinishedJobStates, "--format=%F %K %T"});
   if (c.status != 0) throw Error("squeue failed (exit " + std::to_string(c.status) + "): " + first_line(c.output));
   std::istringstream in(c.output);
   for (std::string line; std::getline(in, line);) {

@@ -38,6 +38,12 @@ struct SlurmSubmission {
 SlurmSubmission submit_to_slurm(const std::vector<Job>& collect, const std::vector<Job>& train,
                                 const SlurmOptions& options);
 
+// Every state of a job that has not ended, for squeue --states. squeue's default list leaves out
+// REQUEUED and REQUEUE_HOLD: a task that is being requeued would look finished.
+inline constexpr const char* kUnfinishedJobStates =
+    "PENDING,RUNNING,SUSPENDED,COMPLETING,CONFIGURING,REQUEUED,REQUEUE_FED,REQUEUE_HOLD,RESIZING,SIGNALING,STAGE_OUT,"
+    "STOPPED";
+
 // The labels of this experiment's jobs that Slurm still has queued or running, with their
 // state ("PENDING", "RUNNING", ...), from every earlier submission's submitted.json and squeue.
 std::map<std::string, std::string> active_slurm_jobs(const std::string& experiment_dir, const std::string& job_name);
