@@ -192,6 +192,7 @@ add_library(seil_sensors
   src/seil/sensors/calibration.cc
   src/seil/sensors/deprojection.cc
   src/seil/sensors/floor_fill.cc
+  src/seil/sensors/neighbour_distances.cc
   src/seil/sensors/outlier_removal.cc
   src/seil/sensors/recording.cc
   src/seil/sensors/robot_removal.cc
@@ -200,7 +201,10 @@ add_library(seil_sensors
   src/seil/sensors/voxel_filter.cc
 )
 target_include_directories(seil_sensors PRIVATE ${NANOFLANN_INCLUDE_DIR})
-target_link_libraries(seil_sensors PUBLIC seil_data seil_imageio Threads::Threads)
+# The neighbour search's inner loops take square roots of squared distances, never negative:
+# without errno from sqrt they vectorise.
+set_source_files_properties(src/seil/sensors/neighbour_distances.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+target_link_libraries(seil_sensors PUBLIC seil_data seil_imageio Threads::Threads PRIVATE fmt::fmt)
 
 # nn: equivariant layers and the policies (libtorch appears only in nn/ and the modules above it).
 add_library(seil_nn

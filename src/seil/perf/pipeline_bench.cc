@@ -19,6 +19,7 @@
 #include "seil/nn/precision.h"
 #include "seil/nn/train_step.h"
 #include "seil/obs/projection.h"
+#include "seil/sensors/neighbour_distances.h"
 #include "seil/sensors/outlier_removal.h"
 #include "seil/sensors/sensor_fusion.h"
 #include "seil/sensors/synthetic_scene.h"
@@ -209,6 +210,9 @@ void add_real_observation(Figures* figures, const PipelineBenchOptions& o) {
     std::vector<Eigen::Vector3f> points = *voxels;
     (void)remove_statistical_outliers(&points, w.outliers.neighbours, w.outliers.std_ratio);
   });
+  // The same neighbours from a k-d tree (nanoflann), as before the grid search.
+  figures->add_calls("real_observation_stage_ms/outliers_by_tree", timing(o, true),
+                     [w, voxels] { (void)mean_neighbour_distances_by_tree(*voxels, w.outliers.neighbours, 2); });
   auto cloud = std::make_shared<PointCloud>(rig->fusion->fuse(rig->images, rig->robot_W));
   figures->add_calls("real_observation_stage_ms/projection", fast,
                      [rig, cloud] { (void)project(*cloud, rig->robot_W); });

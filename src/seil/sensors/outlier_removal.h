@@ -2,7 +2,8 @@
 // Statistical outlier removal as Open3D's remove_statistical_outlier (the reference's filter):
 // each point's mean distance to its k nearest neighbours; points whose mean exceeds the
 // cloud's average of those means by more than std_ratio standard deviations are dropped. The
-// neighbours come from a k-d tree (nanoflann, Debian's libnanoflann-dev).
+// neighbours come from neighbour_distances.h (a grid, and a k-d tree where the grid cannot
+// answer).
 #include <Eigen/Core>
 #include <vector>
 
