@@ -197,6 +197,8 @@ add_library(seil_sensors
   src/seil/sensors/recording.cc
   src/seil/sensors/robot_removal.cc
   src/seil/sensors/sensor_fusion.cc
+  src/seil/sensors/sensor_model.cc
+  src/seil/sensors/simulated_recording.cc
   src/seil/sensors/synthetic_scene.cc
   src/seil/sensors/voxel_filter.cc
 )

@@ -26,6 +26,13 @@ void add_collect_command(CLI::App& app) {
   cmd->add_option("--workers", options->workers, "expert episodes run in parallel threads (0: one per hardware thread)")
       ->capture_default_str()
       ->check(int_in(0, 1024));
+  cmd->add_option("--record", options->record,
+                  "also write the kept episodes in the recording format of a robot into this folder (docs/robot.md)");
+  cmd->add_option(
+         "--sensor-model", options->sensor_model,
+         "sensor_model.json: the depth noise, edge dropout and quantisation of --record (default: its defaults)")
+      ->needs("--record")
+      ->check(CLI::ExistingFile);
   cmd->callback([options] { run_collect(*options); });
 }
 

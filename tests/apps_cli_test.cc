@@ -297,6 +297,44 @@ TEST(Cli, OutOfRangeFlagsAndFilesAreOneLineErrorsThatWriteNothing) {
   EXPECT_FALSE(fs::exists(dir + "/run2"));
 }
 
+// The simulator as a robot, from the command line: record, import, train, evaluate.
+TEST(Cli, ARecordedSimulatedEpisodeImportsTrainsAndEvaluates) {
+  const std::string dir = tmp_dir("record_import");
+  std::string err;
+  ASSERT_EQ(run_seil("collect --task block_in_bowl --episodes 1 --seed 3 --camera-resolution 64 --out " + dir +
+                         "/collect --record " + dir + "/recording",
+                     &err),
+            0)
+      << err;
+  const std::string rec = dir + "/recording";
+  ASSERT_EQ(run_seil("import --recording " + rec + " --cameras " + rec + "/cameras.json --workspace " + rec +
+                         "/workspace.json --out " + dir + "/imported",
+                     &err),
+            0)
+      << err;
+  EXPECT_EQ(read_json(dir + "/imported/summary.json")["episodes"], 1);
+  ASSERT_EQ(run_seil("train --data " + dir + "/imported/demos.h5 --out " + dir +
+                         "/train --steps 2 --eval-every 2 --eval-episodes 1",
+                     &err),
+            0)
+      << err;
+  ASSERT_EQ(
+      run_seil("eval --checkpoint " + dir + "/train/last.ckpt --episodes 1 --seed 9 --out " + dir + "/eval", &err), 0)
+      << err;
+  EXPECT_EQ(read_json(dir + "/eval/summary.json")["episodes"], 1);
+  // A sensor model with a bad field is refused before anything is written.
+  std::ofstream(dir + "/model.json") << R"({"edge_dropout": 2})";
+  EXPECT_EQ(run_seil("collect --task block_in_bowl --episodes 1 --out " + dir + "/c2 --record " + dir +
+                         "/r2 --sensor-model " + dir + "/model.json",
+                     &err),
+            1);
+  EXPECT_NE(err.find(dir + "/model.json: field 'edge_dropout': expected a number from 0 to 1, got 2"),
+            std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(dir + "/r2"));
+  EXPECT_FALSE(fs::exists(dir + "/c2/demos.h5"));
+}
+
 TEST(Cli, UnknownTaskIsOneLineAndNonZeroExit) {
   std::string err;
   EXPECT_NE(run_seil("collect --task block_juggling --out " + tmp_dir("cli") + "/x", &err), 0);

@@ -8,9 +8,12 @@
 #include "seil/data/json_file.h"
 #include "seil/data/training_buffer.h"
 #include "seil/imageio/depth_png.h"
+#include "seil/jobs/collect.h"
 #include "seil/jobs/import.h"
+#include "seil/obs/projection.h"
 #include "seil/sensors/recording.h"
 #include "seil/sensors/sensor_fusion.h"
+#include "seil/sensors/sensor_model.h"
 #include "seil/sensors/synthetic_scene.h"
 
 namespace seil {
@@ -154,6 +157,55 @@ TEST(Import, BadCalibrationIsRefusedBeforeTheOutputFolder) {
   write_json(f.cameras, j);
   expect_import_error(f, f.cameras + ": field 'cameras/1/fx': must be positive, got -1.000000");
   EXPECT_FALSE(fs::exists(f.out));
+}
+
+// The simulator as a robot: `collect --record` with the sensor model off, imported through the real
+// cameras' pipeline, gives the collected episodes with clouds that project as the simulator's do.
+TEST(Import, ASimulatedRecordingImportsAsTheCollectedEpisodes) {
+  const std::string root = (fs::path(SEIL_TEST_TMP) / "jobs_import" / "simulated").string();
+  fs::remove_all(root);
+  fs::create_directories(root);
+  write_json(root + "/sensor_model.json", SensorModel::off());
+  CollectOptions collect;
+  collect.task = "block_in_bowl";
+  collect.episodes = 1;
+  collect.seed = 4;
+  collect.camera_resolution = 128;
+  collect.workers = 1;
+  collect.out = root + "/collected";
+  collect.record = root + "/recording";
+  collect.sensor_model = root + "/sensor_model.json";
+  run_collect(collect);
+  for (const char* file : {"recording.json", "cameras.json", "workspace.json", "sensor_model.json"}) {
+    EXPECT_TRUE(fs::exists(collect.record + "/" + file)) << file;
+  }
+  EXPECT_FALSE(fs::exists(collect.record + ".partial"));
+  const ImportSummary summary = run_import(
+      {collect.record, collect.record + "/cameras.json", collect.record + "/workspace.json", root + "/imported"});
+  EXPECT_EQ(summary.episodes, 1);
+
+  const Episode sim = read_demo(collect.out + "/demos.h5", 0);
+  const Episode real = read_demo(root + "/imported/demos.h5", 0);
+  ASSERT_EQ(real.actions.size(), sim.actions.size());
+  for (std::size_t t = 0; t < sim.observations.size(); ++t) {
+    const RobotState &a = sim.observations[t].robot, &b = real.observations[t].robot;
+    EXPECT_NEAR(b.pose.x, a.pose.x, 1e-12);  // the base frame is the world frame
+    EXPECT_NEAR(b.pose.yaw, a.pose.yaw, 1e-12);
+    EXPECT_EQ(b.holding, a.holding);
+    if (t < sim.actions.size()) {
+      EXPECT_EQ(real.actions[t].dx, sim.actions[t].dx);
+    }
+  }
+  // Millimetre depth units, the outlier filter and the robot removed by geometry instead of by
+  // segmentation: the images agree to a few millimetres almost everywhere.
+  for (std::size_t t : {std::size_t{0}, sim.observations.size() / 2, sim.observations.size() - 1}) {
+    const RobotState& robot = sim.observations[t].robot;
+    const ObservationImage a = project(state_cloud(sim.observations[t], FusionOptions{}), robot);
+    const ObservationImage b = project(real.observations[t].cloud, robot);
+    std::size_t close = 0;
+    for (std::size_t i = 0; i < a.depth_m.size(); ++i) close += std::abs(a.depth_m[i] - b.depth_m[i]) < 0.003f;
+    EXPECT_GT(close, a.depth_m.size() * 97 / 100) << "step " << t;
+  }
 }
 
 }  // namespace

@@ -205,6 +205,24 @@ std::vector<std::string> field_names() {
   return names;
 }
 
+// The reading helpers keep a struct's default for a missing key, which suits settings; where a
+// missing key is a mistake (a calibration without its focal length) it is named here. Keys the
+// format does not know are refused too: a misspelt optional key would silently keep its default.
+// `prefix` is the object's path with a trailing '/' ("cameras/0/"), or empty for the root.
+inline void check_keys(const nlohmann::json& j, const std::string& source, const std::string& prefix,
+                       const std::vector<std::string>& known, const std::vector<std::string>& required) {
+  const std::string where = prefix.empty() ? "" : prefix.substr(0, prefix.size() - 1);
+  if (!j.is_object()) throw file_error(source, where, std::string("expected an object, got ") + j.type_name());
+  for (const std::string& key : required) {
+    if (!j.contains(key)) throw file_error(source, prefix + key, "missing");
+  }
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    bool is_known = false;
+    for (const std::string& k : known) is_known = is_known || k == it.key();
+    if (!is_known) throw file_error(source, prefix + it.key(), "not a key of this file's format");
+  }
+}
+
 }  // namespace seil
 
 // nlohmann's to_json for a struct with fields(): `nlohmann::json j = value;` and write_json work.

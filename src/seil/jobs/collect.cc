@@ -12,6 +12,7 @@
 #include "seil/core/stopwatch.h"
 #include "seil/data/demo_file.h"
 #include "seil/data/json_file.h"
+#include "seil/sensors/simulated_recording.h"
 #include "seil/sim/config_json.h"
 #include "seil/tasks/episode_workers.h"
 #include "seil/tasks/registry.h"
@@ -31,6 +32,8 @@ nlohmann::json options_json(const CollectOptions& o, const SimulationConfig& sim
           {"camera_resolution", o.camera_resolution},
           {"max_attempts", max_attempts},
           {"workers", o.workers},
+          {"record", o.record},
+          {"sensor_model", o.sensor_model},
           {"simulation", simulation_config_json(sim)}};
 }
 
@@ -45,6 +48,8 @@ CollectSummary run_collect(const CollectOptions& options) {
     throw Error("--camera-resolution must be in [16, 2048], got " + std::to_string(options.camera_resolution));
   }
   std::unique_ptr<Task> task = make_task(options.task);  // validates the name before any output
+  const SensorModel sensor_model =
+      options.sensor_model.empty() ? SensorModel{} : read_sensor_model_file(options.sensor_model);
   const int max_attempts = options.max_attempts > 0
                                ? options.max_attempts
                                : static_cast<int>(std::min<long long>(INT_MAX, 2LL * options.episodes + 10));
@@ -63,6 +68,10 @@ CollectSummary run_collect(const CollectOptions& options) {
                                {"simulation", simulation_config_json(sim_config)}};
   const std::string path = options.out + "/demos.h5";
   DemoWriter writer(path, {{"env_name", options.task}, {"env_kwargs", env_kwargs}}, sim_config.limits, env.sim().xml());
+
+  std::unique_ptr<SimulatedRecording> recording;
+  if (!options.record.empty())
+    recording = std::make_unique<SimulatedRecording>(options.record, options.task, sensor_model);
 
   std::unique_ptr<EpisodeVideo> video;
   if (options.video) video = std::make_unique<EpisodeVideo>(env.sim(), options.out + "/videos");
@@ -91,6 +100,7 @@ CollectSummary run_collect(const CollectOptions& options) {
       all_steps += static_cast<long>(episode.num_steps());
       if (episode.success) {
         writer.add(episode);
+        if (recording) recording->add(episode);
         ++successes;
         stored_steps += static_cast<long>(episode.num_steps());
       }
@@ -107,6 +117,7 @@ CollectSummary run_collect(const CollectOptions& options) {
         (std::filesystem::exists(path) ? path + " (an earlier collection) is left unchanged" : "no demos.h5 written"));
   }
   writer.finish();
+  if (recording) recording->finish();
   write_json(options.out + "/config.json", config);
 
   const CollectSummary summary{options.task,

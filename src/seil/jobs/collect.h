@@ -17,6 +17,10 @@ struct CollectOptions {
   int camera_resolution = 256;
   int max_attempts = 0;  // 0: 2 * episodes + 10
   int workers = 0;       // expert episodes in parallel threads (0: one per hardware thread)
+  // Also writes the kept episodes as a robot would record them (sensors/simulated_recording.h)
+  // into this folder, their depth through sensor_model (a sensor_model.json; empty: its defaults).
+  std::string record;
+  std::string sensor_model;
 };
 
 // OUT/summary.json of a collection.

@@ -11,25 +11,6 @@
 namespace seil {
 namespace {
 
-// The reading helpers keep a struct's default for a missing key, which suits settings; a
-// calibration without its focal length is a mistake, so these keys must be there. Keys the
-// format does not know are refused too: a misspelt optional key would silently keep its default.
-void check_keys(const nlohmann::json& j, const std::string& source, const std::string& prefix,
-                const std::vector<std::string>& known, const std::vector<std::string>& required) {
-  const std::string where = prefix.empty() ? "" : prefix.substr(0, prefix.size() - 1);
-  if (!j.is_object()) {
-    throw file_error(source, where, std::string("expected an object, got ") + j.type_name());
-  }
-  for (const std::string& key : required) {
-    if (!j.contains(key)) throw file_error(source, prefix + key, "missing");
-  }
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
-      throw file_error(source, prefix + it.key(), "not a key of this file's format");
-    }
-  }
-}
-
 void check_range(const std::vector<double>& range, const std::string& source, const std::string& field) {
   if (range.size() != 2 || !(range[0] < range[1])) {
     throw file_error(source, field, "expected [lo, hi] with lo < hi, got " + nlohmann::json(range).dump());

@@ -1,7 +1,8 @@
 #include "seil/sensors/recording.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -78,9 +79,7 @@ std::vector<std::string> recording_episodes(const std::string& recording) {
 }
 
 std::string depth_png_path(const std::string& episode_dir, const std::string& camera, std::size_t step) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06zu.png", step);
-  return episode_dir + "/" + camera + "/" + name;
+  return fmt::format("{}/{}/{:06d}.png", episode_dir, camera, step);
 }
 
 RecordedEpisode read_recorded_episode(const std::string& episode_dir) {
