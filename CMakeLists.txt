@@ -17,6 +17,16 @@ option(SEIL_BUILD_BENCH "Build the Google Benchmark programs" ON)
 # scripts/sanitize.sh and scripts/fuzz.sh share one such build folder (docs/reliability.md).
 option(SEIL_SANITIZE "Instrument every target with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SEIL_FUZZ "Also build the libFuzzer targets of fuzz/ (clang only; implies SEIL_SANITIZE)" OFF)
+# The `seil` Python module (python/): not under the sanitizers, whose runtime would have to be
+# preloaded into the interpreter.
+option(SEIL_BUILD_PYTHON "Build the seil Python module (pybind11) and its pytest suite" ON)
+if(SEIL_SANITIZE OR SEIL_FUZZ)
+  set(SEIL_BUILD_PYTHON OFF)
+endif()
+if(SEIL_BUILD_PYTHON)
+  # The static seil libraries are linked into the shared Python module as well as the programs.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
@@ -292,6 +302,9 @@ endif()
 if(SEIL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SEIL_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(SEIL_BUILD_BENCH)
   add_subdirectory(bench)

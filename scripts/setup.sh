@@ -14,6 +14,7 @@ PACKAGES=(
   libegl-dev libegl-mesa0 libgl-dev libosmesa6-dev
   libpng-dev libgif-dev zlib1g-dev libnanoflann-dev
   python3-matplotlib clang-format
+  python3-dev python3-numpy python3-torch pybind11-dev python3-pytest  # the seil Python module
   slurm-wlm munge libgloo-dev
   clang libclang-rt-14-dev  # scripts/sanitize.sh and scripts/fuzz.sh: the sanitizers and libFuzzer
 )

@@ -50,6 +50,8 @@ void install_interrupt_handler() {
 
 bool interrupt_requested() { return g_signal != 0; }
 
+void clear_interrupt() { g_signal = 0; }
+
 void track_child(pid_t pid) {
   for (auto& child : g_children) {
     pid_t empty = 0;

@@ -10,6 +10,9 @@ namespace seil {
 void install_interrupt_handler();
 bool interrupt_requested();
 void throw_if_interrupted();
+// Forgets a handled stop request, for a process that goes on after the stopped job (the Python
+// module returns to the interpreter).
+void clear_interrupt();
 // The child processes a forced stop kills (start_process and poll_child / wait_child in
 // experiment/child_process.h keep this list).
 void track_child(pid_t pid);

@@ -1,0 +1,157 @@
+// seil.DemoFile: a demonstration file's episodes as numpy arrays.
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+
+#include "bindings.h"
+#include "observation.h"
+#include "seil/core/error.h"
+#include "seil/data/demo_file.h"
+#include "seil/obs/projection.h"
+
+namespace seil::python {
+namespace {
+
+class PyDemoFile {
+ public:
+  explicit PyDemoFile(std::string path) : path_(std::move(path)) {
+    with_file(path_, [&] { header_ = read_demo_header(path_); });
+  }
+
+  int size() const { return header_.num_demos; }
+  const std::string& path() const { return path_; }
+  std::string task() const { return header_.env_args.value("env_name", std::string()); }
+
+  py::array_t<std::int64_t> steps() {
+    py::array_t<std::int64_t> out(size());
+    for (int i = 0; i < size(); ++i) out.mutable_data()[i] = static_cast<std::int64_t>(episode_at(i).num_steps());
+    return out;
+  }
+
+  py::dict episode(int index) {
+    const Episode& e = episode_at(index);
+    const py::ssize_t t = static_cast<py::ssize_t>(e.num_steps()), n = t + 1;
+    py::array_t<double> actions({t, py::ssize_t{5}});
+    py::array_t<float> normalized({t, py::ssize_t{5}});
+    for (py::ssize_t s = 0; s < t; ++s) {
+      const Action& a = e.actions[s];
+      const double metric[5] = {a.p_open, a.dx, a.dy, a.dz, a.dyaw};
+      const NormalizedAction u = normalize(a, limits_);
+      for (int d = 0; d < 5; ++d) {
+        actions.mutable_at(s, d) = metric[d];
+        normalized.mutable_at(s, d) = u[d];
+      }
+    }
+    py::array_t<double> poses({n, py::ssize_t{4}});
+    py::array_t<double> opening(n);
+    py::array_t<bool> holding(n);
+    for (py::ssize_t s = 0; s < n; ++s) {
+      const RobotState& r = e.observations[s].robot;
+      poses.mutable_at(s, 0) = r.pose.x;
+      poses.mutable_at(s, 1) = r.pose.y;
+      poses.mutable_at(s, 2) = r.pose.z;
+      poses.mutable_at(s, 3) = r.pose.yaw;
+      opening.mutable_at(s) = r.opening;
+      holding.mutable_at(s) = r.holding;
+    }
+    py::dict d;
+    d["seed"] = e.seed;
+    d["success"] = e.success;
+    d["actions"] = actions;
+    d["actions_normalized"] = normalized;
+    d["poses"] = poses;
+    d["opening"] = opening;
+    d["holding"] = holding;
+    return d;
+  }
+
+  py::array_t<double> actions(int index) { return episode(index)["actions"].cast<py::array_t<double>>(); }
+
+  py::array_t<float> cloud(int index, int step) { return cloud_array(state_cloud(observation_at(index, step), {})); }
+
+  py::list clouds(int index) {
+    py::list out;
+    const Episode& e = episode_at(index);
+    for (const Observation& o : e.observations) out.append(cloud_array(state_cloud(o, {})));
+    return out;
+  }
+
+  py::dict observation(int index, int step, int image_size, double extent) {
+    const Observation& o = observation_at(index, step);
+    ObservationConfig config;
+    config.size_px = image_size;
+    config.extent_m = extent;
+    const PointCloud cloud = state_cloud(o, {});
+    return observation_dict(o, cloud, project(cloud, o.robot, config));
+  }
+
+  py::dict header() const {
+    py::dict d;
+    d["env_args"] = to_python(header_.env_args);
+    d["episodes"] = header_.num_demos;
+    d["total_steps"] = header_.total_samples;
+    d["seeds"] = header_.seeds;
+    d["action_limits"] =
+        py::dict(py::arg("dpos_m") = header_.limits.dpos_m, py::arg("drot_rad") = header_.limits.drot_rad);
+    return d;
+  }
+
+ private:
+  // One episode is kept: a step's camera frames make episodes large.
+  const Episode& episode_at(int index) {
+    if (index < 0 || index >= size()) {
+      throw py::index_error(path_ + ": episode " + std::to_string(index) + " of " + std::to_string(size()));
+    }
+    if (cached_index_ != index) {
+      cached_.reset();
+      const py::gil_scoped_release release;
+      cached_ = std::make_unique<Episode>(read_demo(path_, index, &limits_));
+      cached_index_ = index;
+    }
+    return *cached_;
+  }
+  const Observation& observation_at(int index, int step) {
+    const Episode& e = episode_at(index);
+    if (step < 0 || static_cast<std::size_t>(step) >= e.observations.size()) {
+      throw py::index_error(path_ + ": episode " + std::to_string(index) + " has observations 0.." +
+                            std::to_string(e.observations.size() - 1) + ", not " + std::to_string(step));
+    }
+    return e.observations[step];
+  }
+
+  std::string path_;
+  DemoFileHeader header_;
+  ActionLimits limits_;
+  std::unique_ptr<Episode> cached_;
+  int cached_index_ = -1;
+};
+
+}  // namespace
+
+void bind_data(py::module_& m) {
+  py::class_<PyDemoFile>(m, "DemoFile", R"doc(
+A demonstration file (demos.h5, robomimic's layout), as `seil collect` writes it. An episode of
+T actions has T + 1 observations. Episodes are read on demand; the last one read is kept.)doc")
+      .def(py::init<std::string>(), py::arg("path"))
+      .def("__len__", &PyDemoFile::size)
+      .def("__getitem__", &PyDemoFile::episode, py::arg("index"))
+      .def_property_readonly("path", &PyDemoFile::path)
+      .def_property_readonly("task", &PyDemoFile::task, "The task the demonstrations are of.")
+      .def_property_readonly("episodes", &PyDemoFile::size, "The number of episodes.")
+      .def_property_readonly("steps", &PyDemoFile::steps, "Actions per episode (int64 array; reads every episode).")
+      .def_property_readonly("header", &PyDemoFile::header,
+                             "The file's attributes: env_args, episodes, total_steps, seeds, action_limits.")
+      .def("episode", &PyDemoFile::episode, py::arg("index"), R"doc(
+Episode `index` as a dictionary: 'seed', 'success', 'actions' (T x 5 metric float64),
+'actions_normalized' (T x 5 in [-1, 1], what a network learns), 'poses' (T+1 x 4: x, y, z,
+yaw), 'opening' (T+1,), 'holding' (T+1,).)doc")
+      .def("actions", &PyDemoFile::actions, py::arg("index"), "Episode `index`'s metric actions (T x 5).")
+      .def("cloud", &PyDemoFile::cloud, py::arg("index"), py::arg("step"),
+           "The fused world-frame cloud (N x 3 float32, metres) of one step, the robot removed.")
+      .def("clouds", &PyDemoFile::clouds, py::arg("index"), "Every step's fused cloud of episode `index`.")
+      .def("observation", &PyDemoFile::observation, py::arg("index"), py::arg("step"), py::arg("image_size") = 128,
+           py::arg("extent") = 0.6, "One step's observation, as Environment.observation() gives it.");
+}
+
+}  // namespace seil::python

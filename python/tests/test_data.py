@@ -1,0 +1,113 @@
+"""Demonstration files, the projection against `seil inspect`, and training batches as tensors."""
+import json
+
+import numpy as np
+import pytest
+import torch
+
+import seil
+from conftest import run_seil
+
+
+def test_demo_file_arrays(demos):
+    f = seil.DemoFile(demos)
+    assert f.task == "block_stacking" and len(f) == f.episodes == 2
+    steps = f.steps
+    assert steps.dtype == np.int64 and (steps > 0).all()
+    e = f.episode(1)
+    t = steps[1]
+    assert e["success"] and isinstance(e["seed"], int)
+    assert e["actions"].shape == (t, 5) and e["actions"].dtype == np.float64
+    assert e["actions_normalized"].shape == (t, 5) and np.abs(e["actions_normalized"]).max() <= 1.0
+    assert e["poses"].shape == (t + 1, 4) and e["opening"].shape == (t + 1,) and e["holding"].dtype == bool
+    np.testing.assert_array_equal(f.actions(0), f[0]["actions"])
+    cloud = f.cloud(0, 3)
+    assert cloud.ndim == 2 and cloud.shape[1] == 3 and cloud.dtype == np.float32
+    assert len(f.clouds(0)) == steps[0] + 1
+    assert f.header["seeds"] == [f[0]["seed"], f[1]["seed"]]
+    with pytest.raises(IndexError):
+        f.episode(2)
+
+
+def test_collect_returns_the_summary(tmp_path):
+    summary = seil.collect("block_in_bowl", 1, 4, str(tmp_path), camera_resolution=32, workers=1)
+    assert summary["episodes"] == 1 and summary["task"] == "block_in_bowl"
+    assert json.loads((tmp_path / "summary.json").read_text()) == summary
+
+
+def test_project_equals_the_image_seil_inspect_draws(demos, tmp_path):
+    episode, step = 0, 5
+    out = tmp_path / "inspect"
+    r = run_seil("inspect", "--data", demos, "--episode", episode, "--step", step, "--out", out, "--rotations", 1)
+    assert r.returncode == 0, r.stderr
+    import matplotlib.image
+
+    drawn = np.round(matplotlib.image.imread(str(out / "observation.png"))[..., :3] * 255).astype(np.uint8)
+    f = seil.DemoFile(demos)
+    e = f.episode(episode)
+    image = seil.project(f.cloud(episode, step), e["poses"][step], opening=e["opening"][step],
+                         holding=bool(e["holding"][step]))
+    picture = seil.picture(image, action=e["actions_normalized"][step], max_depth=e["poses"][step][2] + 0.02)
+    np.testing.assert_array_equal(picture, drawn)
+    np.testing.assert_array_equal(f.observation(episode, step)["image"], image)
+
+
+def test_batch_shapes_and_dtypes(demos):
+    buffer = seil.TrainingBuffer(demos, method="seil", demos=1, seed=3)
+    assert len(buffer) > 0 and buffer.demos == 1 and buffer.counts["simulated"] > 0
+    images, actions = buffer.batch(8)
+    n = buffer.image_size
+    assert images.shape == (8, 2, n, n) and images.dtype == torch.float32
+    assert actions.shape == (8, 5) and actions.dtype == torch.float32
+    assert actions.abs().max() <= 1.0
+    assert buffer.batch()[0].shape[0] == buffer.batch_size
+
+
+def test_a_batch_from_python_equals_the_cpp_buffers_batch_of_the_same_seed(demos):
+    buffer = seil.TrainingBuffer(demos, method="seil", seed=9)
+    reference = seil._seil._reference_batches(demos, "seil", "cpu", 0, 9, 16, 3)
+    kept = []
+    for images, actions in reference:
+        got_images, got_actions = buffer.batch(16)
+        np.testing.assert_array_equal(got_images.numpy(), images)
+        np.testing.assert_array_equal(got_actions.numpy(), actions)
+        kept.append(got_images)  # held tensors keep their memory: the next batch gets another
+    assert len({t.data_ptr() for t in kept}) == 3
+    for (images, _), held in zip(reference, kept):
+        np.testing.assert_array_equal(held.numpy(), images)
+
+
+def test_tensors_cross_without_copies(demos):
+    t = torch.zeros(3, 4)
+    seil._seil._fill(t, 2.5)
+    assert (t == 2.5).all()
+    view = t[1]
+    seil._seil._fill(view, -1.0)
+    assert (t[1] == -1.0).all() and (t[0] == 2.5).all()
+    # A batch's tensors are the buffer's memory: once dropped, the next batch is filled there.
+    buffer = seil.TrainingBuffer(demos, method="cnn_bc", seed=1)
+    images, actions = buffer.batch(4)
+    address = images.data_ptr()
+    as_numpy = images.numpy()
+    assert as_numpy.__array_interface__["data"][0] == address
+    del images, actions, as_numpy
+    assert buffer.batch(4)[0].data_ptr() == address
+
+
+def test_batches_as_an_iterable_dataset(demos):
+    buffer = seil.TrainingBuffer(demos, method="cnn_bc", seed=1)
+    dataset = seil.BatchDataset(buffer, batch_size=4, batches=3)
+    assert isinstance(dataset, torch.utils.data.IterableDataset)
+    batches = list(torch.utils.data.DataLoader(dataset, batch_size=None))
+    assert len(batches) == 3 and batches[0][0].shape == (4, 2, buffer.image_size, buffer.image_size)
+
+
+def test_buffer_settings(demos):
+    paper = seil.TrainingBuffer(demos, method="cnn_bc", protocol="paper", demos=1)
+    assert paper.image_size == 128
+    small = seil.TrainingBuffer(demos, method="cnn_bc", config={"buffer": {"observation": {"size_px": 32}}})
+    assert small.image_size == 32 and small.config["method"] == "cnn_bc"
+    with pytest.raises(ValueError, match="unknown method 'nope'"):
+        seil.TrainingBuffer(demos, method="nope")
+    with pytest.raises(ValueError, match="demos 5 but the file holds 2"):
+        seil.TrainingBuffer(demos, demos=5)
