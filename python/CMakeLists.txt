@@ -36,11 +36,15 @@ foreach(file __init__.py __init__.pyi py.typed)
   configure_file(seil/${file} ${package_dir}/${file} COPYONLY)
 endforeach()
 
+# One ctest test per pytest file (python_env_test for tests/test_env.py, ...), so that ctest -j
+# spreads them; each collects its own two tiny demonstrations.
 if(SEIL_BUILD_TESTS)
-  add_test(NAME python_test
-           COMMAND ${SEIL_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
-           WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
-  set_tests_properties(python_test PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SEIL_BINARY=$<TARGET_FILE:seil>;SEIL_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-    TIMEOUT 600)
+  foreach(name env data policy errors examples)
+    add_test(NAME python_${name}_test
+             COMMAND ${SEIL_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${name}.py
+             WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+    set_tests_properties(python_${name}_test PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SEIL_BINARY=$<TARGET_FILE:seil>;SEIL_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+      TIMEOUT 300)
+  endforeach()
 endif()
