@@ -2,13 +2,16 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <memory>
 
 #include "bindings.h"
 #include "observation.h"
+#include "seil/augment/transition_simulation.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
 #include "seil/obs/projection.h"
+#include "seil/sim/config_json.h"
 
 namespace seil::python {
 namespace {
@@ -97,7 +100,6 @@ class PyDemoFile {
     return d;
   }
 
- private:
   // One episode is kept: a step's camera frames make episodes large.
   const Episode& episode_at(int index) {
     if (index < 0 || index >= size()) {
@@ -119,13 +121,70 @@ class PyDemoFile {
     }
     return e.observations[step];
   }
+  // The action limits of the last episode read.
+  const ActionLimits& limits() const { return limits_; }
+  Workspace workspace() const { return simulation_config_of_env_args(header_.env_args, path_).workspace; }
 
+ private:
   std::string path_;
   DemoFileHeader header_;
   ActionLimits limits_;
   std::unique_ptr<Episode> cached_;
   int cached_index_ = -1;
 };
+
+// Algorithm 1 on one expert transition of a file, each sample rendered from the step's cloud.
+py::dict transition_simulation(PyDemoFile& demos, int episode, int step, int breadth, int depth, double sigma,
+                               std::uint64_t seed, bool validity_check, bool data_balancing, int image_size,
+                               double extent) {
+  const Episode& e = demos.episode_at(episode);
+  if (step < 0 || static_cast<std::size_t>(step) >= e.num_steps()) {
+    throw py::index_error(demos.path() + ": episode " + std::to_string(episode) + " has transitions 0.." +
+                          std::to_string(e.num_steps() - 1) + ", not " + std::to_string(step));
+  }
+  TransitionSimulationConfig config;
+  config.breadth_n = breadth;
+  config.depth_m = depth;
+  config.sigma = sigma;
+  config.validity_check = validity_check;
+  config.data_balancing = data_balancing;
+  ObservationConfig observation;
+  observation.size_px = image_size;
+  observation.extent_m = extent;
+  const TransitionSimulator simulator(config, demos.limits(), demos.workspace());
+  const PointCloud cloud = state_cloud(e.observations[step], {});
+  Rng rng(seed);
+  SimulationCounts counts;
+  std::vector<SampleSpec> specs;
+  std::vector<ObservationImage> images;
+  {
+    const py::gil_scoped_release release;
+    specs = simulator.simulate(e, step, cloud, rng, &counts);
+    for (const SampleSpec& spec : specs) images.push_back(project(cloud, spec.robot, observation));
+  }
+  py::list samples;
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const SampleSpec& spec = specs[i];
+    const Pose& p = spec.robot.pose;
+    py::dict d;
+    d["origin"] = origin_name(spec.origin);
+    d["pose"] = py::array_t<double>(4, std::array<double, 4>{p.x, p.y, p.z, p.yaw}.data());
+    d["opening"] = spec.robot.opening;
+    d["holding"] = spec.robot.holding;
+    d["action"] = py::array_t<float>(5, spec.action.data());
+    d["image"] = image_array(images[i]);
+    d["chain"] = spec.chain;
+    d["depth"] = spec.depth;
+    samples.append(d);
+  }
+  py::dict out;
+  out["samples"] = samples;
+  out["counts"] = py::dict(
+      py::arg("expert") = counts.expert, py::arg("simulated") = counts.simulated, py::arg("balanced") = counts.balanced,
+      py::arg("rejected") = counts.rejected, py::arg("rejected_workspace") = counts.rejected_workspace,
+      py::arg("rejected_collision") = counts.rejected_collision, py::arg("rejected_holding") = counts.rejected_holding);
+  return out;
+}
 
 }  // namespace
 
@@ -152,6 +211,17 @@ yaw), 'opening' (T+1,), 'holding' (T+1,).)doc")
       .def("clouds", &PyDemoFile::clouds, py::arg("index"), "Every step's fused cloud of episode `index`.")
       .def("observation", &PyDemoFile::observation, py::arg("index"), py::arg("step"), py::arg("image_size") = 128,
            py::arg("extent") = 0.6, "One step's observation, as Environment.observation() gives it.");
+
+  m.def("transition_simulation", &transition_simulation, py::arg("demos"), py::arg("episode"), py::arg("step"),
+        py::arg("breadth") = 4, py::arg("depth") = 1, py::arg("sigma") = 0.4, py::arg("seed") = 0,
+        py::arg("validity_check") = true, py::arg("data_balancing") = true, py::arg("image_size") = 128,
+        py::arg("extent") = 0.6, R"doc(
+Transition Simulation (Algorithm 1) of one expert transition (`step` of `episode` in the
+DemoFile `demos`): the expert pair first, then breadth x depth simulated poses, each labelled
+with the normalised action back onto the expert's path, or (data balancing) a copy of the expert
+pair where a pose fails the validity check. sigma: the pose noise in normalised action units.
+Returns {'samples': [{'origin', 'pose', 'opening', 'holding', 'action', 'image', 'chain',
+'depth'}], 'counts': {...}}; each image is projected from the step's cloud.)doc");
 }
 
 }  // namespace seil::python

@@ -28,6 +28,7 @@ from ._seil import (  # noqa: F401
     project,
     tasks,
     train,
+    transition_simulation,
 )
 from ._seil import _evaluate_callback, _evaluate_checkpoint
 
@@ -47,6 +48,7 @@ __all__ = [
     "project",
     "tasks",
     "train",
+    "transition_simulation",
 ]
 
 

@@ -80,6 +80,20 @@ class DemoFile:
         self, index: int, step: int, image_size: int = 128, extent: float = 0.6
     ) -> Observation: ...
 
+def transition_simulation(
+    demos: DemoFile,
+    episode: int,
+    step: int,
+    breadth: int = 4,
+    depth: int = 1,
+    sigma: float = 0.4,
+    seed: int = 0,
+    validity_check: bool = True,
+    data_balancing: bool = True,
+    image_size: int = 128,
+    extent: float = 0.6,
+) -> Dict[str, Any]: ...
+
 class TrainingBuffer:
     def __init__(
         self,

@@ -111,3 +111,20 @@ def test_buffer_settings(demos):
         seil.TrainingBuffer(demos, method="nope")
     with pytest.raises(ValueError, match="demos 5 but the file holds 2"):
         seil.TrainingBuffer(demos, demos=5)
+
+
+def test_transition_simulation_of_one_step(demos):
+    f = seil.DemoFile(demos)
+    ts = seil.transition_simulation(f, 0, 4, breadth=3, depth=2, seed=5, image_size=64)
+    samples = ts["samples"]
+    assert len(samples) == 1 + 3 * 2 and samples[0]["origin"] == "expert"
+    assert {s["origin"] for s in samples[1:]} <= {"simulated", "balanced"}
+    counts = ts["counts"]
+    assert counts["expert"] == 1 and counts["simulated"] + counts["balanced"] == 6
+    np.testing.assert_array_equal(samples[0]["image"], f.observation(0, 4, image_size=64)["image"])
+    np.testing.assert_allclose(samples[0]["action"], f.episode(0)["actions_normalized"][4])
+    assert all(s["image"].shape == (2, 64, 64) and np.abs(s["action"]).max() <= 1.0 for s in samples)
+    again = seil.transition_simulation(f, 0, 4, breadth=3, depth=2, seed=5, image_size=64)
+    np.testing.assert_array_equal(again["samples"][3]["pose"], samples[3]["pose"])
+    with pytest.raises(IndexError):
+        seil.transition_simulation(f, 0, 10000)
