@@ -100,7 +100,7 @@ cuda=()
 [ "$device" = cuda ] && cuda=(-DTORCH_CUDA_ARCH_LIST=9.0 -DCMAKE_CUDA_ARCHITECTURES=90
   -DCMAKE_CUDA_COMPILER="$(command -v nvcc)")
 cmake -S . -B build-gpu "${generator[@]}" "${cuda[@]}" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_STANDARD="$std" \
-  -DSEIL_BUILD_TESTS=OFF -DSEIL_BUILD_BENCH=OFF \
+  -DSEIL_BUILD_TESTS=OFF -DSEIL_BUILD_BENCH=OFF -DSEIL_BUILD_PYTHON=OFF \
   -DCMAKE_PREFIX_PATH="$prefix/usr;$torch_prefix" \
   -DPKG_CONFIG_EXECUTABLE="$prefix/pkg-config" \
   -DHDF5_C_COMPILER_EXECUTABLE="$prefix/no-h5cc" \
