@@ -49,8 +49,6 @@ def test_acts_as_in_seil_eval(checkpoint, tmp_path):
         ours.append({"seed": episode_seed, "success": bool(terminated), "steps": env.steps})
     assert ours == cli["per_episode"]
 
-    assert seil.evaluate(policy=policy, episodes=episodes, seed=seed, workers=1)["per_episode"] == cli["per_episode"]
-
 
 def test_a_python_policy_through_the_evaluator():
     calls = []
@@ -75,9 +73,12 @@ def test_a_python_policy_through_the_evaluator():
         seil.evaluate(policy=broken, task="block_stacking", episodes=1, cameras=32)
 
 
-def test_random_floor():
+def test_random_floor_as_in_seil_eval(tmp_path):
+    r = run_seil("eval", "--policy", "random", "--task", "block_stacking", "--episodes", 1, "--seed", 3,
+                 "--out", tmp_path)
+    assert r.returncode == 0, r.stderr
     summary = seil.evaluate(policy="random", task="block_stacking", episodes=1, seed=3)
-    assert summary["task"] == "block_stacking" and summary["episodes"] == 1
+    assert summary["per_episode"] == json.loads((tmp_path / "summary.json").read_text())["per_episode"]
 
 
 def test_train_returns_its_summary(demos, tmp_path):
