@@ -87,3 +87,6 @@ def test_help_and_docstrings():
     for thing in (seil.make, seil.project, seil.Environment.step, seil.TrainingBuffer.batch, seil.Policy.act,
                   seil.collect, seil.train, seil.evaluate, seil.DemoFile):
         assert thing.__doc__ and len(thing.__doc__) > 40, thing
+    import pydoc
+
+    assert "TrainingBuffer" in pydoc.render_doc(seil, renderer=pydoc.plaintext)
