@@ -132,6 +132,7 @@ add_library(seil_tasks
   src/seil/tasks/rollout.cc
   src/seil/tasks/shoe_packing/shoe_packing.cc
   src/seil/tasks/task_scene.cc
+  src/seil/tasks/trash_tidying/trash_tidying.cc
   src/seil/tasks/waypoint_expert.cc
 )
 target_link_libraries(seil_tasks PUBLIC seil_sim Threads::Threads)
@@ -141,6 +142,7 @@ seil_embed_files(seil_tasks task_mjcf_files
   src/seil/tasks/block_stacking/block_stacking.xml
   src/seil/tasks/drawer_opening/drawer_opening.xml
   src/seil/tasks/shoe_packing/shoe_packing.xml
+  src/seil/tasks/trash_tidying/trash_tidying.xml
 )
 
 # obs: the projection Pi (cloud + robot state -> gripper-centred depth image).

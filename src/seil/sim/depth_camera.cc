@@ -60,8 +60,9 @@ CameraFrame DepthCamera::render(const mjModel* model, const mjData* data,
     const SegmentLabel label = geom_labels[g];
     if (label == kSegmentNone) continue;
     const int type = model->geom_type[g];
-    if (type == mjGEOM_HFIELD || type == mjGEOM_MESH) {
-      throw Error("depth camera: geom type of geom " + std::to_string(g) + " is not supported (use primitives)");
+    if (type == mjGEOM_HFIELD) {
+      throw Error("depth camera: geom type of geom " + std::to_string(g) +
+                  " is not supported (use primitives or meshes)");
     }
     const mjtNum* pos = data->geom_xpos + 3 * g;
     const mjtNum* mat = data->geom_xmat + 9 * g;
@@ -95,7 +96,9 @@ CameraFrame DepthCamera::render(const mjModel* model, const mjData* data,
     for (int row = row0; row <= row1; ++row) {
       for (int col = col0; col <= col1; ++col) {
         const std::size_t i = static_cast<std::size_t>(row) * n + col;
-        const mjtNum t = mju_rayGeom(pos, mat, size, eye, ray_W_[i].data(), type);
+        // A mesh given by vertices alone is its convex hull, which mj_rayMesh casts against.
+        const mjtNum t = type == mjGEOM_MESH ? mj_rayMesh(model, data, g, eye, ray_W_[i].data())
+                                             : mju_rayGeom(pos, mat, size, eye, ray_W_[i].data(), type);
         if (t >= config_.near_m && t < best[i]) {
           best[i] = t;
           frame.segments[i] = label;

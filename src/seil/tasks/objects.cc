@@ -154,4 +154,22 @@ std::string shoe_rack_mjcf(const std::string& name, const ShoeRackGeometry& rack
   return xml;
 }
 
+std::string bin_mjcf(const std::string& name, const BinGeometry& bin, const Rgba& colour) {
+  using V = Eigen::Vector3d;
+  const std::string rgba = rgba_attr(colour);
+  const double outer = bin.outer_half_side_m(), wall_centre = bin.inner_half_side_m + bin.wall_thickness_m / 2;
+  std::string xml = "    <body name=\"" + name + "\" mocap=\"true\">\n";
+  xml +=
+      box_geom(V(outer, outer, bin.floor_thickness_m / 2), V(0, 0, bin.floor_thickness_m / 2), rgba, kFixtureContact);
+  // Two walls span the whole side, the other two fit between them.
+  for (double s : {-1.0, 1.0}) {
+    xml += box_geom(V(bin.wall_thickness_m / 2, outer, bin.height_m / 2), V(s * wall_centre, 0, bin.height_m / 2), rgba,
+                    kFixtureContact);
+    xml += box_geom(V(bin.inner_half_side_m, bin.wall_thickness_m / 2, bin.height_m / 2),
+                    V(0, s * wall_centre, bin.height_m / 2), rgba, kFixtureContact);
+  }
+  xml += "    </body>\n";
+  return xml;
+}
+
 }  // namespace seil

@@ -87,4 +87,18 @@ struct ShoeRackGeometry {
 
 std::string shoe_rack_mjcf(const std::string& name, const ShoeRackGeometry& rack, const Rgba& colour);
 
+// An open-topped square bin: a floor and four walls. Frame: origin on the floor below the bin's
+// centre. Root body `name` is a mocap body. Generated: the expert drops the pieces at spots
+// inside it and the success check tests them against its inner walls and rim.
+struct BinGeometry {
+  double inner_half_side_m = 0.065;
+  double wall_thickness_m = 0.006;
+  double height_m = 0.05;  // rim above the floor below the bin
+  double floor_thickness_m = 0.006;
+
+  double outer_half_side_m() const { return inner_half_side_m + wall_thickness_m; }
+};
+
+std::string bin_mjcf(const std::string& name, const BinGeometry& bin, const Rgba& colour);
+
 }  // namespace seil

@@ -8,6 +8,7 @@
 #include "seil/tasks/block_stacking/block_stacking.h"
 #include "seil/tasks/drawer_opening/drawer_opening.h"
 #include "seil/tasks/shoe_packing/shoe_packing.h"
+#include "seil/tasks/trash_tidying/trash_tidying.h"
 
 namespace seil {
 namespace {
@@ -18,6 +19,7 @@ const std::vector<std::pair<std::string, std::function<std::unique_ptr<Task>()>>
       {"block_in_bowl", [] { return std::make_unique<BlockInBowlTask>(); }},
       {"drawer_opening", [] { return std::make_unique<DrawerOpeningTask>(); }},
       {"shoe_packing", [] { return std::make_unique<ShoePackingTask>(); }},
+      {"trash_tidying", [] { return std::make_unique<TrashTidyingTask>(); }},
   };
   return tasks;
 }
