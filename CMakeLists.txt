@@ -34,6 +34,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TCMALLOC REQUIRED IMPORTED_TARGET libtcmalloc_minimal)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)     # the live window of `seil teleop`
+pkg_check_modules(EVDEV REQUIRED IMPORTED_TARGET libevdev)  # gamepads for `seil teleop`
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
@@ -260,6 +262,16 @@ add_library(seil_perf
 )
 target_link_libraries(seil_perf PUBLIC seil_train seil_sensors PRIVATE benchmark::benchmark fmt::fmt)
 
+# teleop: demonstrations by hand. The recorder and the input devices need no window; the window
+# (GLFW, MuJoCo's renderer) is a file of its own.
+add_library(seil_teleop
+  src/seil/teleop/gamepad.cc
+  src/seil/teleop/input_event.cc
+  src/seil/teleop/recorder.cc
+  src/seil/teleop/window.cc
+)
+target_link_libraries(seil_teleop PUBLIC seil_tasks seil_obs seil_viz PRIVATE PkgConfig::GLFW PkgConfig::EVDEV ${CMAKE_DL_LIBS})
+
 # jobs: what each command does, as one library call (options in; files and a summary out).
 add_library(seil_jobs
   src/seil/jobs/bench.cc
@@ -268,9 +280,10 @@ add_library(seil_jobs
   src/seil/jobs/import.cc
   src/seil/jobs/inspect.cc
   src/seil/jobs/main_job.cc
+  src/seil/jobs/teleop.cc
   src/seil/jobs/train.cc
 )
-target_link_libraries(seil_jobs PUBLIC seil_experiment seil_perf seil_viz spdlog::spdlog fmt::fmt)
+target_link_libraries(seil_jobs PUBLIC seil_experiment seil_perf seil_viz seil_teleop spdlog::spdlog fmt::fmt)
 
 # The program: flags -> an options struct -> one library call.
 add_executable(seil
@@ -284,6 +297,7 @@ add_executable(seil
   apps/inspect_command.cc
   apps/run_command.cc
   apps/seil.cpp
+  apps/teleop_command.cc
   apps/train_command.cc
 )
 target_link_libraries(seil PRIVATE seil_jobs CLI11::CLI11 seil_malloc)

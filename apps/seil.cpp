@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   seil::app::add_experiment_command(app);
   seil::app::add_bench_command(app);
   seil::app::add_config_command(app);
+  seil::app::add_teleop_command(app);
   spdlog::set_pattern("[%H:%M:%S] %v");
   seil::install_interrupt_handler();
   try {

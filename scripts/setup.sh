@@ -12,6 +12,7 @@ PACKAGES=(
   libgoogle-perftools-dev libopenblas-dev
   libtorch-dev
   libegl-dev libegl-mesa0 libgl-dev libosmesa6-dev
+  libglfw3-dev libevdev-dev xvfb  # seil teleop: the live window, gamepads; its tests run the window under Xvfb
   libpng-dev libgif-dev zlib1g-dev libnanoflann-dev
   python3-matplotlib clang-format
   slurm-wlm munge libgloo-dev

@@ -11,7 +11,7 @@ include(GoogleTest)
 # targets and the other tests (docs/reliability.md).
 set(SEIL_SANITIZE_SKIPPED_TESTS nn_equivariant_policy_test nn_equivariant_diagnostics_test nn_precision_test
     train_trainer_test eval_policy_fit_test apps_cli_test apps_experiment_test sim_scene_renderer_test
-    apps_experiment_slurm_test train_data_parallel_test apps_reliability_test)
+    apps_experiment_slurm_test train_data_parallel_test apps_reliability_test teleop_test)
 function(seil_add_test name)
   if(SEIL_SANITIZE AND name IN_LIST SEIL_SANITIZE_SKIPPED_TESTS)
     return()
@@ -79,6 +79,12 @@ seil_add_test(apps_experiment_test seil_jobs)
 if(TARGET apps_experiment_test)
   target_compile_definitions(apps_experiment_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>")
   add_dependencies(apps_experiment_test seil)
+endif()
+# The recorder without a window, and `seil teleop` replaying input in a window under Xvfb.
+seil_add_test(teleop_test seil_teleop seil_data)
+if(TARGET teleop_test)
+  target_compile_definitions(teleop_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>")
+  add_dependencies(teleop_test seil)
 endif()
 # Tests of whole seil commands: each a binary-driven program with SEIL_BINARY.
 foreach(name apps_experiment_slurm_test train_data_parallel_test apps_reliability_test)
