@@ -74,13 +74,17 @@ TeleopSummary run_teleop(const TeleopOptions& options) {
     throw Error("--screenshot needs the live window: DISPLAY is not set or --no-window was given");
   }
 
-  const OutDirLock lock = lock_out_dir(options.out, "seil teleop");
   SimulationConfig sim_config;
   sim_config.rig = CameraRigConfig::reference(options.camera_resolution);
   const teleop::RecorderConfig recorder_config;
   const nlohmann::json config = options_json(options, sim_config, recorder_config);
 
   Environment env(std::move(task), sim_config);
+  // A display that cannot be opened is bad input too: found before the folder is touched.
+  std::unique_ptr<teleop::Window> window;
+  if (options.window && has_display) window = std::make_unique<teleop::Window>(env.sim());
+
+  const OutDirLock lock = lock_out_dir(options.out, "seil teleop");
   const nlohmann::json env_kwargs = {{"task", options.task},
                                      {"seed", options.seed},
                                      {"max_steps", env.max_steps()},
@@ -89,8 +93,6 @@ TeleopSummary run_teleop(const TeleopOptions& options) {
   const std::string path = options.out + "/demos.h5";
   DemoWriter writer(path, {{"env_name", options.task}, {"env_kwargs", env_kwargs}}, sim_config.limits, env.sim().xml());
 
-  std::unique_ptr<teleop::Window> window;
-  if (options.window && has_display) window = std::make_unique<teleop::Window>(env.sim());
   std::unique_ptr<teleop::InputLog> log;
   if (!options.record_input.empty()) log = std::make_unique<teleop::InputLog>(options.record_input);
 
