@@ -81,7 +81,7 @@ if(TARGET apps_experiment_test)
   add_dependencies(apps_experiment_test seil)
 endif()
 # The recorder without a window, and `seil teleop` replaying input in a window under Xvfb.
-seil_add_test(teleop_test seil_teleop seil_data)
+seil_add_test(teleop_test seil_jobs)
 if(TARGET teleop_test)
   target_compile_definitions(teleop_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>")
   add_dependencies(teleop_test seil)

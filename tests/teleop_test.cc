@@ -1,3 +1,5 @@
+#include "seil/jobs/teleop.h"
+
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -302,6 +304,43 @@ TEST(TeleopCommand, InputEndingMidEpisodeKeepsTheKeptEpisodesOnly) {
   const auto summary = nlohmann::json::parse(test::read_text(dir + "/out/summary.json"));
   EXPECT_EQ(summary["ended"], "input_end");
   EXPECT_NE(r.err.find("the open episode (1 steps) was not kept"), std::string::npos) << r.err;
+}
+
+// A gamepad that plays the given events and then disappears, as one unplugged mid-episode.
+class VanishingGamepad : public teleop::InputSource {
+ public:
+  explicit VanishingGamepad(std::vector<InputEvent> events) : script_(std::move(events)) {}
+  std::vector<InputEvent> poll(double now_s) override {
+    if (script_.finished()) throw Error("gamepad /dev/input/event7 (Test Pad) was lost: No such device");
+    return script_.poll(now_s);
+  }
+
+ private:
+  teleop::ScriptedInput script_;
+};
+
+TEST(TeleopCommand, AGamepadLostMidEpisodeKeepsWhatWasKeptAndSaysSo) {
+  const std::string dir = fresh_dir("lost");
+  Episode recorded;
+  std::vector<InputEvent> events = expert_input("block_in_bowl", 5, &recorded);
+  events.pop_back();  // no save: two steps into the second episode the gamepad goes
+  const double t = events.back().time_s;
+  events.push_back({t + 0.1, EventKind::kRecord});
+  events.push_back({t + 0.2, EventKind::kRecord});
+  TeleopOptions options;
+  options.task = "block_in_bowl";
+  options.seed = 5;
+  options.out = dir + "/out";
+  options.window = false;
+  EXPECT_EQ(testing::error_of([&] { run_teleop(options, std::make_unique<VanishingGamepad>(events)); }),
+            "gamepad /dev/input/event7 (Test Pad) was lost: No such device; the open episode (2 steps) is not saved, "
+            "1 episodes kept in " +
+                dir + "/out/demos.h5");
+  ASSERT_EQ(read_demo_header(dir + "/out/demos.h5").num_demos, 1);
+  EXPECT_EQ(read_demo(dir + "/out/demos.h5", 0).num_steps(), recorded.num_steps());
+  const auto summary = nlohmann::json::parse(test::read_text(dir + "/out/summary.json"));
+  EXPECT_EQ(summary["ended"], "device_lost");
+  EXPECT_EQ(summary["episodes"], 1);
 }
 
 }  // namespace

@@ -45,7 +45,7 @@ nlohmann::json options_json(const TeleopOptions& o, const SimulationConfig& sim,
 
 }  // namespace
 
-TeleopSummary run_teleop(const TeleopOptions& options) {
+TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::InputSource> source) {
   if (options.episodes < 0) {
     throw Error("--episodes must be 0 (until save) or positive, got " + std::to_string(options.episodes));
   }
@@ -53,7 +53,7 @@ TeleopSummary run_teleop(const TeleopOptions& options) {
     throw Error("--camera-resolution must be in [16, 2048], got " + std::to_string(options.camera_resolution));
   }
   std::unique_ptr<Task> task = make_task(options.task);
-  const bool live = options.input == "keyboard" || options.input == "gamepad";
+  const bool live = !source && (options.input == "keyboard" || options.input == "gamepad");
   const char* display = std::getenv("DISPLAY");
   const bool has_display = display != nullptr && *display != '\0';
   if (live && !options.window) {
@@ -64,10 +64,9 @@ TeleopSummary run_teleop(const TeleopOptions& options) {
                 " needs the live window (--input FILE replays without one)");
   }
   // Bad input fails before any output: the file is read whole, the gamepad opened.
-  std::unique_ptr<teleop::InputSource> source;
-  if (options.input == "gamepad") {
+  if (!source && options.input == "gamepad") {
     source = std::make_unique<teleop::Gamepad>(options.gamepad_device);
-  } else if (!live) {
+  } else if (!source && !live) {
     source = std::make_unique<teleop::ScriptedInput>(options.input);
   }
   if (!options.screenshot.empty() && !(options.window && has_display)) {

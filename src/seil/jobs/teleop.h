@@ -4,9 +4,11 @@
 // from the keyboard of the live window, a gamepad, or a scripted-input file; the file runs
 // without a display too.
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "seil/data/json_fields.h"
+#include "seil/teleop/input_event.h"
 
 namespace seil {
 
@@ -48,7 +50,8 @@ SEIL_JSON_FIELDS(TeleopSummary)
 
 // Runs a session and returns its summary (also written to OUT/summary.json). A gamepad lost
 // mid-episode ends the session: the kept episodes are written, the open one is not, and the
-// call throws seil::Error saying so.
-TeleopSummary run_teleop(const TeleopOptions& options);
+// call throws seil::Error saying so. `source`, when given, replaces the device options.input
+// names (a program driving the recorder itself); it runs on the replay clock.
+TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::InputSource> source = nullptr);
 
 }  // namespace seil
