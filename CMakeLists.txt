@@ -30,6 +30,9 @@ find_package(GIF REQUIRED)
 find_package(Torch REQUIRED)
 find_package(benchmark REQUIRED)  # the runner of `seil bench` and of the programs in bench/
 find_package(Threads REQUIRED)
+find_package(websocketpp REQUIRED)  # with standalone asio (libasio-dev): the policy server
+find_package(msgpack REQUIRED CONFIG)  # msgpack-cxx: the policy server's messages
+find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TCMALLOC REQUIRED IMPORTED_TARGET libtcmalloc_minimal)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
@@ -252,11 +255,24 @@ add_library(seil_experiment
 target_link_libraries(seil_experiment PUBLIC seil_train spdlog::spdlog fmt::fmt)
 target_compile_definitions(seil_experiment PRIVATE SEIL_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_experiment.py")
 
+# serve: the policy server (websocket + msgpack, openpi's convention) and its client.
+add_library(seil_serve
+  src/seil/serve/messages.cc
+  src/seil/serve/policy_client.cc
+  src/seil/serve/policy_server.cc
+  src/seil/serve/policy_service.cc
+)
+target_include_directories(seil_serve PRIVATE ${ASIO_INCLUDE_DIR})
+# Standalone asio, not Boost's; msgpack-cxx without Boost (its optional Boost adaptors are unused).
+target_compile_definitions(seil_serve PRIVATE ASIO_STANDALONE _WEBSOCKETPP_CPP11_STL_ PUBLIC MSGPACK_NO_BOOST)
+target_link_libraries(seil_serve PUBLIC seil_train seil_sensors PRIVATE websocketpp::websocketpp msgpackc-cxx
+                      spdlog::spdlog Threads::Threads)
+
 # perf: the pipeline benchmark behind `seil bench`.
 add_library(seil_perf
   src/seil/perf/pipeline_bench.cc
 )
-target_link_libraries(seil_perf PUBLIC seil_train seil_sensors PRIVATE benchmark::benchmark fmt::fmt)
+target_link_libraries(seil_perf PUBLIC seil_train seil_sensors seil_serve PRIVATE benchmark::benchmark fmt::fmt)
 
 # jobs: what each command does, as one library call (options in; files and a summary out).
 add_library(seil_jobs
@@ -266,9 +282,10 @@ add_library(seil_jobs
   src/seil/jobs/import.cc
   src/seil/jobs/inspect.cc
   src/seil/jobs/main_job.cc
+  src/seil/jobs/serve.cc
   src/seil/jobs/train.cc
 )
-target_link_libraries(seil_jobs PUBLIC seil_experiment seil_perf seil_viz spdlog::spdlog fmt::fmt)
+target_link_libraries(seil_jobs PUBLIC seil_experiment seil_perf seil_serve seil_viz spdlog::spdlog fmt::fmt)
 
 # The program: flags -> an options struct -> one library call.
 add_executable(seil
@@ -282,6 +299,7 @@ add_executable(seil
   apps/inspect_command.cc
   apps/run_command.cc
   apps/seil.cpp
+  apps/serve_command.cc
   apps/train_command.cc
 )
 target_link_libraries(seil PRIVATE seil_jobs CLI11::CLI11 seil_malloc)

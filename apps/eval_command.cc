@@ -13,6 +13,8 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--checkpoint", o->checkpoint, "a checkpoint written by seil train");
   cmd->add_option("--policy", o->policy, "'random': uniformly random actions (a floor)");
   cmd->add_option("--task", o->task, "task, with --policy random");
+  cmd->add_option("--server", o->server,
+                  "ws://HOST:PORT of seil serve: the simulator acts as the robot, the policy runs in the server");
   cmd->add_option("--episodes", o->episodes, "episodes")->capture_default_str()->check(at_least(1));
   cmd->add_option("--seed", o->seed, "seed of the initial states")->capture_default_str()->check(seed_value());
   cmd->add_option("--out", o->out, "output folder")->required();

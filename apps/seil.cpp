@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   seil::app::add_inspect_command(app);
   seil::app::add_train_command(app);
   seil::app::add_eval_command(app);
+  seil::app::add_serve_command(app);
   seil::app::add_run_command(app);
   seil::app::add_experiment_command(app);
   seil::app::add_bench_command(app);

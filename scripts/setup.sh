@@ -14,6 +14,7 @@ PACKAGES=(
   libegl-dev libegl-mesa0 libgl-dev libosmesa6-dev
   libpng-dev libgif-dev zlib1g-dev libnanoflann-dev
   python3-matplotlib clang-format
+  libwebsocketpp-dev libasio-dev libmsgpack-cxx-dev python3-websockets python3-msgpack  # seil serve and its tests
   slurm-wlm munge libgloo-dev
   clang libclang-rt-14-dev  # scripts/sanitize.sh and scripts/fuzz.sh: the sanitizers and libFuzzer
 )

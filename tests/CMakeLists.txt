@@ -11,7 +11,7 @@ include(GoogleTest)
 # targets and the other tests (docs/reliability.md).
 set(SEIL_SANITIZE_SKIPPED_TESTS nn_equivariant_policy_test nn_equivariant_diagnostics_test nn_precision_test
     train_trainer_test eval_policy_fit_test apps_cli_test apps_experiment_test sim_scene_renderer_test
-    apps_experiment_slurm_test train_data_parallel_test apps_reliability_test)
+    apps_experiment_slurm_test train_data_parallel_test apps_reliability_test serve_policy_server_test)
 function(seil_add_test name)
   if(SEIL_SANITIZE AND name IN_LIST SEIL_SANITIZE_SKIPPED_TESTS)
     return()
@@ -91,6 +91,15 @@ foreach(name apps_experiment_slurm_test train_data_parallel_test apps_reliabilit
     add_dependencies(${name} seil)
   endif()
 endforeach()
+
+# The policy server: messages, faults, many clients, the Python example client and `seil serve`.
+seil_add_test(serve_messages_test seil_serve)
+seil_add_test(serve_policy_server_test seil_serve)
+if(TARGET serve_policy_server_test)
+  target_compile_definitions(serve_policy_server_test PRIVATE SEIL_BINARY="$<TARGET_FILE:seil>"
+                                                              SEIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(serve_policy_server_test seil)
+endif()
 
 # The diagnostics plot, on the committed diagnostics of the collapse probe; a missing run is a
 # one-line error naming the file.

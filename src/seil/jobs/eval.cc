@@ -1,10 +1,14 @@
 #include "seil/jobs/eval.h"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include "seil/core/error.h"
 #include "seil/core/interrupt.h"
@@ -15,6 +19,7 @@
 #include "seil/eval/evaluator.h"
 #include "seil/eval/policy_runner.h"
 #include "seil/nn/precision.h"
+#include "seil/serve/policy_client.h"
 #include "seil/sim/config_json.h"
 #include "seil/tasks/episode_workers.h"
 #include "seil/tasks/registry.h"
@@ -22,13 +27,60 @@
 #include "seil/viz/episode_video.h"
 
 namespace seil {
+namespace {
+
+// One connection per evaluation worker thread (a client is one request at a time).
+class ServerPolicy {
+ public:
+  explicit ServerPolicy(std::string url) : url_(std::move(url)), first_(client()) {}
+
+  const nlohmann::json& metadata() const { return first_->metadata(); }
+  serve::PolicyClient* client() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::unique_ptr<serve::PolicyClient>& c = clients_[std::this_thread::get_id()];
+    if (!c) c = std::make_unique<serve::PolicyClient>(url_);
+    return c.get();
+  }
+
+  Action act(const serve::Request& request) {
+    const std::string bytes = serve::encode_request(request);
+    const Stopwatch clock;
+    const serve::Reply reply = client()->infer_encoded(bytes);
+    const double ms = 1e3 * clock.seconds();
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++requests_;
+    bytes_ += static_cast<double>(bytes.size());
+    round_trip_ms_ += ms;
+    server_ms_ += reply.timing.total_ms;
+    return reply.action;
+  }
+  // One line on what the requests cost, for choosing what a simulated robot sends.
+  std::string traffic() const {
+    if (requests_ == 0) return "no requests";
+    return fmt::format("{} requests of {:.0f} kB on average, {:.2f} ms round trip ({:.2f} ms in the server)", requests_,
+                       bytes_ / requests_ / 1e3, round_trip_ms_ / requests_, server_ms_ / requests_);
+  }
+
+ private:
+  std::string url_;
+  std::mutex mutex_;
+  std::map<std::thread::id, std::unique_ptr<serve::PolicyClient>> clients_;
+  serve::PolicyClient* first_;
+  long requests_ = 0;
+  double bytes_ = 0.0, round_trip_ms_ = 0.0, server_ms_ = 0.0;
+};
+
+}  // namespace
 
 EvalSummary run_eval(const EvalRunOptions& o) {
   if (o.episodes <= 0) throw Error("--episodes must be positive, got " + std::to_string(o.episodes));
   const bool random = o.policy == "random";
   if (!o.policy.empty() && !random) throw Error("--policy must be 'random', got '" + o.policy + "'");
-  if (random == !o.checkpoint.empty()) throw Error("eval needs exactly one of --checkpoint FILE or --policy random");
+  const bool served = !o.server.empty();
+  if (int(random) + int(!o.checkpoint.empty()) + int(served) != 1)
+    throw Error("eval needs exactly one of --checkpoint FILE, --policy random or --server ws://HOST:PORT");
   if (random && o.task.empty()) throw Error("eval --policy random needs --task T");
+  if (served && !o.task.empty()) throw Error("eval --server: the task is the served policy's; drop --task");
   if (o.workers < 0)
     throw Error("--workers must be 0 (one per hardware thread) or positive, got " + std::to_string(o.workers));
 
@@ -38,7 +90,22 @@ EvalSummary run_eval(const EvalRunOptions& o) {
   EvalOptions options;
   options.episodes = o.episodes;
   options.seed = o.seed;
-  if (!random) {
+  std::unique_ptr<ServerPolicy> server;
+  FusionOptions server_fusion;
+  if (served) {
+    server = std::make_unique<ServerPolicy>(o.server);
+    const nlohmann::json& m = server->metadata();
+    if (m.value("frame", "") != "world")
+      throw Error("eval --server: " + o.server +
+                  " takes requests in the robot's base frame (it was started with "
+                  "--cameras and --workspace); the simulator needs a server without them");
+    task = m.at("task").get<std::string>();
+    if (!m.at("simulation").is_null() && !m.at("simulation").empty())
+      sim_config = simulation_config_from_json(m.at("simulation"), o.server);
+    for (const auto& seed : m.at("demo_seeds")) options.excluded_seeds.insert(seed.get<std::uint64_t>());
+    server_fusion.drop_gripper = m.at("fusion").at("drop_gripper").get<bool>();
+    server_fusion.max_height_m = m.at("fusion").at("max_height_m").get<double>();
+  } else if (!random) {
     torch::set_num_threads(2);
     checkpoint = load_checkpoint(o.checkpoint, nn::usable_device(o.device, "eval --device"));
     task = checkpoint->meta.task;
@@ -63,7 +130,10 @@ EvalSummary run_eval(const EvalRunOptions& o) {
   const OutDirLock lock = lock_out_dir(o.out, "seil eval");
   write_json(o.out + "/config.json", {{"command", "eval"},
                                       {"checkpoint", o.checkpoint},
-                                      {"policy", random ? "random" : "checkpoint"},
+                                      {"policy", random   ? "random"
+                                                 : served ? "server"
+                                                          : "checkpoint"},
+                                      {"server", o.server},
                                       {"task", task},
                                       {"episodes", o.episodes},
                                       {"seed", o.seed},
@@ -76,6 +146,15 @@ EvalSummary run_eval(const EvalRunOptions& o) {
   std::unique_ptr<PolicyRunner> runner;
   if (random) {
     policy = random_policy(o.seed, sim_config.limits);
+  } else if (served) {
+    // What a robot has: the cloud its cameras fuse to, its pose, opening and holding flag.
+    policy = [&server, server_fusion](const Observation& obs) {
+      serve::Request r;
+      r.robot = obs.robot;
+      r.cloud = state_cloud(obs, server_fusion);
+      return server->act(r);
+    };
+    options.on_episode_start = [&server](std::uint64_t seed) { server->client()->episode_start(seed); };
   } else {
     checkpoint->policy->eval();
     const TrainConfig& c = checkpoint->meta.config;
@@ -107,6 +186,7 @@ EvalSummary run_eval(const EvalRunOptions& o) {
   for (int i = 0; i < r.episodes; ++i)
     summary.per_episode.push_back({r.seeds[i], static_cast<bool>(r.success[i]), r.steps[i]});
   write_json(o.out + "/summary.json", summary);
+  if (server) spdlog::info("eval {} through {}: {}", task, o.server, server->traffic());
   spdlog::info("eval {}: {}/{} successes ({:.0f} %)", task, r.successes, r.episodes, 100 * r.success_rate);
   return summary;
 }

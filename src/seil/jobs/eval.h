@@ -1,6 +1,9 @@
 #pragma once
-// `seil eval (--checkpoint FILE | --policy random --task T) --episodes N --seed S --out DIR [--video]
-//  [--workers W]`
+// `seil eval (--checkpoint FILE | --policy random --task T | --server ws://HOST:PORT) --episodes N
+//  --seed S --out DIR [--video] [--workers W]`
+// With --server the simulator is the robot: it sends a policy server (seil serve) only what a robot
+// has, its fused cloud, gripper pose, opening and holding flag, and executes the actions that come
+// back; the task, the simulation and the demonstrations' seeds come from the server's metadata.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -13,6 +16,7 @@ struct EvalRunOptions {
   std::string checkpoint;
   std::string policy;  // "random" for the uniformly random floor
   std::string task;    // with --policy random
+  std::string server;  // ws://HOST:PORT of `seil serve`
   int episodes = 50;
   std::uint64_t seed = 2000003;
   std::string out;
