@@ -6,7 +6,7 @@
 # SECONDS 0 replays the corpus without mutating it. Exits non-zero if the run found anything.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-TARGETS="demo_file checkpoint train_config grid"
+TARGETS="demo_file checkpoint train_config grid serve_message"
 if [ $# -ne 2 ] || ! [[ " $TARGETS " == *" $1 "* ]] || ! [[ $2 =~ ^[0-9]+$ ]]; then
   echo "usage: scripts/fuzz.sh TARGET SECONDS (TARGET: ${TARGETS// /, })" >&2
   exit 2
