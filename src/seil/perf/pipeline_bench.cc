@@ -6,6 +6,8 @@
 #include <torch/torch.h>
 #include <torch/version.h>
 
+#include <algorithm>
+#include <chrono>
 #include <memory>
 #include <sstream>
 #include <vector>
@@ -23,6 +25,9 @@
 #include "seil/sensors/sensor_fusion.h"
 #include "seil/sensors/synthetic_scene.h"
 #include "seil/sensors/voxel_filter.h"
+#include "seil/serve/policy_client.h"
+#include "seil/serve/policy_server.h"
+#include "seil/serve/policy_service.h"
 #include "seil/tasks/registry.h"
 #include "seil/tasks/rollout.h"
 #include "seil/train/train_config.h"
@@ -279,6 +284,59 @@ std::function<void()> inference(const Shape& s, const PipelineBenchOptions& o) {
   };
 }
 
+double percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+}
+
+// serve_roundtrip_ms: a client's request of three 640 x 480 depth images (the real rig's) and the
+// gripper state over loopback to `seil serve`'s server, fusion, projection and network included,
+// until the action is back; percentiles over single requests, with the server's own account of
+// its fusion and policy time.
+nlohmann::json serve_roundtrip(const Shape& s, const PipelineBenchOptions& o, const RealRig& rig) {
+  LoadedCheckpoint checkpoint;
+  checkpoint.meta.config = config_of(s, o);
+  checkpoint.meta.task = "block_stacking";
+  checkpoint.policy = fresh_policy(checkpoint.meta.config, device_of(o));
+  const serve::PolicyService service(std::move(checkpoint),
+                                     SensorFusion(rig.fusion->cameras(), rig.fusion->workspace()), device_of(o));
+  serve::ServerOptions server_options;
+  server_options.port = 0;
+  serve::PolicyServer server(service, server_options);
+  server.start();
+  serve::PolicyClient client("ws://127.0.0.1:" + std::to_string(server.port()));
+  serve::Request request;
+  request.robot = rig.robot_W;  // in the base frame, as a robot reports it
+  const Eigen::Vector3d p_B = rig.fusion->X_WB().inverse() * rig.robot_W.pose.position();
+  request.robot.pose.x = p_B.x();
+  request.robot.pose.y = p_B.y();
+  request.robot.pose.z = p_B.z();
+  for (std::size_t c = 0; c < rig.images.size(); ++c)
+    request.depth.emplace_back(rig.fusion->cameras().cameras[c].name, rig.images[c]);
+  const int n = o.quick ? 3 : 100;
+  std::vector<double> total, fusion, policy;
+  for (int i = -2; i < n; ++i) {  // two warm-up requests
+    const auto t0 = std::chrono::steady_clock::now();
+    const serve::Reply r = client.infer(request);  // encoding included, as a robot's client pays it
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (i < 0) continue;
+    total.push_back(ms);
+    fusion.push_back(r.timing.fusion_ms);
+    policy.push_back(r.timing.policy_ms);
+  }
+  server.stop();
+  std::vector<double> rest(total.size());  // everything but fusion, request by request
+  for (std::size_t i = 0; i < total.size(); ++i) rest[i] = total[i] - fusion[i];
+  return {{"p50", percentile(total, 0.5)},
+          {"p95", percentile(total, 0.95)},
+          {"p99", percentile(total, 0.99)},
+          {"requests", n},
+          {"server_fusion_ms_p50", percentile(fusion, 0.5)},
+          {"server_policy_ms_p50", percentile(policy, 0.5)},
+          {"without_fusion",
+           {{"p50", percentile(rest, 0.5)}, {"p95", percentile(rest, 0.95)}, {"p99", percentile(rest, 0.99)}}}};
+}
+
 }  // namespace
 
 nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
@@ -361,6 +419,22 @@ nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
     record(name, ms, "ms");
   });
 
+  {
+    const RealRig rig = real_rig(0.002);
+    for (const Shape& s :
+         {Shape{"seil_cpu", "seil", "cpu", 0, ""}, Shape{"seil_paper", "seil", "paper", 0, o.precision}}) {
+      const nlohmann::json r = serve_roundtrip(s, o, rig);
+      out["serve_roundtrip_ms"][s.key] = r;
+      if (o.log) {
+        o.log(
+            fmt::format("{:<34} {:10.3f} ms (p95 {:.3f}, p99 {:.3f}; server fusion {:.3f}, policy {:.3f}; without "
+                        "fusion p99 {:.3f})",
+                        "serve_roundtrip_ms/" + s.key + "/p50", r["p50"].get<double>(), r["p95"].get<double>(),
+                        r["p99"].get<double>(), r["server_fusion_ms_p50"].get<double>(),
+                        r["server_policy_ms_p50"].get<double>(), r["without_fusion"]["p99"].get<double>()));
+      }
+    }
+  }
   out["threads"] = o.threads;
   out["device"] = o.device;
   out["precision"] = o.precision;

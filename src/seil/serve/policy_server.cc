@@ -204,13 +204,13 @@ struct PolicyServer::Impl {
       std::string reply;
       bool error = false;
       try {
-        const Message m = decode_message(job.payload.data(), job.payload.size(), options.limits);
+        Message m = decode_message(job.payload.data(), job.payload.size(), options.limits);
         const Clock::time_point decoded = Clock::now();
         if (m.is_control) {
           service.control(m.control);
           reply = encode_control_reply(m.control.kind);
         } else {
-          Reply r = service.act(m.request);
+          Reply r = service.act(std::move(m.request));
           r.timing.queue_ms = ms_between(job.received, start);
           r.timing.decode_ms = ms_between(start, decoded);
           r.timing.total_ms = ms_between(job.received, Clock::now());

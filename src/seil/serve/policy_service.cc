@@ -51,7 +51,7 @@ PolicyService::PolicyService(LoadedCheckpoint checkpoint, std::optional<SensorFu
   };
 }
 
-Reply PolicyService::act(const Request& request) const {
+Reply PolicyService::act(Request request) const {
   Reply reply;
   RobotState robot = request.robot;
   PointCloud shifted;
@@ -64,8 +64,8 @@ Reply PolicyService::act(const Request& request) const {
     std::vector<DepthImage> images;
     images.reserve(cameras.size());
     for (const CameraCalibration& k : cameras) {
-      const DepthImage* found = nullptr;
-      for (const auto& [name, image] : request.depth)
+      DepthImage* found = nullptr;
+      for (auto& [name, image] : request.depth)
         if (name == k.name) found = &image;
       if (found == nullptr) throw MessageError("field 'depth/" + k.name + "': missing");
       if (found->width != k.width || found->height != k.height) {
@@ -73,7 +73,7 @@ Reply PolicyService::act(const Request& request) const {
                            std::to_string(k.width) + "), got (" + std::to_string(found->height) + ", " +
                            std::to_string(found->width) + ")");
       }
-      images.push_back(*found);
+      images.push_back(std::move(*found));
     }
     for (const auto& entry : request.depth) {
       bool known = false;

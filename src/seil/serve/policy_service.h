@@ -23,7 +23,7 @@ class PolicyService {
   const nlohmann::json& metadata() const { return metadata_; }
   // Throws MessageError naming the field for content the policy cannot take (a camera missing,
   // an image of the wrong size, depth without a calibration).
-  Reply act(const Request& request) const;
+  Reply act(Request request) const;
   void control(const Control& control) const;
 
  private:
