@@ -1,17 +1,9 @@
 #include "seil/serve/policy_service.h"
 
-#include <chrono>
-
+#include "seil/core/stopwatch.h"
 #include "seil/nn/precision.h"
 
 namespace seil::serve {
-namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
 
 PolicyService::PolicyService(LoadedCheckpoint checkpoint, std::optional<SensorFusion> fusion, torch::Device device)
     : checkpoint_(std::move(checkpoint)), fusion_(std::move(fusion)) {
@@ -80,9 +72,9 @@ Reply PolicyService::act(Request request) const {
       for (const CameraCalibration& k : cameras) known = known || k.name == entry.first;
       if (!known) throw MessageError("field 'depth/" + entry.first + "': no such camera in cameras.json");
     }
-    const auto t0 = std::chrono::steady_clock::now();
+    const Stopwatch fusion_clock;
     shifted = fusion_->fuse(images, robot);
-    reply.timing.fusion_ms = ms_since(t0);
+    reply.timing.fusion_ms = 1e3 * fusion_clock.seconds();
     cloud = &shifted;
   } else if (fusion_) {
     shifted = request.cloud;
@@ -90,13 +82,13 @@ Reply PolicyService::act(Request request) const {
     for (Eigen::Vector3f& p : shifted.p_W) p = X_WB * p;
     cloud = &shifted;
   }
-  const auto t0 = std::chrono::steady_clock::now();
+  const Stopwatch policy_clock;
   try {
     reply.action = runner_->act(*cloud, robot);
   } catch (const Error& e) {
     throw MessageError(std::string("field '") + (request.depth.empty() ? "cloud" : "depth") + "': " + e.what());
   }
-  reply.timing.policy_ms = ms_since(t0);
+  reply.timing.policy_ms = 1e3 * policy_clock.seconds();
   reply.normalized = normalize(reply.action, checkpoint_.meta.limits);
   return reply;
 }
