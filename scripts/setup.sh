@@ -16,6 +16,7 @@ PACKAGES=(
   libpng-dev libgif-dev zlib1g-dev libnanoflann-dev
   python3-matplotlib clang-format
   python3-dev python3-numpy python3-torch pybind11-dev python3-pytest  # the seil Python module
+  libwebsocketpp-dev libasio-dev libmsgpack-cxx-dev python3-websockets python3-msgpack  # seil serve and its tests
   slurm-wlm munge libgloo-dev
   clang libclang-rt-14-dev  # scripts/sanitize.sh and scripts/fuzz.sh: the sanitizers and libFuzzer
 )
