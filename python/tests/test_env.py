@@ -5,8 +5,8 @@ import pytest
 import seil
 
 
-def test_tasks_lists_the_four_tasks():
-    assert set(seil.tasks()) == {"block_stacking", "block_in_bowl", "drawer_opening", "shoe_packing"}
+def test_tasks_lists_every_task():
+    assert set(seil.tasks()) == {"block_stacking", "block_in_bowl", "drawer_opening", "shoe_packing", "trash_tidying"}
 
 
 def test_observation_shapes_and_dtypes():
