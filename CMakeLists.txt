@@ -291,6 +291,7 @@ target_link_libraries(seil_serve PUBLIC seil_train seil_sensors PRIVATE websocke
 # perf: the pipeline benchmark behind `seil bench`.
 add_library(seil_perf
   src/seil/perf/pipeline_bench.cc
+  src/seil/perf/real_rig.cc
 )
 target_link_libraries(seil_perf PUBLIC seil_train seil_sensors seil_serve PRIVATE benchmark::benchmark fmt::fmt)
 
