@@ -43,22 +43,9 @@ float mean_of_smallest(const float* d2, std::size_t count) {
   return static_cast<float>(sum / static_cast<double>(count - 1));
 }
 
-void answer_by_tree(const std::vector<Eigen::Vector3f>& points, int k, int threads,
-                    const std::vector<std::uint32_t>& queries, std::vector<float>* mean) {
-  if (queries.empty()) return;
-  const TreeCloud cloud{points};
-  Tree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  tree.buildIndex();
-  const std::size_t wanted = static_cast<std::size_t>(k) + 1;
-  in_parallel(queries.size(), threads, 4096, [&](std::size_t, std::size_t begin, std::size_t end) {
-    std::vector<std::uint32_t> index(wanted);
-    std::vector<float> d2(wanted);
-    for (std::size_t q = begin; q < end; ++q) {
-      const std::uint32_t i = queries[q];
-      const std::size_t found = tree.knnSearch(points[i].data(), wanted, index.data(), d2.data());
-      (*mean)[i] = mean_of_smallest(d2.data(), found);
-    }
-  });
+void check_neighbour_count(std::size_t n, int k) {
+  if (k <= 0 || n <= static_cast<std::size_t>(k))
+    throw Error("neighbour distances: " + std::to_string(k) + " neighbours among " + std::to_string(n) + " points");
 }
 
 // Points sorted into cubic cells of side h over the cloud's bounding box, coordinates stored by
@@ -263,21 +250,27 @@ float answer_alone(const Grid& g, const Eigen::Array3i& cell, const Eigen::Array
 }  // namespace
 
 std::vector<float> mean_neighbour_distances_by_tree(const std::vector<Eigen::Vector3f>& points, int k, int threads) {
-  if (k <= 0 || points.size() <= static_cast<std::size_t>(k))
-    throw Error("neighbour distances: " + std::to_string(k) + " neighbours among " + std::to_string(points.size()) +
-                " points");
+  check_neighbour_count(points.size(), k);
+  const TreeCloud cloud{points};
+  Tree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  tree.buildIndex();
+  const std::size_t wanted = static_cast<std::size_t>(k) + 1;
   std::vector<float> mean(points.size());
-  std::vector<std::uint32_t> all(points.size());
-  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
-  answer_by_tree(points, k, threads, all, &mean);
+  in_parallel(points.size(), threads, 4096, [&](std::size_t, std::size_t begin, std::size_t end) {
+    std::vector<std::uint32_t> index(wanted);
+    std::vector<float> d2(wanted);
+    for (std::size_t i = begin; i < end; ++i) {
+      const std::size_t found = tree.knnSearch(points[i].data(), wanted, index.data(), d2.data());
+      mean[i] = mean_of_smallest(d2.data(), found);
+    }
+  });
   return mean;
 }
 
 std::vector<float> mean_neighbour_distances(const std::vector<Eigen::Vector3f>& points, int k, int threads,
                                             NeighbourSearchStats* stats) {
   const std::size_t n = points.size();
-  if (k <= 0 || n <= static_cast<std::size_t>(k))
-    throw Error("neighbour distances: " + std::to_string(k) + " neighbours among " + std::to_string(n) + " points");
+  check_neighbour_count(n, k);
   const std::size_t wanted = static_cast<std::size_t>(k) + 1;
   // A cell of (k + 1) / 2 points makes the disc of radius h around a point on a flat surface hold
   // about 1.6 k: the k-th neighbour then usually lies inside the block's guaranteed reach.
