@@ -24,6 +24,7 @@
 #include "seil/perf/real_rig.h"
 #include "seil/sensors/neighbour_distances.h"
 #include "seil/sensors/outlier_removal.h"
+#include "seil/sensors/robot_removal.h"
 #include "seil/sensors/sensor_fusion.h"
 #include "seil/sensors/voxel_filter.h"
 #include "seil/serve/policy_client.h"
@@ -143,8 +144,9 @@ void add_env_steps(Figures* figures, const PipelineBenchOptions& o) {
                });
 }
 
-// real_observation_ms: three cameras' depth images to the policy's image, and each stage alone;
-// the same with no voxel filter (outlier removal over every point, as the reference) as the
+// real_observation_ms: three cameras' depth images to the policy's image, and each stage alone on
+// the points that stage sees inside the fusion (the crop and the robot removal applied first);
+// and the same with no voxel filter (outlier removal over every point, as the reference) as the
 // figure before that optimisation.
 void add_real_observation(Figures* figures, const PipelineBenchOptions& o) {
   auto rig = std::make_shared<RealRig>(real_rig(0.002));
@@ -157,8 +159,10 @@ void add_real_observation(Figures* figures, const PipelineBenchOptions& o) {
     deprojected->clear();
     const Eigen::Vector3d lo_W = rig->fusion->X_WB() * rig->fusion->workspace().crop_lo_B();
     const Eigen::Vector3d hi_W = rig->fusion->X_WB() * rig->fusion->workspace().crop_hi_B();
+    const RobotMask robot(rig->fusion->workspace().robot_removal, rig->robot_W);
     const auto keep = [&](const Eigen::Vector3f& p) {
-      return (p.cast<double>().array() >= lo_W.array()).all() && (p.cast<double>().array() <= hi_W.array()).all();
+      return (p.cast<double>().array() >= lo_W.array()).all() && (p.cast<double>().array() <= hi_W.array()).all() &&
+             !robot.removes(p);
     };
     for (std::size_t c = 0; c < rig->images.size(); ++c)
       rig->fusion->deprojector(c).deproject(rig->images[c], keep, deprojected.get());
