@@ -74,10 +74,10 @@ if(NOT SEIL_SANITIZE)
   target_link_libraries(seil_malloc INTERFACE PkgConfig::TCMALLOC)
 endif()
 
-# seil_embed_files(TARGET FUNCTION FILES...): compiles the files' text into TARGET, returned by
-# seil::FUNCTION() as a map from file name to text (cmake/embed_files.cmake), so that the program
+# seil_embed_files(TARGET NAMESPACE FUNCTION FILES...): compiles the files' text into TARGET, returned by
+# NAMESPACE::FUNCTION() as a map from file name to text (cmake/embed_files.cmake), so that the program
 # does not read them from the source tree; editing a file regenerates the source.
-function(seil_embed_files target function)
+function(seil_embed_files target namespace function)
   set(out ${CMAKE_CURRENT_BINARY_DIR}/embedded/${function}.cc)
   set(paths "")
   foreach(file IN LISTS ARGN)
@@ -86,7 +86,7 @@ function(seil_embed_files target function)
   string(REPLACE ";" "|" joined "${paths}")
   add_custom_command(
     OUTPUT ${out}
-    COMMAND ${CMAKE_COMMAND} -DOUT=${out} -DFUNCTION=${function} "-DFILES=${joined}"
+    COMMAND ${CMAKE_COMMAND} -DOUT=${out} -DNAMESPACE=${namespace} -DFUNCTION=${function} "-DFILES=${joined}"
             -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
     DEPENDS ${paths} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
     COMMENT "Embedding the files of ${function}"
@@ -122,7 +122,7 @@ add_library(seil_sim
   src/seil/sim/simulation.cc
 )
 target_link_libraries(seil_sim PUBLIC seil_core mujoco::mujoco nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
-seil_embed_files(seil_sim sim_mjcf_files src/seil/sim/table_scene.xml)
+seil_embed_files(seil_sim seil::sim sim_mjcf_files src/seil/sim/table_scene.xml)
 
 # render: headless OpenGL (EGL, falling back to OSMesa) pictures of a scene, for videos.
 add_library(seil_render
@@ -152,7 +152,7 @@ add_library(seil_tasks
 )
 target_link_libraries(seil_tasks PUBLIC seil_sim Threads::Threads)
 # Each task's scene, tasks/<task>/<task>.xml (task_scene.h).
-seil_embed_files(seil_tasks task_mjcf_files
+seil_embed_files(seil_tasks seil::tasks task_mjcf_files
   src/seil/tasks/block_in_bowl/block_in_bowl.xml
   src/seil/tasks/block_stacking/block_stacking.xml
   src/seil/tasks/drawer_opening/drawer_opening.xml

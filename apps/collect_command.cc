@@ -8,7 +8,7 @@
 namespace seil::app {
 
 void add_collect_command(CLI::App& app) {
-  auto options = std::make_shared<CollectOptions>();
+  auto options = std::make_shared<jobs::CollectOptions>();
   CLI::App* cmd = app.add_subcommand("collect", "collect expert demonstrations into OUT/demos.h5");
   cmd->add_option("--task", options->task, "task name")->capture_default_str();
   cmd->add_option("--episodes", options->episodes, "successful demonstrations to keep")
@@ -33,7 +33,7 @@ void add_collect_command(CLI::App& app) {
          "sensor_model.json: the depth noise, edge dropout and quantisation of --record (default: its defaults)")
       ->needs("--record")
       ->check(CLI::ExistingFile);
-  cmd->callback([options] { run_collect(*options); });
+  cmd->callback([options] { jobs::run_collect(*options); });
 }
 
 }  // namespace seil::app

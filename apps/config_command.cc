@@ -9,16 +9,16 @@
 namespace seil::app {
 
 void add_config_command(CLI::App& app) {
-  auto o = std::make_shared<TrainOptions>();
+  auto o = std::make_shared<jobs::TrainOptions>();
   auto reference = std::make_shared<bool>(false);
   CLI::App* cmd = app.add_subcommand(
       "config", "print the training settings a run would use (JSON), or the reference of every setting");
-  CLI::Option* method = cmd->add_option("--method", o->method, name_list(method_names(), " or "))
+  CLI::Option* method = cmd->add_option("--method", o->method, name_list(train::method_names(), " or "))
                             ->capture_default_str()
-                            ->check(CLI::IsMember(method_names()));
-  CLI::Option* protocol = cmd->add_option("--protocol", o->protocol, name_list(protocol_names(), " or "))
+                            ->check(CLI::IsMember(train::method_names()));
+  CLI::Option* protocol = cmd->add_option("--protocol", o->protocol, name_list(train::protocol_names(), " or "))
                               ->capture_default_str()
-                              ->check(CLI::IsMember(protocol_names()));
+                              ->check(CLI::IsMember(train::protocol_names()));
   CLI::Option* file = cmd->add_option("--config", o->config_file, "JSON file overriding any training setting");
   cmd->add_flag("--reference", *reference, "every setting with its defaults, range and meaning (docs/config.md)")
       ->excludes(method)
@@ -26,9 +26,9 @@ void add_config_command(CLI::App& app) {
       ->excludes(file);
   cmd->callback([o, reference] {
     if (*reference) {
-      std::cout << settings_reference_markdown();
+      std::cout << train::settings_reference_markdown();
     } else {
-      std::cout << to_json(train_setup_of(*o).config).dump(2) << "\n";
+      std::cout << to_json(jobs::train_setup_of(*o).config).dump(2) << "\n";
     }
   });
 }

@@ -8,7 +8,7 @@
 namespace seil::app {
 
 void add_eval_command(CLI::App& app) {
-  auto o = std::make_shared<EvalRunOptions>();
+  auto o = std::make_shared<jobs::EvalRunOptions>();
   CLI::App* cmd = app.add_subcommand("eval", "evaluate a policy in closed loop");
   cmd->add_option("--checkpoint", o->checkpoint, "a checkpoint written by seil train");
   cmd->add_option("--policy", o->policy, "'random': uniformly random actions (a floor)");
@@ -23,7 +23,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--workers", o->workers, "episodes run in parallel threads (0: one per hardware thread)")
       ->capture_default_str()
       ->check(int_in(0, 1024));
-  cmd->callback([o] { run_eval(*o); });
+  cmd->callback([o] { jobs::run_eval(*o); });
 }
 
 }  // namespace seil::app

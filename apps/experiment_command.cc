@@ -8,7 +8,7 @@
 namespace seil::app {
 
 void add_experiment_command(CLI::App& app) {
-  auto o = std::make_shared<ExperimentOptions>();
+  auto o = std::make_shared<experiment::ExperimentOptions>();
   auto backend = std::make_shared<std::string>("local");
   auto status = std::make_shared<bool>(false);
   CLI::App* cmd = app.add_subcommand("experiment", "a grid of training runs, resumable; table, CSV and plots");
@@ -26,11 +26,11 @@ void add_experiment_command(CLI::App& app) {
   cmd->add_flag("--wait", o->wait, "slurm: follow the jobs to the end, then aggregate here");
   cmd->add_flag("--status", *status, "print each run's state (its folder's, and Slurm's queue's); changes nothing");
   cmd->callback([o, backend, status] {
-    o->backend = parse_enum<Backend>(*backend, "--backend");
+    o->backend = parse_enum<experiment::Backend>(*backend, "--backend");
     if (*status) {
-      experiment_status(*o);
+      experiment::experiment_status(*o);
     } else {
-      run_experiment(*o);
+      experiment::run_experiment(*o);
     }
   });
 }

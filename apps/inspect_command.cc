@@ -11,7 +11,7 @@ namespace seil::app {
 
 void add_inspect_command(CLI::App& app) {
   auto file = std::make_shared<std::string>();
-  auto step = std::make_shared<InspectStepOptions>();
+  auto step = std::make_shared<jobs::InspectStepOptions>();
   CLI::App* cmd = app.add_subcommand(
       "inspect",
       "summarise a demonstration file, draw one step's training samples (--out), or measure a checkpoint's fit "
@@ -27,7 +27,7 @@ void add_inspect_command(CLI::App& app) {
       ->capture_default_str()
       ->check(seed_value());
   cmd->add_option("--rotations", step->rotations, "rotated copies to draw")->capture_default_str()->check(at_least(0));
-  auto fit = std::make_shared<InspectFitOptions>();
+  auto fit = std::make_shared<jobs::InspectFitOptions>();
   cmd->add_option("--checkpoint", fit->checkpoint,
                   "a trained checkpoint: its per-dimension fit on the demonstrations (--data, default its own)");
   cmd->add_option("--demos", fit->demos, "with --checkpoint: the first N demonstrations of the file (default: all)")
@@ -36,19 +36,19 @@ void add_inspect_command(CLI::App& app) {
     if (!fit->checkpoint.empty()) {
       if (!step->out.empty()) throw Error("inspect: --checkpoint and --out are two different inspections; give one");
       fit->data = step->data.empty() ? *file : step->data;
-      std::cout << describe_fit(inspect_fit(*fit));
+      std::cout << jobs::describe_fit(jobs::inspect_fit(*fit));
       return;
     }
     if (!step->out.empty()) {
       if (step->data.empty()) step->data = *file;
       if (step->data.empty()) throw Error("inspect --out needs --data FILE");
-      const nlohmann::json summary = inspect_step(*step);
+      const nlohmann::json summary = jobs::inspect_step(*step);
       std::cout << "wrote " << summary["pictures"] << " pictures of demo " << step->episode << " step " << step->step
                 << " to " << step->out << " (sheet.png shows them all)\n";
       return;
     }
     if (file->empty()) throw Error("inspect needs a FILE (or --data FILE --episode E --step T --out DIR)");
-    std::cout << describe_demo_file(*file);
+    std::cout << jobs::describe_demo_file(*file);
   });
 }
 

@@ -8,7 +8,7 @@
 namespace seil::app {
 
 void add_serve_command(CLI::App& app) {
-  auto o = std::make_shared<ServeOptions>();
+  auto o = std::make_shared<jobs::ServeOptions>();
   CLI::App* cmd = app.add_subcommand(
       "serve", "serve a policy over a websocket in openpi's convention until Ctrl-C (docs/robot.md, Serving)");
   cmd->add_option("--checkpoint", o->checkpoint, "a checkpoint written by seil train")->required();
@@ -25,7 +25,7 @@ void add_serve_command(CLI::App& app) {
   cmd->add_option("--max-connections", o->max_connections, "more clients are refused (HTTP 503)")
       ->capture_default_str()
       ->check(int_in(1, 65536));
-  cmd->callback([o] { run_serve(*o); });
+  cmd->callback([o] { jobs::run_serve(*o); });
 }
 
 }  // namespace seil::app

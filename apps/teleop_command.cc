@@ -8,7 +8,7 @@
 namespace seil::app {
 
 void add_teleop_command(CLI::App& app) {
-  auto options = std::make_shared<TeleopOptions>();
+  auto options = std::make_shared<jobs::TeleopOptions>();
   CLI::App* cmd = app.add_subcommand("teleop", "demonstrate a task by hand in a live view, into OUT/demos.h5");
   cmd->add_option("--task", options->task, "task name")->capture_default_str();
   cmd->add_option("--out", options->out, "output folder")->required();
@@ -26,7 +26,7 @@ void add_teleop_command(CLI::App& app) {
       ->check(int_in(16, 2048));
   cmd->add_flag("!--no-window", options->window, "no live view (scripted input only)");
   cmd->add_option("--screenshot", options->screenshot, "write a PNG of the window as the session ends");
-  cmd->callback([options] { run_teleop(*options); });
+  cmd->callback([options] { jobs::run_teleop(*options); });
 }
 
 }  // namespace seil::app

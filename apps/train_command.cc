@@ -8,11 +8,11 @@
 namespace seil::app {
 
 void add_train_command(CLI::App& app) {
-  auto o = std::make_shared<TrainOptions>();
+  auto o = std::make_shared<jobs::TrainOptions>();
   CLI::App* cmd = app.add_subcommand("train", "train a policy on demonstrations, evaluating as it goes");
   cmd->add_option("--data", o->data, "demonstration file (demos.h5)")->required();
-  cmd->add_option("--method", o->method, name_list(method_names(), " or "))->capture_default_str();
-  cmd->add_option("--protocol", o->protocol, name_list(protocol_names(), " or "))->capture_default_str();
+  cmd->add_option("--method", o->method, name_list(train::method_names(), " or "))->capture_default_str();
+  cmd->add_option("--protocol", o->protocol, name_list(train::protocol_names(), " or "))->capture_default_str();
   cmd->add_option("--config", o->config_file, "JSON file overriding any training setting");
   cmd->add_option("--out", o->out, "output folder (resumes from OUT/last.ckpt if present)")->required();
   cmd->add_option("--steps", o->steps, "gradient steps (default: the protocol's)")->check(at_least(1));
@@ -28,7 +28,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--nproc", o->nproc,
                   "train one run over N processes here (data-parallel; a launcher's RANK/WORLD_SIZE work too)")
       ->check(int_in(1, 64));
-  cmd->callback([o] { run_train(*o); });
+  cmd->callback([o] { jobs::run_train(*o); });
 }
 
 }  // namespace seil::app

@@ -12,8 +12,8 @@ namespace {
 
 const Episode& demo() {
   static const Episode episode = [] {
-    Environment env(make_task("block_stacking"));
-    return expert_episode(env, 5);
+    tasks::Environment env(tasks::make_task("block_stacking"));
+    return tasks::expert_episode(env, 5);
   }();
   return episode;
 }
@@ -22,7 +22,7 @@ const Episode& demo() {
 void BM_Projection(benchmark::State& state) {
   const Observation& o = demo().observations[8];
   const PointCloud cloud = fuse_frames(o.frames);
-  for (auto _ : state) benchmark::DoNotOptimize(project(cloud, o.robot).depth_m.data());
+  for (auto _ : state) benchmark::DoNotOptimize(obs::project(cloud, o.robot).depth_m.data());
   state.counters["points"] = static_cast<double>(cloud.size());
 }
 BENCHMARK(BM_Projection)->Unit(benchmark::kMillisecond);
@@ -32,34 +32,35 @@ void BM_TransitionSimulationStep(benchmark::State& state) {
   const Episode& e = demo();
   const std::size_t t = 8;
   const PointCloud cloud = fuse_frames(e.observations[t].frames);
-  const TransitionSimulator ts(TransitionSimulationConfig{}, ActionLimits{}, Workspace{});
+  const augment::TransitionSimulator ts(augment::TransitionSimulationConfig{}, ActionLimits{}, Workspace{});
   Rng rng(1);
   for (auto _ : state) {
-    SimulationCounts counts;
-    for (const SampleSpec& s : ts.simulate(e, t, cloud, rng, &counts)) {
-      if (s.origin != SampleOrigin::kExpert) benchmark::DoNotOptimize(project(cloud, s.robot).depth_m.data());
+    augment::SimulationCounts counts;
+    for (const augment::SampleSpec& s : ts.simulate(e, t, cloud, rng, &counts)) {
+      if (s.origin != augment::SampleOrigin::kExpert)
+        benchmark::DoNotOptimize(obs::project(cloud, s.robot).depth_m.data());
     }
   }
 }
 BENCHMARK(BM_TransitionSimulationStep)->Unit(benchmark::kMillisecond);
 
-const TrainingBuffer& buffer(bool reproject) {
+const data::TrainingBuffer& buffer(bool reproject) {
   static const auto make = [](bool r) {
-    BufferConfig c;
+    data::BufferConfig c;
     c.rotation.reproject = r;
-    return TrainingBuffer({demo()}, c, ActionLimits{});
+    return data::TrainingBuffer({demo()}, c, ActionLimits{});
   };
-  static const TrainingBuffer resampled = make(false);
-  static const TrainingBuffer reprojected = make(true);
+  static const data::TrainingBuffer resampled = make(false);
+  static const data::TrainingBuffer reprojected = make(true);
   return reproject ? reprojected : resampled;
 }
 
 // A batch of 128 with rotation augmentation by image resampling (argument 0, the
 // default) or by rotating the cloud and re-projecting (argument 1).
 void BM_Batch128(benchmark::State& state) {
-  const TrainingBuffer& b = buffer(state.range(0) == 1);
+  const data::TrainingBuffer& b = buffer(state.range(0) == 1);
   Rng rng(2);
-  Batch batch;
+  data::Batch batch;
   for (auto _ : state) {
     b.fill_batch(&batch, 128, rng);
     benchmark::DoNotOptimize(batch.images.data());
@@ -71,11 +72,11 @@ BENCHMARK(BM_Batch128)->Arg(0)->Arg(1)->ArgName("reproject")->Unit(benchmark::kM
 // build time, and the memory it holds (counter `bytes`).
 void BM_BuildBuffer10Demos(benchmark::State& state) {
   std::vector<Episode> demos;
-  Environment env(make_task("block_stacking"));
-  for (int k = 0; k < 10; ++k) demos.push_back(expert_episode(env, derive_seed(0, k)));
+  tasks::Environment env(tasks::make_task("block_stacking"));
+  for (int k = 0; k < 10; ++k) demos.push_back(tasks::expert_episode(env, derive_seed(0, k)));
   std::size_t bytes = 0, samples = 0;
   for (auto _ : state) {
-    const TrainingBuffer b(demos, BufferConfig{}, ActionLimits{});
+    const data::TrainingBuffer b(demos, data::BufferConfig{}, ActionLimits{});
     bytes = b.memory_bytes();
     samples = b.size();
   }

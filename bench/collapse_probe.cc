@@ -48,13 +48,13 @@ struct Fit {
                        // when the trunk's features have died and only the bias answers
 };
 
-Fit fit(const TrainConfig& c, const torch::Tensor& x, const torch::Tensor& y, int steps) {
+Fit fit(const train::TrainConfig& c, const torch::Tensor& x, const torch::Tensor& y, int steps) {
   auto policy = nn::make_policy(c.policy);
   policy->train();
   torch::optim::Adam adam(policy->parameters(), torch::optim::AdamOptions(c.lr).weight_decay(c.weight_decay));
   Fit f;
   for (int i = 0; i < steps; ++i) {
-    nn::set_lr(adam, learning_rate_at(c, i));  // the trainer's schedule
+    nn::set_lr(adam, train::learning_rate_at(c, i));  // the trainer's schedule
     const double loss = nn::train_step(*policy, adam, x, y, c.precision).item<double>();
     if (i == 0) f.first = f.best = loss;
     f.best = std::min(f.best, loss);
@@ -70,7 +70,7 @@ Fit fit(const TrainConfig& c, const torch::Tensor& x, const torch::Tensor& y, in
 // For the equivariant policy the trainer would build with this torch seed: per stage, the
 // fields with a positive output anywhere on the batch. A stage with none is dead for good
 // (ReLU without bias: no gradient reaches it), and the policy's output is constant.
-std::vector<int> live_fields_at_init(const TrainConfig& c, const torch::Tensor& x, int seed) {
+std::vector<int> live_fields_at_init(const train::TrainConfig& c, const torch::Tensor& x, int seed) {
   nn::EquivariantPolicyOptions o;
   o.input_size = c.policy.input_size;
   o.n_hidden = c.policy.n_hidden;
@@ -91,19 +91,19 @@ std::vector<int> live_fields_at_init(const TrainConfig& c, const torch::Tensor& 
 int run(const Options& o) {
   torch::set_num_threads(o.threads);
   nn::set_flush_denormal_on_all_threads(true);
-  TrainConfig c = make_train_config(o.method, "cpu");
+  train::TrainConfig c = train::make_train_config(o.method, "cpu");
   c.precision = parse_enum<nn::Precision>(o.precision, "--precision");
   if (o.lr > 0) c.lr = o.lr;
   c.lr_warmup = o.warmup;
   ActionLimits limits;
-  read_demo(o.data, 0, &limits);
-  const SimulationConfig sim = simulation_config_of_env_args(read_demo_header(o.data).env_args, o.data);
-  const TrainingBuffer buffer(read_demos(o.data), c.buffer, limits, sim.workspace);
+  data::read_demo(o.data, 0, &limits);
+  const sim::SimulationConfig sim = sim::simulation_config_of_env_args(data::read_demo_header(o.data).env_args, o.data);
+  const data::TrainingBuffer buffer(data::read_demos(o.data), c.buffer, limits, sim.workspace);
   std::printf("%s: %zu buffer samples, batch %d, %d steps, %s %s, lr %g, warm-up %d\n", o.data.c_str(), buffer.size(),
               o.batch, o.steps, o.method.c_str(), o.precision.c_str(), c.lr, o.warmup);
   if (o.init_only) {
     Rng rng(derive_seed(1000, 7));
-    Batch batch = buffer.batch(o.batch, rng);
+    data::Batch batch = buffer.batch(o.batch, rng);
     const int64_t s = c.policy.input_size;
     const torch::Tensor x = torch::from_blob(batch.images.data(), {o.batch, 2, s, s}).clone();
     std::printf("seed  live fields per stage (of");
@@ -128,7 +128,7 @@ int run(const Options& o) {
   const nn::HeadOutput outputs[2] = {nn::HeadOutput::kTanh, nn::HeadOutput::kLinear};
   for (int seed = 0; seed < o.seeds; ++seed) {
     Rng rng(derive_seed(1000 + seed, 7));
-    Batch batch = buffer.batch(o.batch, rng);
+    data::Batch batch = buffer.batch(o.batch, rng);
     const int64_t s = c.policy.input_size;
     const torch::Tensor x = torch::from_blob(batch.images.data(), {o.batch, 2, s, s}).clone();
     const torch::Tensor y = torch::from_blob(batch.actions.data(), {o.batch, 5}).clone();

@@ -16,37 +16,38 @@ namespace {
 // The points the outlier filter sees: deprojected, cropped, robot removed, voxelled.
 const std::vector<Eigen::Vector3f>& filter_input() {
   static const std::vector<Eigen::Vector3f> points = [] {
-    const RealRig rig = real_rig(0.002);
-    const WorkspaceCalibration& w = rig.fusion->workspace();
+    const perf::RealRig rig = perf::real_rig(0.002);
+    const sensors::WorkspaceCalibration& w = rig.fusion->workspace();
     const Eigen::Vector3f lo = (rig.fusion->X_WB() * w.crop_lo_B()).cast<float>();
     const Eigen::Vector3f hi = (rig.fusion->X_WB() * w.crop_hi_B()).cast<float>();
-    const RobotMask robot(w.robot_removal, rig.robot_W);
+    const sensors::RobotMask robot(w.robot_removal, rig.robot_W);
     const auto keep = [&](const Eigen::Vector3f& p) {
       return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all() && !robot.removes(p);
     };
     std::vector<Eigen::Vector3f> out;
     for (std::size_t c = 0; c < rig.images.size(); ++c) rig.fusion->deprojector(c).deproject(rig.images[c], keep, &out);
-    voxel_downsample(&out, w.voxel_m);
+    sensors::voxel_downsample(&out, w.voxel_m);
     return out;
   }();
   return points;
 }
 
 void BM_NeighboursByGrid(benchmark::State& state) {
-  for (auto _ : state) benchmark::DoNotOptimize(mean_neighbour_distances(filter_input(), 50, 1).data());
+  for (auto _ : state) benchmark::DoNotOptimize(sensors::mean_neighbour_distances(filter_input(), 50, 1).data());
   state.counters["points"] = static_cast<double>(filter_input().size());
 }
 BENCHMARK(BM_NeighboursByGrid)->Unit(benchmark::kMillisecond);
 
 void BM_NeighboursByTree(benchmark::State& state) {
-  for (auto _ : state) benchmark::DoNotOptimize(mean_neighbour_distances_by_tree(filter_input(), 50, 1).data());
+  for (auto _ : state)
+    benchmark::DoNotOptimize(sensors::mean_neighbour_distances_by_tree(filter_input(), 50, 1).data());
 }
 BENCHMARK(BM_NeighboursByTree)->Unit(benchmark::kMillisecond);
 
 // Everything, as `real_observation_ms`, on the filter's default two threads (CPU time of both).
 void BM_RealObservation(benchmark::State& state) {
-  const RealRig rig = real_rig(0.002);
-  for (auto _ : state) benchmark::DoNotOptimize(project(rig.fusion->fuse(rig.images, rig.robot_W), rig.robot_W));
+  const perf::RealRig rig = perf::real_rig(0.002);
+  for (auto _ : state) benchmark::DoNotOptimize(obs::project(rig.fusion->fuse(rig.images, rig.robot_W), rig.robot_W));
 }
 BENCHMARK(BM_RealObservation)->Unit(benchmark::kMillisecond);
 

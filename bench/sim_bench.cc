@@ -10,8 +10,8 @@ namespace {
 
 // One environment step as collection runs it: physics, both cameras, fusion.
 void BM_EnvironmentStep(benchmark::State& state, const char* task) {
-  Environment env(make_task(task));
-  std::unique_ptr<Expert> expert;
+  tasks::Environment env(tasks::make_task(task));
+  std::unique_ptr<tasks::Expert> expert;
   std::uint64_t seed = 0;
   auto restart = [&] {
     env.reset(seed++);
@@ -19,7 +19,7 @@ void BM_EnvironmentStep(benchmark::State& state, const char* task) {
   };
   restart();
   for (auto _ : state) {
-    const StepOutcome outcome = env.step(expert->act(env.sim()));
+    const tasks::StepOutcome outcome = env.step(expert->act(env.sim()));
     const PointCloud cloud = fuse_frames(env.sim().capture());
     benchmark::DoNotOptimize(cloud.p_W.data());
     if (outcome.done) {
@@ -34,7 +34,7 @@ BENCHMARK_CAPTURE(BM_EnvironmentStep, block_in_bowl, "block_in_bowl")->Unit(benc
 
 // The two cameras with the culled per-geom ray caster (what capture() does).
 void BM_CaptureCulledRays(benchmark::State& state) {
-  Environment env(make_task("block_in_bowl"));
+  tasks::Environment env(tasks::make_task("block_in_bowl"));
   env.reset(1);
   for (auto _ : state) benchmark::DoNotOptimize(env.sim().capture());
 }
@@ -42,15 +42,15 @@ BENCHMARK(BM_CaptureCulledRays)->Unit(benchmark::kMillisecond);
 
 // The same images with one mj_ray call per pixel: the alternative we measured against.
 void BM_CaptureMjRayPerPixel(benchmark::State& state) {
-  Environment env(make_task("block_in_bowl"));
+  tasks::Environment env(tasks::make_task("block_in_bowl"));
   env.reset(1);
   const mjModel* m = env.sim().model();
   const mjData* d = env.sim().data();
-  std::vector<DepthCamera> cameras;
+  std::vector<sim::DepthCamera> cameras;
   for (const auto& c : env.sim().config().rig.cameras) cameras.emplace_back(c);
   for (auto _ : state) {
     double sum = 0;
-    for (const DepthCamera& cam : cameras) {
+    for (const sim::DepthCamera& cam : cameras) {
       const CameraIntrinsics& K = cam.intrinsics();
       const Eigen::Matrix3d R_WC = cam.X_WC().linear();
       const mjtNum* eye = cam.X_WC().translation().data();
@@ -68,7 +68,7 @@ void BM_CaptureMjRayPerPixel(benchmark::State& state) {
 BENCHMARK(BM_CaptureMjRayPerPixel)->Unit(benchmark::kMillisecond);
 
 void BM_FuseTwoCameras(benchmark::State& state) {
-  Environment env(make_task("block_in_bowl"));
+  tasks::Environment env(tasks::make_task("block_in_bowl"));
   env.reset(1);
   const std::vector<CameraFrame> frames = env.sim().capture();
   for (auto _ : state) benchmark::DoNotOptimize(fuse_frames(frames).p_W.data());
@@ -76,8 +76,8 @@ void BM_FuseTwoCameras(benchmark::State& state) {
 BENCHMARK(BM_FuseTwoCameras)->Unit(benchmark::kMillisecond);
 
 void BM_PhysicsStepOnly(benchmark::State& state) {
-  Environment env(make_task("block_stacking"));
-  std::unique_ptr<Expert> expert;
+  tasks::Environment env(tasks::make_task("block_stacking"));
+  std::unique_ptr<tasks::Expert> expert;
   std::uint64_t seed = 0;
   env.reset(seed);
   expert = env.task().make_expert();

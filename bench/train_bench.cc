@@ -15,7 +15,7 @@ void BM_TrainStep(benchmark::State& state, const std::string& method, const std:
                   const std::string& precision) {
   torch::set_num_threads(2);
   torch::manual_seed(0);
-  TrainConfig c = make_train_config(method, protocol);
+  train::TrainConfig c = train::make_train_config(method, protocol);
   if (!precision.empty()) c.precision = parse_enum<nn::Precision>(precision, "precision");
   auto policy = nn::make_policy(c.policy);
   policy->train();
@@ -33,7 +33,7 @@ void BM_Act(benchmark::State& state, const std::string& method, const std::strin
             const std::string& precision) {
   torch::set_num_threads(1);
   torch::manual_seed(0);
-  TrainConfig c = make_train_config(method, protocol);
+  train::TrainConfig c = train::make_train_config(method, protocol);
   if (!precision.empty()) c.precision = parse_enum<nn::Precision>(precision, "precision");
   auto policy = nn::make_policy(c.policy);
   policy->eval();

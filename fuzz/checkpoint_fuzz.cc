@@ -8,6 +8,6 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static seil::fuzz::InputFile file("model.ckpt");
   const std::string& path = file.write(data, size);
-  seil::fuzz::expect_only_seil_errors([&] { seil::load_checkpoint(path, torch::kCPU); });
+  seil::fuzz::expect_only_seil_errors([&] { seil::train::load_checkpoint(path, torch::kCPU); });
   return 0;
 }

@@ -8,6 +8,6 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static seil::fuzz::InputFile file("grid.json");
   const std::string& path = file.write(data, size);
-  seil::fuzz::expect_only_seil_errors([&] { seil::read_grid(path); });
+  seil::fuzz::expect_only_seil_errors([&] { seil::experiment::read_grid(path); });
   return 0;
 }

@@ -7,8 +7,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static seil::fuzz::InputFile file("config.json");
-  seil::TrainOptions options;
+  seil::jobs::TrainOptions options;
   options.config_file = file.write(data, size);
-  seil::fuzz::expect_only_seil_errors([&] { seil::train_setup_of(options); });
+  seil::fuzz::expect_only_seil_errors([&] { seil::jobs::train_setup_of(options); });
   return 0;
 }

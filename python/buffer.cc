@@ -21,14 +21,14 @@ namespace {
 // allocation per batch would cost page faults every time (platform-facts.md).
 class BatchPool {
  public:
-  std::unique_ptr<Batch> take() {
+  std::unique_ptr<data::Batch> take() {
     const std::lock_guard<std::mutex> lock(mutex_);
-    if (free_.empty()) return std::make_unique<Batch>();
-    std::unique_ptr<Batch> b = std::move(free_.back());
+    if (free_.empty()) return std::make_unique<data::Batch>();
+    std::unique_ptr<data::Batch> b = std::move(free_.back());
     free_.pop_back();
     return b;
   }
-  void give(Batch* b) {
+  void give(data::Batch* b) {
     const std::lock_guard<std::mutex> lock(mutex_);
     if (free_.size() < kKept) {
       free_.emplace_back(b);
@@ -40,16 +40,16 @@ class BatchPool {
  private:
   static constexpr std::size_t kKept = 8;
   std::mutex mutex_;
-  std::vector<std::unique_ptr<Batch>> free_;
+  std::vector<std::unique_ptr<data::Batch>> free_;
 };
 
 // The settings of a `seil train --method M --protocol P --seed S [--config]` run.
-TrainConfig buffer_train_config(const std::string& method, const std::string& protocol, std::uint64_t seed,
-                                const py::object& config) {
-  TrainConfig c = make_train_config(method, protocol);
-  if (!config.is_none()) c = train_config_from_json(to_json(config), c, "config");
+train::TrainConfig buffer_train_config(const std::string& method, const std::string& protocol, std::uint64_t seed,
+                                       const py::object& config) {
+  train::TrainConfig c = train::make_train_config(method, protocol);
+  if (!config.is_none()) c = train::train_config_from_json(to_json(config), c, "config");
   c.seed = seed;
-  check_train_config(c, "TrainingBuffer");
+  train::check_train_config(c, "TrainingBuffer");
   return c;
 }
 
@@ -65,12 +65,12 @@ struct DemoInputs {
 // The first `demos` demonstrations of the file (0: all), with what the buffer needs of its header.
 DemoInputs read_inputs(const std::string& path, int demos) {
   if (demos < 0) throw Error("demos must be 0 (all) or positive, got " + std::to_string(demos));
-  DemoFileHeader header;
-  with_file(path, [&] { header = read_demo_header(path); });
+  data::DemoFileHeader header;
+  with_file(path, [&] { header = data::read_demo_header(path); });
   DemoInputs in;
   {
     const py::gil_scoped_release release;
-    in.episodes = read_demos(path);
+    in.episodes = data::read_demos(path);
   }
   if (demos > static_cast<int>(in.episodes.size())) {
     throw Error(path + ": demos " + std::to_string(demos) + " but the file holds " +
@@ -78,7 +78,7 @@ DemoInputs read_inputs(const std::string& path, int demos) {
   }
   if (demos > 0) in.episodes.resize(demos);
   in.limits = header.limits;
-  in.workspace = simulation_config_of_env_args(header.env_args, path).workspace;
+  in.workspace = sim::simulation_config_of_env_args(header.env_args, path).workspace;
   return in;
 }
 
@@ -91,13 +91,13 @@ class PyTrainingBuffer {
         pool_(std::make_shared<BatchPool>()) {
     DemoInputs in = read_inputs(path, demos);
     const py::gil_scoped_release release;
-    buffer_ = std::make_unique<TrainingBuffer>(in.episodes, config_.buffer, in.limits, in.workspace);
+    buffer_ = std::make_unique<data::TrainingBuffer>(in.episodes, config_.buffer, in.limits, in.workspace);
     demos_ = static_cast<int>(in.episodes.size());
   }
 
   py::tuple batch(std::optional<int> size) {
     const int b = size ? *size : config_.batch_size;
-    Batch* filled = pool_->take().release();
+    data::Batch* filled = pool_->take().release();
     try {
       const py::gil_scoped_release release;
       const std::lock_guard<std::mutex> lock(mutex_);
@@ -107,7 +107,7 @@ class PyTrainingBuffer {
       throw;
     }
     // The two tensors share the batch; the last one freed hands it back to the pool.
-    std::shared_ptr<Batch> owner(filled, [pool = pool_](Batch* p) { pool->give(p); });
+    std::shared_ptr<data::Batch> owner(filled, [pool = pool_](data::Batch* p) { pool->give(p); });
     auto release = [owner](void*) mutable { owner.reset(); };
     const torch::Tensor images = torch::from_blob(owner->images.data(), {owner->size, 2, owner->height, owner->width},
                                                   release, torch::TensorOptions().dtype(torch::kFloat32));
@@ -121,7 +121,7 @@ class PyTrainingBuffer {
   double cpp_batch_seconds(int size, int count) const {
     const py::gil_scoped_release release;
     Rng rng = batch_rng_;
-    Batch b;
+    data::Batch b;
     buffer_->fill_batch(&b, size, rng);  // the first call allocates
     const auto start = std::chrono::steady_clock::now();
     for (int k = 0; k < count; ++k) buffer_->fill_batch(&b, size, rng);
@@ -134,7 +134,7 @@ class PyTrainingBuffer {
   int batch_size() const { return config_.batch_size; }
   int choices() const { return buffer_->choices(); }
   py::dict counts() const {
-    const SimulationCounts& c = buffer_->counts();
+    const augment::SimulationCounts& c = buffer_->counts();
     py::dict d;
     d["expert"] = c.expert;
     d["simulated"] = c.simulated;
@@ -142,12 +142,12 @@ class PyTrainingBuffer {
     d["rejected"] = c.rejected;
     return d;
   }
-  py::object config() const { return to_python(seil::to_json(config_)); }
+  py::object config() const { return to_python(seil::train::to_json(config_)); }
   std::size_t memory_bytes() const { return buffer_->memory_bytes(); }
 
  private:
-  TrainConfig config_;
-  std::unique_ptr<TrainingBuffer> buffer_;
+  train::TrainConfig config_;
+  std::unique_ptr<data::TrainingBuffer> buffer_;
   int demos_ = 0;
   std::mutex mutex_;  // the batch stream, for batches asked from several Python threads
   Rng batch_rng_;
@@ -192,13 +192,13 @@ tensors are the memory the C++ buffer filled. size defaults to the method's batc
       "_reference_batches",
       [](const std::string& path, const std::string& method, const std::string& protocol, int demos, std::uint64_t seed,
          int size, int count) {
-        const TrainConfig c = buffer_train_config(method, protocol, seed, py::none());
+        const train::TrainConfig c = buffer_train_config(method, protocol, seed, py::none());
         const DemoInputs in = read_inputs(path, demos);
-        const TrainingBuffer buffer(in.episodes, c.buffer, in.limits, in.workspace);
+        const data::TrainingBuffer buffer(in.episodes, c.buffer, in.limits, in.workspace);
         Rng rng = trainer_batch_stream(c.seed);
         py::list out;
         for (int k = 0; k < count; ++k) {
-          const Batch b = buffer.batch(size, rng);
+          const data::Batch b = buffer.batch(size, rng);
           py::array_t<float> images({b.size, 2, b.height, b.width});
           py::array_t<float> actions({b.size, 5});
           std::copy(b.images.begin(), b.images.end(), images.mutable_data());

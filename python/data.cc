@@ -19,7 +19,7 @@ namespace {
 class PyDemoFile {
  public:
   explicit PyDemoFile(std::string path) : path_(std::move(path)) {
-    with_file(path_, [&] { header_ = read_demo_header(path_); });
+    with_file(path_, [&] { header_ = data::read_demo_header(path_); });
   }
 
   int size() const { return header_.num_demos; }
@@ -82,11 +82,11 @@ class PyDemoFile {
 
   py::dict observation(int index, int step, int image_size, double extent) {
     const Observation& o = observation_at(index, step);
-    ObservationConfig config;
+    obs::ObservationConfig config;
     config.size_px = image_size;
     config.extent_m = extent;
     const PointCloud cloud = state_cloud(o, {});
-    return observation_dict(o, cloud, project(cloud, o.robot, config));
+    return observation_dict(o, cloud, obs::project(cloud, o.robot, config));
   }
 
   py::dict header() const {
@@ -108,7 +108,7 @@ class PyDemoFile {
     if (cached_index_ != index) {
       cached_.reset();
       const py::gil_scoped_release release;
-      cached_ = std::make_unique<Episode>(read_demo(path_, index, &limits_));
+      cached_ = std::make_unique<Episode>(data::read_demo(path_, index, &limits_));
       cached_index_ = index;
     }
     return *cached_;
@@ -123,11 +123,11 @@ class PyDemoFile {
   }
   // The action limits of the last episode read.
   const ActionLimits& limits() const { return limits_; }
-  Workspace workspace() const { return simulation_config_of_env_args(header_.env_args, path_).workspace; }
+  Workspace workspace() const { return sim::simulation_config_of_env_args(header_.env_args, path_).workspace; }
 
  private:
   std::string path_;
-  DemoFileHeader header_;
+  data::DemoFileHeader header_;
   ActionLimits limits_;
   std::unique_ptr<Episode> cached_;
   int cached_index_ = -1;
@@ -142,32 +142,32 @@ py::dict transition_simulation(PyDemoFile& demos, int episode, int step, int bre
     throw py::index_error(demos.path() + ": episode " + std::to_string(episode) + " has transitions 0.." +
                           std::to_string(e.num_steps() - 1) + ", not " + std::to_string(step));
   }
-  TransitionSimulationConfig config;
+  augment::TransitionSimulationConfig config;
   config.breadth_n = breadth;
   config.depth_m = depth;
   config.sigma = sigma;
   config.validity_check = validity_check;
   config.data_balancing = data_balancing;
-  ObservationConfig observation;
+  obs::ObservationConfig observation;
   observation.size_px = image_size;
   observation.extent_m = extent;
-  const TransitionSimulator simulator(config, demos.limits(), demos.workspace());
+  const augment::TransitionSimulator simulator(config, demos.limits(), demos.workspace());
   const PointCloud cloud = state_cloud(e.observations[step], {});
   Rng rng(seed);
-  SimulationCounts counts;
-  std::vector<SampleSpec> specs;
+  augment::SimulationCounts counts;
+  std::vector<augment::SampleSpec> specs;
   std::vector<ObservationImage> images;
   {
     const py::gil_scoped_release release;
     specs = simulator.simulate(e, step, cloud, rng, &counts);
-    for (const SampleSpec& spec : specs) images.push_back(project(cloud, spec.robot, observation));
+    for (const augment::SampleSpec& spec : specs) images.push_back(obs::project(cloud, spec.robot, observation));
   }
   py::list samples;
   for (std::size_t i = 0; i < specs.size(); ++i) {
-    const SampleSpec& spec = specs[i];
+    const augment::SampleSpec& spec = specs[i];
     const Pose& p = spec.robot.pose;
     py::dict d;
-    d["origin"] = origin_name(spec.origin);
+    d["origin"] = augment::origin_name(spec.origin);
     d["pose"] = py::array_t<double>(4, std::array<double, 4>{p.x, p.y, p.z, p.yaw}.data());
     d["opening"] = spec.robot.opening;
     d["holding"] = spec.robot.holding;

@@ -24,16 +24,16 @@ namespace {
 
 // The rig: the reference's two cameras at a resolution, or cameras described as dictionaries
 // with the keys of a run's config.json (simulation/cameras), missing keys taking the defaults.
-CameraRigConfig rig_of(const py::handle& cameras) {
+sim::CameraRigConfig rig_of(const py::handle& cameras) {
   if (py::isinstance<py::int_>(cameras)) {
     const int resolution = cameras.cast<int>();
     if (resolution < 16 || resolution > 2048)
       throw Error("cameras must be in [16, 2048] pixels, got " + std::to_string(resolution));
-    return CameraRigConfig::reference(resolution);
+    return sim::CameraRigConfig::reference(resolution);
   }
-  SimulationConfig one;
-  one.rig.cameras = {DepthCameraConfig{}};
-  const nlohmann::json defaults = simulation_config_json(one).at("cameras").at(0);
+  sim::SimulationConfig one;
+  one.rig.cameras = {sim::DepthCameraConfig{}};
+  const nlohmann::json defaults = sim::simulation_config_json(one).at("cameras").at(0);
   nlohmann::json list = nlohmann::json::array();
   for (const nlohmann::json& camera : to_json(cameras)) {
     if (!camera.is_object()) throw Error("cameras: expected a resolution or a list of dictionaries");
@@ -42,18 +42,18 @@ CameraRigConfig rig_of(const py::handle& cameras) {
     list.push_back(merged);
   }
   if (list.empty()) throw Error("cameras: the list is empty");
-  return simulation_config_from_json({{"cameras", list}}, "cameras").rig;
+  return sim::simulation_config_from_json({{"cameras", list}}, "cameras").rig;
 }
 
 class PyEnvironment {
  public:
   PyEnvironment(const std::string& task, std::uint64_t seed, const py::handle& cameras, int image_size, double extent)
       : seed_(seed) {
-    SimulationConfig config;
+    sim::SimulationConfig config;
     config.rig = rig_of(cameras);
     observation_.size_px = image_size;
     observation_.extent_m = extent;
-    env_ = std::make_unique<Environment>(make_task(task), config);
+    env_ = std::make_unique<tasks::Environment>(tasks::make_task(task), config);
   }
 
   py::tuple reset(std::optional<std::uint64_t> seed) {
@@ -75,7 +75,7 @@ class PyEnvironment {
     if (!expert_) throw Error("step before reset(): call reset() first");
     if (done_) throw Error("the episode is over: call reset() for the next one");
     const Action a = action_of(action);
-    StepOutcome outcome;
+    tasks::StepOutcome outcome;
     {
       const py::gil_scoped_release release;
       outcome = env_->step(a);
@@ -102,8 +102,8 @@ class PyEnvironment {
 
   py::array_t<std::uint8_t> render(int width, int height) {
     if (!renderer_ || renderer_->width() != width || renderer_->height() != height)
-      renderer_ = std::make_unique<SceneRenderer>(env_->sim().model(), width, height);
-    const RgbImage image = renderer_->render(env_->sim().data(), ViewPoint{});
+      renderer_ = std::make_unique<render::SceneRenderer>(env_->sim().model(), width, height);
+    const RgbImage image = renderer_->render(env_->sim().data(), render::ViewPoint{});
     py::array_t<std::uint8_t> out({image.height, image.width, 3});
     std::memcpy(out.mutable_data(), image.rgb.data(), image.rgb.size());
     return out;
@@ -118,22 +118,22 @@ class PyEnvironment {
     d["drot_rad"] = env_->sim().config().limits.drot_rad;
     return d;
   }
-  py::object simulation() const { return to_python(simulation_config_json(env_->sim().config())); }
-  ObservationConfig observation_config() const { return observation_; }
+  py::object simulation() const { return to_python(sim::simulation_config_json(env_->sim().config())); }
+  obs::ObservationConfig observation_config() const { return observation_; }
 
  private:
   void observe() {
     current_ = env_->sim().observe();
     cloud_ = fuse_frames(current_.frames);
-    image_ = project(cloud_, current_.robot, observation_);
+    image_ = obs::project(cloud_, current_.robot, observation_);
   }
 
   std::uint64_t seed_;
   std::uint64_t episodes_ = 0;
-  ObservationConfig observation_;
-  std::unique_ptr<Environment> env_;
-  std::unique_ptr<Expert> expert_;
-  std::unique_ptr<SceneRenderer> renderer_;
+  obs::ObservationConfig observation_;
+  std::unique_ptr<tasks::Environment> env_;
+  std::unique_ptr<tasks::Expert> expert_;
+  std::unique_ptr<render::SceneRenderer> renderer_;
   Observation current_;
   PointCloud cloud_;
   ObservationImage image_;
@@ -143,7 +143,7 @@ class PyEnvironment {
 }  // namespace
 
 void bind_env(py::module_& m) {
-  m.def("tasks", &task_names, "The names of the tasks seil simulates.");
+  m.def("tasks", &tasks::task_names, "The names of the tasks seil simulates.");
 
   py::class_<PyEnvironment>(m, "Environment", R"doc(
 A simulated task: a floating two-finger gripper above a table, depth cameras whose fused cloud
@@ -193,7 +193,7 @@ dictionaries {'name', 'eye_W', 'target_W', 'up_W', 'fovy_deg', 'resolution', 'ne
       "project",
       [](const py::array_t<float, py::array::c_style | py::array::forcecast>& cloud, const py::handle& pose,
          double opening, bool holding, int size, double extent) {
-        ObservationConfig config;
+        obs::ObservationConfig config;
         config.size_px = size;
         config.extent_m = extent;
         const PointCloud points = cloud_of(cloud);
@@ -201,7 +201,7 @@ dictionaries {'name', 'eye_W', 'target_W', 'up_W', 'fovy_deg', 'resolution', 'ne
         ObservationImage image;
         {
           const py::gil_scoped_release release;
-          image = project(points, robot, config);
+          image = obs::project(points, robot, config);
         }
         return image_array(image);
       },
@@ -244,13 +244,14 @@ metres wide, centred on the gripper, rows along world +x, columns along +y.)doc"
         o.holding = image.data()[plane];
         const float top =
             max_depth ? static_cast<float>(*max_depth) : *std::max_element(o.depth_m.begin(), o.depth_m.end());
-        RgbImage picture = observation_picture(o, scale, top);
+        RgbImage picture = viz::observation_picture(o, scale, top);
         if (!action.is_none()) {
           const Action a = action_of(action);  // five numbers, here normalised
-          draw_action(&picture,
-                      NormalizedAction{static_cast<float>(a.p_open), static_cast<float>(a.dx), static_cast<float>(a.dy),
-                                       static_cast<float>(a.dz), static_cast<float>(a.dyaw)},
-                      o.holding > 0.5f);
+          viz::draw_action(
+              &picture,
+              NormalizedAction{static_cast<float>(a.p_open), static_cast<float>(a.dx), static_cast<float>(a.dy),
+                               static_cast<float>(a.dz), static_cast<float>(a.dyaw)},
+              o.holding > 0.5f);
         }
         py::array_t<std::uint8_t> out({picture.height, picture.width, 3});
         std::memcpy(out.mutable_data(), picture.rgb.data(), picture.rgb.size());

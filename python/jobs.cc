@@ -18,7 +18,7 @@ namespace {
 
 py::object collect(const std::string& task, int episodes, std::uint64_t seed, const std::string& out,
                    int camera_resolution, int workers, bool video) {
-  CollectOptions o;
+  jobs::CollectOptions o;
   o.task = task;
   o.episodes = episodes;
   o.seed = seed;
@@ -26,15 +26,15 @@ py::object collect(const std::string& task, int episodes, std::uint64_t seed, co
   o.camera_resolution = camera_resolution;
   o.workers = workers;
   o.video = video;
-  CollectSummary summary;
-  run_interruptible([&] { summary = run_collect(o); });
+  jobs::CollectSummary summary;
+  run_interruptible([&] { summary = jobs::run_collect(o); });
   return to_python(summary);
 }
 
 py::object train(const std::string& data, const std::string& out, const std::string& method,
                  const std::string& protocol, int steps, std::optional<std::uint64_t> seed, int demos,
                  int eval_episodes, int eval_every, const std::string& config, const std::string& device) {
-  TrainOptions o;
+  jobs::TrainOptions o;
   o.data = data;
   o.out = out;
   o.method = method;
@@ -46,15 +46,15 @@ py::object train(const std::string& data, const std::string& out, const std::str
   o.eval_every = eval_every;
   o.config_file = config;
   o.device = device;
-  TrainSummary summary;
-  with_file(data, [&] { run_interruptible([&] { summary = run_train(o); }); });
+  train::TrainSummary summary;
+  with_file(data, [&] { run_interruptible([&] { summary = jobs::run_train(o); }); });
   return to_python(summary);
 }
 
 py::object evaluate_checkpoint(const std::string& checkpoint, const std::string& policy, const std::string& task,
                                int episodes, std::uint64_t seed, const std::string& out, int workers, bool video,
                                const std::string& device) {
-  EvalRunOptions o;
+  jobs::EvalRunOptions o;
   o.checkpoint = checkpoint;
   o.policy = policy;
   o.task = task;
@@ -64,8 +64,8 @@ py::object evaluate_checkpoint(const std::string& checkpoint, const std::string&
   o.workers = workers;
   o.video = video;
   o.device = device;
-  EvalSummary summary;
-  auto run = [&] { run_interruptible([&] { summary = run_eval(o); }); };
+  jobs::EvalSummary summary;
+  auto run = [&] { run_interruptible([&] { summary = jobs::run_eval(o); }); };
   if (checkpoint.empty()) {
     run();
   } else {
@@ -79,13 +79,13 @@ py::object evaluate_checkpoint(const std::string& checkpoint, const std::string&
 py::object evaluate_callback(const py::object& policy, const std::string& task, int episodes, std::uint64_t seed,
                              const std::vector<std::uint64_t>& exclude, int cameras, int image_size, double extent,
                              const py::object& on_episode_start) {
-  SimulationConfig sim;
-  sim.rig = CameraRigConfig::reference(cameras);
-  Environment env(make_task(task), sim);
-  ObservationConfig observation;
+  sim::SimulationConfig sim;
+  sim.rig = sim::CameraRigConfig::reference(cameras);
+  tasks::Environment env(tasks::make_task(task), sim);
+  obs::ObservationConfig observation;
   observation.size_px = image_size;
   observation.extent_m = extent;
-  EvalOptions options;
+  eval::EvalOptions options;
   options.episodes = episodes;
   options.seed = seed;
   options.excluded_seeds.insert(exclude.begin(), exclude.end());
@@ -96,16 +96,16 @@ py::object evaluate_callback(const py::object& policy, const std::string& task, 
     };
   }
   options.on_episode = [](int, const Episode&) { throw_if_interrupted(); };
-  const PolicyFn act = [&](const Observation& o) {
+  const tasks::PolicyFn act = [&](const Observation& o) {
     throw_if_interrupted();
     const PointCloud cloud = fuse_frames(o.frames);
-    const ObservationImage image = project(cloud, o.robot, observation);
+    const ObservationImage image = obs::project(cloud, o.robot, observation);
     const py::gil_scoped_acquire gil;
     return action_of(policy(observation_dict(o, cloud, image)));
   };
-  EvalResult r;
-  run_interruptible([&] { r = evaluate(env, act, options); });
-  EvalSummary summary{task, r.episodes, r.successes, r.success_rate, r.mean_steps, r.seconds, {}};
+  eval::EvalResult r;
+  run_interruptible([&] { r = eval::evaluate(env, act, options); });
+  jobs::EvalSummary summary{task, r.episodes, r.successes, r.success_rate, r.mean_steps, r.seconds, {}};
   for (int i = 0; i < r.episodes; ++i)
     summary.per_episode.push_back({r.seeds[i], static_cast<bool>(r.success[i]), r.steps[i]});
   return to_python(summary);
@@ -134,11 +134,11 @@ Returns the summary (method, task, demos, steps, evals, best_success_rate, train
   m.def(
       "evaluation_seeds",
       [](int episodes, std::uint64_t seed, const std::vector<std::uint64_t>& exclude) {
-        EvalOptions options;
+        eval::EvalOptions options;
         options.episodes = episodes;
         options.seed = seed;
         options.excluded_seeds.insert(exclude.begin(), exclude.end());
-        return evaluation_seeds(options);
+        return eval::evaluation_seeds(options);
       },
       py::arg("episodes"), py::arg("seed") = 2000003, py::arg("exclude") = std::vector<std::uint64_t>{},
       "The initial-state seeds seil.evaluate() and `seil eval` run, in order, skipping `exclude`.");

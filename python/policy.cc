@@ -20,12 +20,12 @@ class PyPolicy {
     with_file(checkpoint, [&] {
       device_ = nn::usable_device(device, "Policy.load device");
       const py::gil_scoped_release release;
-      loaded_ = load_checkpoint(checkpoint, device_);
+      loaded_ = train::load_checkpoint(checkpoint, device_);
     });
     loaded_.policy->eval();
-    const TrainConfig& c = loaded_.meta.config;
-    runner_ = std::make_unique<PolicyRunner>(loaded_.policy, c.buffer.observation, c.buffer.fusion, loaded_.meta.limits,
-                                             device_, c.precision);
+    const train::TrainConfig& c = loaded_.meta.config;
+    runner_ = std::make_unique<eval::PolicyRunner>(loaded_.policy, c.buffer.observation, c.buffer.fusion,
+                                                   loaded_.meta.limits, device_, c.precision);
   }
 
   py::array_t<double> act(const py::dict& observation) const {
@@ -68,7 +68,7 @@ class PyPolicy {
   int image_size() const { return loaded_.meta.config.buffer.observation.size_px; }
   double extent() const { return loaded_.meta.config.buffer.observation.extent_m; }
   const std::vector<std::uint64_t>& demo_seeds() const { return loaded_.meta.demo_seeds; }
-  py::object meta() const { return to_python(checkpoint_meta_json(loaded_.meta)); }
+  py::object meta() const { return to_python(train::checkpoint_meta_json(loaded_.meta)); }
   py::object simulation() const { return to_python(loaded_.meta.simulation); }
 
  private:
@@ -80,8 +80,8 @@ class PyPolicy {
 
   std::string path_;
   torch::Device device_;
-  LoadedCheckpoint loaded_;
-  std::unique_ptr<PolicyRunner> runner_;
+  train::LoadedCheckpoint loaded_;
+  std::unique_ptr<eval::PolicyRunner> runner_;
 };
 
 }  // namespace

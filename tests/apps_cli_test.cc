@@ -55,8 +55,8 @@ int run_seil(const std::string& args, std::string* err = nullptr) {
   return WEXITSTATUS(status);
 }
 
-CollectOptions small_collect(const std::string& out, std::uint64_t seed = 5) {
-  CollectOptions o;
+jobs::CollectOptions small_collect(const std::string& out, std::uint64_t seed = 5) {
+  jobs::CollectOptions o;
   o.task = "block_stacking";
   o.episodes = 2;
   o.seed = seed;
@@ -67,7 +67,7 @@ CollectOptions small_collect(const std::string& out, std::uint64_t seed = 5) {
 
 TEST(Collect, WritesDemosConfigAndSummary) {
   const std::string out = tmp_dir("collect");
-  const nlohmann::json summary = run_collect(small_collect(out));
+  const nlohmann::json summary = jobs::run_collect(small_collect(out));
   EXPECT_EQ(summary["episodes"], 2);
   for (const char* key : {"task", "episodes", "successes", "success_rate", "mean_steps", "seconds"}) {
     EXPECT_TRUE(summary.contains(key)) << key;
@@ -76,57 +76,57 @@ TEST(Collect, WritesDemosConfigAndSummary) {
   const nlohmann::json config = read_json(out + "/config.json");
   EXPECT_EQ(config["task"], "block_stacking");
   EXPECT_EQ(config["simulation"]["cameras"][0]["resolution"], 64);
-  const DemoFileHeader header = read_demo_header(out + "/demos.h5");
+  const data::DemoFileHeader header = data::read_demo_header(out + "/demos.h5");
   EXPECT_EQ(header.num_demos, 2);
   EXPECT_EQ(header.env_args["env_name"], "block_stacking");
   EXPECT_FALSE(fs::exists(out + "/demos.h5.partial"));
-  const std::string text = describe_demo_file(out + "/demos.h5");
+  const std::string text = jobs::describe_demo_file(out + "/demos.h5");
   EXPECT_NE(text.find("2 demonstrations"), std::string::npos) << text;
 }
 
 TEST(Collect, SameSeedGivesByteIdenticalFileDifferentSeedDifferentStarts) {
   const std::string a = tmp_dir("same_a"), b = tmp_dir("same_b"), c = tmp_dir("other");
-  run_collect(small_collect(a, 9));
-  run_collect(small_collect(b, 9));
-  run_collect(small_collect(c, 10));
+  jobs::run_collect(small_collect(a, 9));
+  jobs::run_collect(small_collect(b, 9));
+  jobs::run_collect(small_collect(c, 10));
   EXPECT_EQ(read_bytes(a + "/demos.h5"), read_bytes(b + "/demos.h5"));
-  const Episode ea = read_demo(a + "/demos.h5", 0), ec = read_demo(c + "/demos.h5", 0);
+  const Episode ea = data::read_demo(a + "/demos.h5", 0), ec = data::read_demo(c + "/demos.h5", 0);
   EXPECT_NE(ea.observations[0].sim_state, ec.observations[0].sim_state);
 }
 
 TEST(Collect, TwoWorkersWriteTheFileOneWorkerWrites) {
   const std::string a = tmp_dir("workers_1"), b = tmp_dir("workers_2");
-  CollectOptions one = small_collect(a, 9), two = small_collect(b, 9);
+  jobs::CollectOptions one = small_collect(a, 9), two = small_collect(b, 9);
   one.episodes = two.episodes = 3;
   one.workers = 1;
   two.workers = 2;
-  const nlohmann::json sa = run_collect(one), sb = run_collect(two);
+  const nlohmann::json sa = jobs::run_collect(one), sb = jobs::run_collect(two);
   EXPECT_EQ(read_bytes(a + "/demos.h5"), read_bytes(b + "/demos.h5"));
   EXPECT_EQ(sa["attempts"], sb["attempts"]) << "a wave's unneeded episodes are not counted";
   one.workers = -1;
-  EXPECT_THROW(run_collect(one), Error);
+  EXPECT_THROW(jobs::run_collect(one), Error);
 }
 
 TEST(Collect, BadOptionsFailBeforeWritingAnything) {
   const std::string out = tmp_dir("bad") + "/never";
-  CollectOptions o = small_collect(out);
+  jobs::CollectOptions o = small_collect(out);
   o.task = "block_juggling";
-  EXPECT_THROW(run_collect(o), Error);
+  EXPECT_THROW(jobs::run_collect(o), Error);
   o = small_collect(out);
   o.episodes = 0;
-  EXPECT_THROW(run_collect(o), Error);
+  EXPECT_THROW(jobs::run_collect(o), Error);
   EXPECT_FALSE(fs::exists(out));
 }
 
 TEST(Collect, AFailedCollectKeepsTheEarlierFile) {
   const std::string out = tmp_dir("keep");
-  run_collect(small_collect(out));
+  jobs::run_collect(small_collect(out));
   const std::string before = read_bytes(out + "/demos.h5");
-  CollectOptions o = small_collect(out, 77);
+  jobs::CollectOptions o = small_collect(out, 77);
   o.max_attempts = 1;  // cannot reach 2 successes: the collect fails after writing a partial file
   const std::string config_before = read_bytes(out + "/config.json");
   try {
-    run_collect(o);
+    jobs::run_collect(o);
     ADD_FAILURE() << "the collect should fail";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("(an earlier collection) is left unchanged"), std::string::npos) << e.what();
@@ -138,31 +138,32 @@ TEST(Collect, AFailedCollectKeepsTheEarlierFile) {
 
 TEST(Train, ARunsOwnConfigFileTrainsWhatThatRunTrained) {
   const std::string dir = tmp_dir("train_config");
-  TrainConfig old = make_train_config("seil", "cpu");
+  train::TrainConfig old = train::make_train_config("seil", "cpu");
   old.steps = 123;
   nlohmann::json train = to_json(old);
   train["policy"].erase("output");  // a run saved before the head output was a setting: tanh
   std::ofstream(dir + "/config.json") << nlohmann::json{{"train", train}}.dump();
   std::ofstream(dir + "/override.json") << train.dump();  // the bare object: an override
-  TrainOptions o;
+  jobs::TrainOptions o;
   o.config_file = dir + "/config.json";
-  EXPECT_EQ(train_setup_of(o).config.policy.output, nn::HeadOutput::kTanh);
-  EXPECT_EQ(train_setup_of(o).config.steps, 123);
+  EXPECT_EQ(jobs::train_setup_of(o).config.policy.output, nn::HeadOutput::kTanh);
+  EXPECT_EQ(jobs::train_setup_of(o).config.steps, 123);
   o.config_file = dir + "/override.json";
-  EXPECT_EQ(train_setup_of(o).config.policy.output, nn::HeadOutput::kLinear);  // today's cpu protocol fills the rest
+  EXPECT_EQ(jobs::train_setup_of(o).config.policy.output,
+            nn::HeadOutput::kLinear);  // today's cpu protocol fills the rest
 }
 
 TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile) {
   const std::string dir = tmp_dir("train_config_checks");
   std::ofstream(dir + "/device.json") << R"({"device": "cuda:1"})";
-  TrainOptions o;
+  jobs::TrainOptions o;
   o.config_file = dir + "/device.json";
-  EXPECT_EQ(train_setup_of(o).config.device, "cuda:1");
+  EXPECT_EQ(jobs::train_setup_of(o).config.device, "cuda:1");
   o.device = "cpu";
-  EXPECT_EQ(train_setup_of(o).config.device, "cpu");
-  auto error_of = [](const TrainOptions& options) {
+  EXPECT_EQ(jobs::train_setup_of(o).config.device, "cpu");
+  auto error_of = [](const jobs::TrainOptions& options) {
     try {
-      train_setup_of(options);
+      jobs::train_setup_of(options);
     } catch (const Error& e) {
       return std::string(e.what());
     }
@@ -181,12 +182,12 @@ TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile
   // A run's whole config.json trains on that run's demonstrations unless --demos says otherwise.
   std::ofstream(dir + "/one_demo_run.json") << nlohmann::json{{"train", {{"steps", 5}}}, {"max_demos", 1}}.dump();
   o.config_file = dir + "/one_demo_run.json";
-  EXPECT_EQ(train_setup_of(o).max_demos, 1);
+  EXPECT_EQ(jobs::train_setup_of(o).max_demos, 1);
   o.demos = 2;
-  EXPECT_EQ(train_setup_of(o).max_demos, 2);
+  EXPECT_EQ(jobs::train_setup_of(o).max_demos, 2);
   o.demos = 0;
   o.config_file = dir + "/device.json";  // an override file has no demonstrations of its own
-  EXPECT_EQ(train_setup_of(o).max_demos, 0);
+  EXPECT_EQ(jobs::train_setup_of(o).max_demos, 0);
   // A max_demos that is not a count is an error naming it, --demos or not: the file is damaged.
   for (const char* bad : {"null", "1.5", "-1", "3000000000", "\"2\""}) {
     std::ofstream(dir + "/bad_demos.json") << R"({"train": {"steps": 5}, "max_demos": )" << bad << "}";
@@ -213,12 +214,12 @@ TEST(Train, TheConfigFilesDeviceHoldsUnlessTheFlagIsGivenAndBadFieldsNameTheFile
 
 TEST(Cli, AFileTrainWouldRefuseIsRefusedByInspectWithTheSameMessage) {
   const std::string dir = tmp_dir("far_pose");
-  run_collect(small_collect(dir + "/c"));
-  const DemoFileHeader header = read_demo_header(dir + "/c/demos.h5");
-  std::vector<Episode> demos = read_demos(dir + "/c/demos.h5");
+  jobs::run_collect(small_collect(dir + "/c"));
+  const data::DemoFileHeader header = data::read_demo_header(dir + "/c/demos.h5");
+  std::vector<Episode> demos = data::read_demos(dir + "/c/demos.h5");
   demos[1].observations[3].robot.pose.x = 5.0;  // finite, but 5 m from the scene
   const std::string far = dir + "/far.h5";
-  DemoWriter writer(far, header.env_args, header.limits, "");
+  data::DemoWriter writer(far, header.env_args, header.limits, "");
   for (const Episode& e : demos) writer.add(e);
   writer.finish();
   const std::string expected = far + ": demo_1 step 3: observation: no point of the cloud lies in the image";
@@ -274,7 +275,7 @@ TEST(Cli, OutOfRangeFlagsAndFilesAreOneLineErrorsThatWriteNothing) {
   EXPECT_NE(err.find(dir + "/none.h5"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir + "/t"));
   // More demonstrations than the file holds.
-  run_collect(small_collect(dir + "/two"));
+  jobs::run_collect(small_collect(dir + "/two"));
   // (Flags that keep any regression short: it would train one step, not hang the suite.)
   const std::string quick = " --steps 1 --eval-every 1 --eval-episodes 0";
   EXPECT_EQ(run_seil("train --data " + dir + "/two/demos.h5 --demos 3 --out " + dir + "/t3" + quick, &err), 1);
@@ -348,7 +349,7 @@ TEST(Cli, InspectOfMissingTruncatedOrForeignFileNamesTheFile) {
   EXPECT_NE(run_seil("inspect " + dir + "/missing.h5", &err), 0);
   EXPECT_NE(err.find("missing.h5"), std::string::npos) << err;
 
-  run_collect(small_collect(dir + "/good"));
+  jobs::run_collect(small_collect(dir + "/good"));
   const std::string good = read_bytes(dir + "/good/demos.h5");
   std::ofstream(dir + "/truncated.h5", std::ios::binary) << good.substr(0, good.size() / 3);
   EXPECT_NE(run_seil("inspect " + dir + "/truncated.h5", &err), 0);
@@ -364,13 +365,13 @@ TEST(Cli, InspectOfMissingTruncatedOrForeignFileNamesTheFile) {
 
 TEST(Inspect, DrawsTheStepsSamplesAndRejectsBadIndices) {
   const std::string dir = tmp_dir("inspect_step");
-  run_collect(small_collect(dir + "/demos"));
-  InspectStepOptions o;
+  jobs::run_collect(small_collect(dir + "/demos"));
+  jobs::InspectStepOptions o;
   o.data = dir + "/demos/demos.h5";
   o.episode = 1;
   o.step = 2;
   o.out = dir + "/pictures";
-  const nlohmann::json summary = inspect_step(o);
+  const nlohmann::json summary = jobs::inspect_step(o);
   EXPECT_EQ(summary["samples_of_step"], 5);  // the expert pair and n = 4 TS samples
   EXPECT_TRUE(fs::exists(o.out + "/observation.png"));
   EXPECT_TRUE(fs::exists(o.out + "/sheet.png"));
@@ -387,18 +388,18 @@ TEST(Inspect, DrawsTheStepsSamplesAndRejectsBadIndices) {
   // projection of its fused cloud, its expert action), pixel for pixel; the sheet's first
   // picture is that one (inside a 6-pixel white margin), and the quarter turn is that image turned.
   ActionLimits limits;
-  const Episode episode = read_demo(o.data, o.episode, &limits);
+  const Episode episode = data::read_demo(o.data, o.episode, &limits);
   const Observation& obs = episode.observations[o.step];
-  const BufferConfig config;
-  const ObservationImage image = project(fuse_frames(obs.frames, config.fusion), obs.robot, config.observation);
+  const data::BufferConfig config;
+  const ObservationImage image = obs::project(fuse_frames(obs.frames, config.fusion), obs.robot, config.observation);
   const float max_depth = static_cast<float>(obs.robot.pose.z + 0.02);
-  RgbImage expected = observation_picture(image, 3, max_depth);
-  draw_action(&expected, normalize(episode.actions[o.step], limits), obs.robot.holding);
-  const RgbImage shown = read_png(o.out + "/observation.png");
+  RgbImage expected = viz::observation_picture(image, 3, max_depth);
+  viz::draw_action(&expected, normalize(episode.actions[o.step], limits), obs.robot.holding);
+  const RgbImage shown = imageio::read_png(o.out + "/observation.png");
   ASSERT_EQ(shown.width, expected.width);
   ASSERT_EQ(shown.height, expected.height);
   EXPECT_EQ(shown.rgb, expected.rgb);
-  const RgbImage sheet = read_png(o.out + "/sheet.png");
+  const RgbImage sheet = imageio::read_png(o.out + "/sheet.png");
   ASSERT_GE(sheet.width, shown.width + 12);
   ASSERT_GE(sheet.height, shown.height + 12);
   for (int r = 0; r < shown.height; ++r) {
@@ -406,35 +407,36 @@ TEST(Inspect, DrawsTheStepsSamplesAndRejectsBadIndices) {
         << "row " << r;
   }
   EXPECT_EQ(std::count(sheet.pixel(0, 0), sheet.pixel(6, 0), 255), 6 * 3 * sheet.width);  // the margin is white
-  RgbImage turned = observation_picture(rotate_image(image, M_PI / 2), 3, max_depth);
-  draw_action(&turned, rotate_action(normalize(episode.actions[o.step], limits), M_PI / 2, config.rotation.out_of_box),
-              obs.robot.holding);
-  EXPECT_EQ(read_png(o.out + "/rotated_00.png").rgb, turned.rgb);
+  RgbImage turned = viz::observation_picture(augment::rotate_image(image, M_PI / 2), 3, max_depth);
+  viz::draw_action(
+      &turned, augment::rotate_action(normalize(episode.actions[o.step], limits), M_PI / 2, config.rotation.out_of_box),
+      obs.robot.holding);
+  EXPECT_EQ(imageio::read_png(o.out + "/rotated_00.png").rgb, turned.rgb);
   o.episode = 2;
-  EXPECT_THROW(inspect_step(o), Error);
+  EXPECT_THROW(jobs::inspect_step(o), Error);
   o.episode = 0;
   o.step = 1000;
-  EXPECT_THROW(inspect_step(o), Error);
+  EXPECT_THROW(jobs::inspect_step(o), Error);
 }
 
 TEST(Inspect, ACheckpointsFitCoversTheDemonstrationsItsRunTrainedOn) {
   const std::string dir = tmp_dir("inspect_fit");
-  run_collect(small_collect(dir + "/demos"));
+  jobs::run_collect(small_collect(dir + "/demos"));
   // A tiny CNN run on the first of the two demonstrations.
   std::ofstream(dir + "/tiny.json") << R"({"steps": 2, "batch_size": 4, "eval_episodes": 0, "log_every": 1,
       "policy": {"input_size": 32, "n_hidden": 8}, "buffer": {"observation": {"size_px": 32}}})";
-  TrainOptions train;
+  jobs::TrainOptions train;
   train.data = dir + "/demos/demos.h5";
   train.method = "cnn_bc";
   train.config_file = dir + "/tiny.json";
   train.demos = 1;
   train.out = dir + "/run";
-  run_train(train);
-  const std::size_t first_steps = read_demo(train.data, 0).num_steps();
-  const std::size_t both_steps = first_steps + read_demo(train.data, 1).num_steps();
-  InspectFitOptions o;
+  jobs::run_train(train);
+  const std::size_t first_steps = data::read_demo(train.data, 0).num_steps();
+  const std::size_t both_steps = first_steps + data::read_demo(train.data, 1).num_steps();
+  jobs::InspectFitOptions o;
   o.checkpoint = dir + "/run/last.ckpt";
-  nlohmann::json fit = inspect_fit(o);  // the run's config.json: 1 demonstration
+  nlohmann::json fit = jobs::inspect_fit(o);  // the run's config.json: 1 demonstration
   EXPECT_EQ(fit["demos"], 1);
   EXPECT_EQ(fit["samples"], first_steps);
   EXPECT_EQ(fit["data"], train.data);
@@ -446,12 +448,12 @@ TEST(Inspect, ACheckpointsFitCoversTheDemonstrationsItsRunTrainedOn) {
     sum += d["mse"].get<double>();
   }
   EXPECT_NEAR(fit["mse"].get<double>(), sum / 5, 1e-12);
-  EXPECT_NE(describe_fit(fit).find("p_open"), std::string::npos);
+  EXPECT_NE(jobs::describe_fit(fit).find("p_open"), std::string::npos);
   o.demos = 2;
-  EXPECT_EQ(inspect_fit(o)["samples"], both_steps);
+  EXPECT_EQ(jobs::inspect_fit(o)["samples"], both_steps);
   o.demos = 3;
   try {
-    inspect_fit(o);
+    jobs::inspect_fit(o);
     ADD_FAILURE() << "no error for --demos 3 of a 2-demonstration file";
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()), train.data + ": --demos 3 but the file holds 2 demonstrations");
@@ -523,7 +525,7 @@ TEST(Bench, QuickWritesEveryFigure) {
   EXPECT_GT(ms("/batch_ms"), ms("/augment_ms")) << "a batch of 128 samples costs more than one sample";
   EXPECT_GT(ms("/ts_transition_ms"), ms("/simulated_observation_ms")) << "TS with n = 4 costs more than n = 1";
   EXPECT_GT(ms("/observation_ms"), ms("/projection_ms")) << "fusion and projection cost more than the projection";
-  EXPECT_EQ(inconsistent_figures(s), std::vector<std::string>{});  // the bench's own check agrees
+  EXPECT_EQ(perf::inconsistent_figures(s), std::vector<std::string>{});  // the bench's own check agrees
   // Google Benchmark's report of every repetition, under the summary's names.
   const nlohmann::json report = read_json(out + "/benchmark.json");
   ASSERT_TRUE(report.contains("context") && report["benchmarks"].is_array()) << report.dump();

@@ -77,7 +77,7 @@ TEST_F(SlurmCluster, AGridRunsARequeuedTaskResumesFinishedRunsAreSkippedAndResul
   ASSERT_EQ(run("scontrol update jobid=" + train_job + "_0 starttime=now").status, 0);
 
   // Everything ends, the aggregation job included.
-  const std::string queue = "squeue --noheader --array --states=" + std::string(kUnfinishedJobStates) +
+  const std::string queue = "squeue --noheader --array --states=" + std::string(experiment::kUnfinishedJobStates) +
                             " --jobs=" + train_job + "," + std::string(submitted["aggregate_job"]);
   ASSERT_TRUE(wait_until([&] { return run(queue).err.empty(); }, 240)) << run("squeue").err;
   const std::string log = read_text(seed0 + "/train.log");

@@ -41,19 +41,19 @@ PointCloud floor_with_block(const Eigen::Vector3d& block_centre_W) {
 TEST(TransitionSimulation, LabelsLeadExactlyBackToTheExpertsNextPose) {
   const Episode e = descending_episode(5);
   const PointCloud floor = floor_with_block({0.9, 0.9, 0.025});
-  TransitionSimulationConfig config;
+  augment::TransitionSimulationConfig config;
   config.depth_m = 3;
-  const TransitionSimulator ts(config, ActionLimits{}, Workspace{});
+  const augment::TransitionSimulator ts(config, ActionLimits{}, Workspace{});
   Rng rng(3);
-  SimulationCounts counts;
+  augment::SimulationCounts counts;
   const ActionLimits limits;
   for (std::size_t t = 0; t < e.num_steps(); ++t) {
-    const std::vector<SampleSpec> specs = ts.simulate(e, t, floor, rng, &counts);
+    const std::vector<augment::SampleSpec> specs = ts.simulate(e, t, floor, rng, &counts);
     ASSERT_EQ(specs.size(), 1u + 4u * 3u);
-    EXPECT_EQ(specs[0].origin, SampleOrigin::kExpert);
+    EXPECT_EQ(specs[0].origin, augment::SampleOrigin::kExpert);
     for (std::size_t i = 1; i < specs.size(); ++i) {
-      const SampleSpec& s = specs[i];
-      ASSERT_EQ(s.origin, SampleOrigin::kSimulated);
+      const augment::SampleSpec& s = specs[i];
+      ASSERT_EQ(s.origin, augment::SampleOrigin::kSimulated);
       // The target of depth k is the pose of depth k - 1 of the same chain, or p' at k = 0.
       const Pose target = s.depth == 0 ? e.observations[t + 1].robot.pose : specs[i - 1].robot.pose;
       const Action a = denormalize(s.action, limits);
@@ -72,18 +72,18 @@ TEST(TransitionSimulation, LabelsLeadExactlyBackToTheExpertsNextPose) {
 TEST(TransitionSimulation, NoiseIsCentredOnTheInverseActionWithSigma) {
   const Episode e = descending_episode(2);
   const PointCloud floor = floor_with_block({0.9, 0.9, 0.025});
-  TransitionSimulationConfig config;
+  augment::TransitionSimulationConfig config;
   config.breadth_n = 4000;
-  const TransitionSimulator ts(config, ActionLimits{}, Workspace{});
+  const augment::TransitionSimulator ts(config, ActionLimits{}, Workspace{});
   Rng rng(4);
-  SimulationCounts counts;
-  const std::vector<SampleSpec> specs = ts.simulate(e, 0, floor, rng, &counts);
+  augment::SimulationCounts counts;
+  const std::vector<augment::SampleSpec> specs = ts.simulate(e, 0, floor, rng, &counts);
   // Label = -(a^-1 + eps) = a - eps: mean a, std sigma. On y, a = -0.25: the clip at -1 is
   // 1.9 sigma away and moves the moments by less than 0.01.
   double sum = 0, sq = 0;
   int n = 0;
   for (const auto& s : specs) {
-    if (s.origin != SampleOrigin::kSimulated) continue;
+    if (s.origin != augment::SampleOrigin::kSimulated) continue;
     sum += s.action[2];
     sq += s.action[2] * s.action[2];
     ++n;
@@ -99,36 +99,39 @@ TEST(TransitionSimulation, FingerInsideABlockIsRejectedAndBalanced) {
   // A block right where the simulated poses are: every finger placement hits it.
   const Pose p = e.observations[0].robot.pose;
   const PointCloud cloud = floor_with_block({p.x + 0.05, p.y, p.z + 0.02});
-  TransitionSimulationConfig config;
+  augment::TransitionSimulationConfig config;
   config.sigma = 0.1;
-  const TransitionSimulator ts(config, ActionLimits{}, Workspace{});
+  const augment::TransitionSimulator ts(config, ActionLimits{}, Workspace{});
   Rng rng(5);
-  SimulationCounts counts;
-  const std::vector<SampleSpec> specs = ts.simulate(e, 0, cloud, rng, &counts);
+  augment::SimulationCounts counts;
+  const std::vector<augment::SampleSpec> specs = ts.simulate(e, 0, cloud, rng, &counts);
   ASSERT_EQ(specs.size(), 5u);
   for (std::size_t i = 1; i < specs.size(); ++i) {
-    EXPECT_EQ(specs[i].origin, SampleOrigin::kBalanced);
+    EXPECT_EQ(specs[i].origin, augment::SampleOrigin::kBalanced);
     EXPECT_EQ(specs[i].action, specs[0].action);
     EXPECT_EQ(specs[i].robot.pose.x, specs[0].robot.pose.x);
   }
   EXPECT_EQ(counts.rejected_collision, 4);
   // Without data balancing the invalid samples are dropped.
   config.data_balancing = false;
-  SimulationCounts dropped;
-  EXPECT_EQ(TransitionSimulator(config, ActionLimits{}, Workspace{}).simulate(e, 0, cloud, rng, &dropped).size(), 1u);
+  augment::SimulationCounts dropped;
+  EXPECT_EQ(
+      augment::TransitionSimulator(config, ActionLimits{}, Workspace{}).simulate(e, 0, cloud, rng, &dropped).size(),
+      1u);
   // Without the validity check they are kept, as in the reference.
   config.validity_check = false;
-  SimulationCounts kept;
-  EXPECT_EQ(TransitionSimulator(config, ActionLimits{}, Workspace{}).simulate(e, 0, cloud, rng, &kept).size(), 5u);
+  augment::SimulationCounts kept;
+  EXPECT_EQ(augment::TransitionSimulator(config, ActionLimits{}, Workspace{}).simulate(e, 0, cloud, rng, &kept).size(),
+            5u);
   EXPECT_EQ(kept.simulated, 4);
 }
 
 TEST(TransitionSimulation, HoldingAndWorkspaceMakeSamplesInvalid) {
   const Episode holding = descending_episode(3, /*holding_from=*/0);
   const PointCloud floor = floor_with_block({0.9, 0.9, 0.025});
-  const TransitionSimulator ts(TransitionSimulationConfig{}, ActionLimits{}, Workspace{});
+  const augment::TransitionSimulator ts(augment::TransitionSimulationConfig{}, ActionLimits{}, Workspace{});
   Rng rng(6);
-  SimulationCounts counts;
+  augment::SimulationCounts counts;
   const auto specs = ts.simulate(holding, 1, floor, rng, &counts);
   ASSERT_EQ(specs.size(), 5u);
   EXPECT_EQ(counts.rejected_holding, 4);
@@ -136,10 +139,10 @@ TEST(TransitionSimulation, HoldingAndWorkspaceMakeSamplesInvalid) {
   // p' on the workspace's y edge, the inverse move pointing outward: most noisy poses leave it.
   Episode edge = descending_episode(1);
   edge.observations[1].robot.pose.y = 0.2;
-  TransitionSimulationConfig wide;
+  augment::TransitionSimulationConfig wide;
   wide.breadth_n = 200;
-  SimulationCounts edge_counts;
-  TransitionSimulator(wide, ActionLimits{}, Workspace{}).simulate(edge, 0, floor, rng, &edge_counts);
+  augment::SimulationCounts edge_counts;
+  augment::TransitionSimulator(wide, ActionLimits{}, Workspace{}).simulate(edge, 0, floor, rng, &edge_counts);
   EXPECT_GT(edge_counts.rejected_workspace, 50);
   EXPECT_LT(edge_counts.rejected_workspace, 190);
   EXPECT_EQ(edge_counts.rejected_workspace + edge_counts.simulated, 200);
@@ -148,12 +151,12 @@ TEST(TransitionSimulation, HoldingAndWorkspaceMakeSamplesInvalid) {
 TEST(TransitionSimulation, CountsAreNTimesMPerEligibleStep) {
   const Episode e = descending_episode(6, /*holding_from=*/3);
   const PointCloud floor = floor_with_block({0.9, 0.9, 0.025});
-  TransitionSimulationConfig config;
+  augment::TransitionSimulationConfig config;
   config.breadth_n = 3;
   config.depth_m = 2;
-  const TransitionSimulator ts(config, ActionLimits{}, Workspace{});
+  const augment::TransitionSimulator ts(config, ActionLimits{}, Workspace{});
   Rng rng(7);
-  SimulationCounts counts;
+  augment::SimulationCounts counts;
   std::size_t total = 0;
   for (std::size_t t = 0; t < e.num_steps(); ++t) total += ts.simulate(e, t, floor, rng, &counts).size();
   // Paper mode: every step gives n x m samples, simulated or balanced (holding steps).
@@ -167,9 +170,9 @@ TEST(TransitionSimulation, ReferenceSwitchesReproduceTheReferenceCounts) {
   // (s_{t-1} = s_1..s_4 not holding), t = 6 does not (s_5 holds), t = 7 is the last.
   const Episode e = descending_episode(8, /*holding_from=*/5);
   const PointCloud floor = floor_with_block({0.9, 0.9, 0.025});
-  const TransitionSimulator ts(TransitionSimulationConfig::reference(), ActionLimits{}, Workspace{});
+  const augment::TransitionSimulator ts(augment::TransitionSimulationConfig::reference(), ActionLimits{}, Workspace{});
   Rng rng(8);
-  SimulationCounts counts;
+  augment::SimulationCounts counts;
   std::size_t total = 0;
   for (std::size_t t = 0; t < e.num_steps(); ++t) total += ts.simulate(e, t, floor, rng, &counts).size();
   EXPECT_EQ(total, 8u + 4u * 4u);
@@ -185,14 +188,14 @@ TEST(GripperCollision, CountsPointsInsideThePadsAndPalm) {
   cloud.push_back(Eigen::Vector3f(0.45f, 0.10f, 0.17f), kSegmentObject0);  // beside the palm (1.5 cm half width): free
   cloud.push_back(Eigen::Vector3f(0.40f, 0.14f, 0.17f), kSegmentObject0);  // in the palm
   cloud.push_back(Eigen::Vector3f(0.4f, 0.15f, 0.09f), kSegmentObject0);   // below the tips: free
-  EXPECT_EQ(gripper_collisions(cloud, g, 1.0), 2);
+  EXPECT_EQ(augment::gripper_collisions(cloud, g, 1.0), 2);
   // Closed, the pads sit at the centre: the point between the open fingers is now in one.
-  EXPECT_EQ(gripper_collisions(cloud, g, 0.0), 2);
+  EXPECT_EQ(augment::gripper_collisions(cloud, g, 0.0), 2);
   PointCloud between;
   between.push_back(Eigen::Vector3f(0.4f, 0.103f, 0.11f), kSegmentObject0);
-  EXPECT_EQ(gripper_collisions(between, g, 1.0), 0);
-  EXPECT_EQ(gripper_collisions(between, g, 0.0), 1);
-  const PointCloud near = points_near(cloud, g.position(), 0.02, 0.12);
+  EXPECT_EQ(augment::gripper_collisions(between, g, 1.0), 0);
+  EXPECT_EQ(augment::gripper_collisions(between, g, 0.0), 1);
+  const PointCloud near = augment::points_near(cloud, g.position(), 0.02, 0.12);
   EXPECT_EQ(near.size(), 1u);  // only the point between the fingers is within 2 cm and below 0.12
 }
 

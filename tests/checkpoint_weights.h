@@ -10,7 +10,7 @@
 namespace seil::test {
 
 inline torch::Tensor flat_weights(const std::string& checkpoint) {
-  const LoadedCheckpoint loaded = load_checkpoint(checkpoint, torch::kCPU);
+  const train::LoadedCheckpoint loaded = train::load_checkpoint(checkpoint, torch::kCPU);
   std::vector<torch::Tensor> all;
   for (const auto& p : loaded.policy->parameters()) all.push_back(p.detach().flatten());
   return torch::cat(all);

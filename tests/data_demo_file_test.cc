@@ -82,7 +82,7 @@ nlohmann::json env_args() {
 const ActionLimits kLimits{0.02, 0.39269908169872414};
 
 void write_file(const std::string& path, const std::vector<Episode>& episodes, const std::string& model_xml = "") {
-  DemoWriter writer(path, env_args(), kLimits, model_xml);
+  data::DemoWriter writer(path, env_args(), kLimits, model_xml);
   for (const Episode& e : episodes) writer.add(e);
   writer.finish();
 }
@@ -136,14 +136,14 @@ void expect_same_episode(const Episode& want, const Episode& got) {
 }
 
 // Every dataset under node, by HDF5 path, with its stored bytes.
-void collect_datasets(const h5::Node& node, std::map<std::string, std::vector<std::uint8_t>>& out) {
-  for (const std::string& name : h5::child_names(node)) {
+void collect_datasets(const data::h5::Node& node, std::map<std::string, std::vector<std::uint8_t>>& out) {
+  for (const std::string& name : data::h5::child_names(node)) {
     H5O_info_t info;
     ASSERT_GE(H5Oget_info_by_name(node.id(), name.c_str(), &info, H5P_DEFAULT), 0);
     if (info.type == H5O_TYPE_GROUP) {
-      collect_datasets(h5::open_group(node, name), out);
+      collect_datasets(data::h5::open_group(node, name), out);
     } else {
-      const h5::Dataset ds(node, name);
+      const data::h5::Dataset ds(node, name);
       out[ds.field()] = ds.read_bytes();
     }
   }
@@ -151,7 +151,7 @@ void collect_datasets(const h5::Node& node, std::map<std::string, std::vector<st
 
 std::map<std::string, std::vector<std::uint8_t>> all_datasets(const std::string& path) {
   std::map<std::string, std::vector<std::uint8_t>> out;
-  collect_datasets(h5::open_file(path), out);
+  collect_datasets(data::h5::open_file(path), out);
   return out;
 }
 
@@ -168,11 +168,11 @@ TEST(DemoFile, RoundTripsEverything) {
   const std::string model_xml = "<mujoco>" + std::string(100000, ' ') + "</mujoco>";  // past the 64 KiB attribute limit
   write_file(path, episodes, model_xml);
 
-  const DemoFileHeader header = read_demo_header(path);
+  const data::DemoFileHeader header = data::read_demo_header(path);
   EXPECT_EQ(header.num_demos, 2);
   EXPECT_EQ(header.total_samples, 6);
   EXPECT_EQ(header.env_args["env_name"], "block_stacking");
-  EXPECT_EQ(header.env_args["format_version"], kDemoFormatVersion);
+  EXPECT_EQ(header.env_args["format_version"], data::kDemoFormatVersion);
   EXPECT_EQ(header.env_args["type"], 1);
   EXPECT_EQ(header.env_args["env_kwargs"]["num_objects"], 2);
   EXPECT_EQ(header.env_args["env_kwargs"]["action_limits"]["dpos_m"], kLimits.dpos_m);
@@ -181,7 +181,7 @@ TEST(DemoFile, RoundTripsEverything) {
   EXPECT_EQ(header.limits.dpos_m, kLimits.dpos_m);
   EXPECT_EQ(header.limits.drot_rad, kLimits.drot_rad);
 
-  const std::vector<Episode> read = read_demos(path);
+  const std::vector<Episode> read = data::read_demos(path);
   ASSERT_EQ(read.size(), episodes.size());
   for (std::size_t i = 0; i < episodes.size(); ++i) {
     SCOPED_TRACE("demo " + std::to_string(i));
@@ -189,30 +189,30 @@ TEST(DemoFile, RoundTripsEverything) {
   }
 
   ActionLimits limits{1.0, 1.0};
-  const Episode second = read_demo(path, 1, &limits);
+  const Episode second = data::read_demo(path, 1, &limits);
   EXPECT_EQ(limits.dpos_m, kLimits.dpos_m);
   EXPECT_EQ(limits.drot_rad, kLimits.drot_rad);
   expect_same_episode(episodes[1], second);
-  EXPECT_EQ(read_demo_model_file(path, 0), model_xml);
+  EXPECT_EQ(data::read_demo_model_file(path, 0), model_xml);
 }
 
 TEST(DemoFile, StoresNormalisedActionsRewardsAndDones) {
   const std::string path = tmp_path("datasets.h5");
   const Episode episode = make_episode(3, 3, true);
   write_file(path, {episode});
-  const h5::Node file = h5::open_file(path);
-  const h5::Node demo = h5::open_group(file, "data/demo_0");
+  const data::h5::Node file = data::h5::open_file(path);
+  const data::h5::Node demo = data::h5::open_group(file, "data/demo_0");
 
-  const auto normalized = h5::Dataset(demo, "actions").read<float>();
+  const auto normalized = data::h5::Dataset(demo, "actions").read<float>();
   ASSERT_EQ(normalized.size(), 15u);
   for (std::size_t t = 0; t < 3; ++t) {
     const NormalizedAction u = normalize(episode.actions[t], kLimits);
     for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(normalized[5 * t + k], u[k]);
   }
-  EXPECT_EQ(h5::Dataset(demo, "rewards").read<double>(), (std::vector<double>{0, 0, 1}));
-  EXPECT_EQ(h5::Dataset(demo, "dones").read<std::int64_t>(), (std::vector<std::int64_t>{0, 0, 1}));
-  EXPECT_EQ(h5::read_attr_string(h5::open_group(demo, "obs"), "cameras"), R"(["front","side"])");
-  EXPECT_EQ(h5::Dataset(h5::open_group(demo, "final_obs"), "front_depth").shape(),
+  EXPECT_EQ(data::h5::Dataset(demo, "rewards").read<double>(), (std::vector<double>{0, 0, 1}));
+  EXPECT_EQ(data::h5::Dataset(demo, "dones").read<std::int64_t>(), (std::vector<std::int64_t>{0, 0, 1}));
+  EXPECT_EQ(data::h5::read_attr_string(data::h5::open_group(demo, "obs"), "cameras"), R"(["front","side"])");
+  EXPECT_EQ(data::h5::Dataset(data::h5::open_group(demo, "final_obs"), "front_depth").shape(),
             (std::vector<hsize_t>{1, kHeight, kWidth}));
 }
 
@@ -220,12 +220,12 @@ TEST(DemoFile, RoundTripsEmptySimStateAndEpisodeWithoutActions) {
   const std::string path = tmp_path("empty_state.h5");
   const std::vector<Episode> episodes = {make_episode(5, 2, true, 0), make_episode(6, 0, false, 0)};
   write_file(path, episodes);
-  EXPECT_EQ(read_demo_header(path).total_samples, 2);
-  const std::vector<Episode> read = read_demos(path);
+  EXPECT_EQ(data::read_demo_header(path).total_samples, 2);
+  const std::vector<Episode> read = data::read_demos(path);
   ASSERT_EQ(read.size(), 2u);
   expect_same_episode(episodes[0], read[0]);
   expect_same_episode(episodes[1], read[1]);
-  EXPECT_EQ(read_demo_model_file(path, 0), "");
+  EXPECT_EQ(data::read_demo_model_file(path, 0), "");
 }
 
 TEST(DemoFile, SameEpisodesGiveIdenticalBytes) {
@@ -248,7 +248,7 @@ TEST(DemoWriter, UnfinishedWriterRemovesPartialAndLeavesPathAlone) {
   const std::string path = tmp_path("unfinished.h5");
   { std::ofstream(path) << "previous contents"; }
   {
-    DemoWriter writer(path, env_args(), kLimits);
+    data::DemoWriter writer(path, env_args(), kLimits);
     writer.add(make_episode(1, 3, true));
     EXPECT_TRUE(fs::exists(path + ".partial"));
   }
@@ -257,7 +257,7 @@ TEST(DemoWriter, UnfinishedWriterRemovesPartialAndLeavesPathAlone) {
 
   fs::remove(path);
   try {
-    DemoWriter writer(path, env_args(), kLimits);
+    data::DemoWriter writer(path, env_args(), kLimits);
     writer.add(make_episode(1, 3, true));
     throw std::runtime_error("interrupted");
   } catch (const std::runtime_error&) {
@@ -268,7 +268,7 @@ TEST(DemoWriter, UnfinishedWriterRemovesPartialAndLeavesPathAlone) {
 
 TEST(DemoWriter, FinishPublishesAndRejectsMisuse) {
   const std::string path = tmp_path("finish.h5");
-  DemoWriter writer(path, env_args(), kLimits);
+  data::DemoWriter writer(path, env_args(), kLimits);
   writer.add(make_episode(1, 2, true));
   writer.finish();
   EXPECT_TRUE(fs::exists(path));
@@ -279,7 +279,7 @@ TEST(DemoWriter, FinishPublishesAndRejectsMisuse) {
 
 TEST(DemoWriter, RejectsInconsistentEpisodesBeforeWriting) {
   const std::string path = tmp_path("reject.h5");
-  DemoWriter writer(path, env_args(), kLimits);
+  data::DemoWriter writer(path, env_args(), kLimits);
   Episode short_obs = make_episode(1, 3, true);
   short_obs.observations.pop_back();
   EXPECT_THROW(writer.add(short_obs), Error);
@@ -292,9 +292,9 @@ TEST(DemoWriter, RejectsInconsistentEpisodesBeforeWriting) {
   // Rejected episodes left nothing behind: the next one is still demo_0.
   writer.add(make_episode(4, 3, true));
   writer.finish();
-  EXPECT_EQ(read_demo_header(path).num_demos, 1);
-  EXPECT_EQ(read_demo(path, 0).seed, 4u);
-  EXPECT_THROW(DemoWriter(tmp_path("x.h5"), {{"env_kwargs", {}}}, kLimits), Error);  // no env_name
+  EXPECT_EQ(data::read_demo_header(path).num_demos, 1);
+  EXPECT_EQ(data::read_demo(path, 0).seed, 4u);
+  EXPECT_THROW(data::DemoWriter(tmp_path("x.h5"), {{"env_kwargs", {}}}, kLimits), Error);  // no env_name
 }
 
 // ---- bad input ----
@@ -315,23 +315,23 @@ void expect_bad(const std::function<void()>& read, const std::string& path, cons
 }
 
 void expect_unreadable(const std::string& path, const std::string& field, const std::string& also = "") {
-  expect_bad([&] { read_demo_header(path); }, path, field, also);
-  expect_bad([&] { read_demo(path, 0); }, path, field, also);
+  expect_bad([&] { data::read_demo_header(path); }, path, field, also);
+  expect_bad([&] { data::read_demo(path, 0); }, path, field, also);
 }
 
 // A good two-demo file at `name`, then edit(file) applied to it.
-std::string edited_file(const std::string& name, const std::function<void(const h5::Node&)>& edit) {
+std::string edited_file(const std::string& name, const std::function<void(const data::h5::Node&)>& edit) {
   const std::string path = tmp_path(name);
   write_file(path, {make_episode(1, 3, true), make_episode(2, 3, true)});
-  edit(h5::open_file(path, /*writable=*/true));
+  edit(data::h5::open_file(path, /*writable=*/true));
   return path;
 }
 
-void set_env_args(const h5::Node& file, const std::string& text) {
-  h5::write_attr_string(h5::open_group(file, "data"), "env_args", text);
+void set_env_args(const data::h5::Node& file, const std::string& text) {
+  data::h5::write_attr_string(data::h5::open_group(file, "data"), "env_args", text);
 }
 
-void remove_link(const h5::Node& file, const std::string& path) {
+void remove_link(const data::h5::Node& file, const std::string& path) {
   ASSERT_GE(H5Ldelete(file.id(), path.c_str(), H5P_DEFAULT), 0);
 }
 
@@ -343,7 +343,7 @@ TEST(DemoFileBadInput, DamagedObjectHeadersFoundByFuzzingNameTheObject) {
   const auto message_of = [](const std::string& path) {
     std::string message;
     try {
-      read_demos(path);
+      data::read_demos(path);
     } catch (const Error& e) {
       message = e.what();
     }
@@ -375,37 +375,38 @@ TEST(DemoFileBadInput, Truncated) {
 
 TEST(DemoFileBadInput, MissingDataGroup) {
   const std::string path = tmp_path("no_data.h5");
-  h5::create_group(h5::create_file(path), "other");
+  data::h5::create_group(data::h5::create_file(path), "other");
   expect_unreadable(path, "field 'data'", "missing group");
 }
 
 TEST(DemoFileBadInput, MissingEnvArgs) {
   const std::string path = tmp_path("no_env_args.h5");
-  h5::create_group(h5::create_file(path), "data");
+  data::h5::create_group(data::h5::create_file(path), "data");
   expect_unreadable(path, "data/@env_args", "missing attribute");
 }
 
 TEST(DemoFileBadInput, EnvArgsNotJson) {
-  const std::string path = edited_file("env_args_not_json.h5", [](const h5::Node& f) { set_env_args(f, "{nope"); });
+  const std::string path =
+      edited_file("env_args_not_json.h5", [](const data::h5::Node& f) { set_env_args(f, "{nope"); });
   expect_unreadable(path, "data/@env_args", "not valid JSON");
 }
 
 TEST(DemoFileBadInput, EnvArgsWithoutFormatVersion) {
-  const std::string path = edited_file("no_version.h5", [](const h5::Node& f) {
+  const std::string path = edited_file("no_version.h5", [](const data::h5::Node& f) {
     set_env_args(f, R"({"env_name": "block_stacking", "type": 1, "env_kwargs": {}})");
   });
   expect_unreadable(path, "data/@env_args", "format_version");
 }
 
 TEST(DemoFileBadInput, EnvArgsWithoutEnvName) {
-  const std::string path = edited_file("no_env_name.h5", [](const h5::Node& f) {
+  const std::string path = edited_file("no_env_name.h5", [](const data::h5::Node& f) {
     set_env_args(f, R"({"format_version": 1, "type": 1, "env_kwargs": {}})");
   });
   expect_unreadable(path, "data/@env_args", "env_name");
 }
 
 TEST(DemoFileBadInput, WrongFormatVersion) {
-  const std::string path = edited_file("version_3.h5", [](const h5::Node& f) {
+  const std::string path = edited_file("version_3.h5", [](const data::h5::Node& f) {
     set_env_args(f, R"({"format_version": 3, "env_name": "block_stacking", "type": 1, "env_kwargs": {}})");
   });
   expect_unreadable(path, "data/@env_args", "format_version 3 is not supported (this build reads versions 1 and 2)");
@@ -430,8 +431,8 @@ TEST(DemoFileClouds, RoundTripExactlyAndMarkTheFileVersion2) {
   const std::string path = tmp_path("clouds.h5");
   const Episode want = cloud_episode(3);
   write_file(path, {want});
-  EXPECT_EQ(read_demo_header(path).env_args["format_version"], kDemoFormatVersionClouds);
-  const Episode got = read_demo(path, 0);
+  EXPECT_EQ(data::read_demo_header(path).env_args["format_version"], data::kDemoFormatVersionClouds);
+  const Episode got = data::read_demo(path, 0);
   ASSERT_EQ(got.observations.size(), want.observations.size());
   for (std::size_t t = 0; t < want.observations.size(); ++t) {
     EXPECT_TRUE(got.observations[t].frames.empty());
@@ -446,14 +447,14 @@ TEST(DemoFileClouds, RoundTripExactlyAndMarkTheFileVersion2) {
 TEST(DemoFileClouds, FilesOfFramesStayVersion1) {
   const std::string path = tmp_path("frames_version.h5");
   write_file(path, {make_episode(1, 2, true)});
-  EXPECT_EQ(read_demo_header(path).env_args["format_version"], kDemoFormatVersion);
-  EXPECT_TRUE(read_demo(path, 0).observations[0].cloud.empty());
+  EXPECT_EQ(data::read_demo_header(path).env_args["format_version"], data::kDemoFormatVersion);
+  EXPECT_TRUE(data::read_demo(path, 0).observations[0].cloud.empty());
 }
 
 TEST(DemoFileClouds, RefusesEpisodesWithCloudsOnlySometimes) {
   Episode e = cloud_episode(2);
   e.observations[1].cloud = PointCloud{};
-  DemoWriter writer(tmp_path("some_clouds.h5"), env_args(), kLimits);
+  data::DemoWriter writer(tmp_path("some_clouds.h5"), env_args(), kLimits);
   expect_bad([&] { writer.add(e); }, tmp_path("some_clouds.h5"), "data/demo_0/obs/cloud_points",
              "observation 1: no fused cloud, observation 0 has one");
   e = cloud_episode(2);
@@ -466,116 +467,124 @@ TEST(DemoFileBadInput, CloudSizesDisagreeWithPoints) {
   const std::string path = tmp_path("cloud_sizes.h5");
   write_file(path, {cloud_episode(2)});
   {
-    const h5::Node file = h5::open_file(path, /*writable=*/true);
-    const h5::Node obs = h5::open_group(h5::open_group(h5::open_group(file, "data"), "demo_0"), "obs");
+    const data::h5::Node file = data::h5::open_file(path, /*writable=*/true);
+    const data::h5::Node obs =
+        data::h5::open_group(data::h5::open_group(data::h5::open_group(file, "data"), "demo_0"), "obs");
     H5Ldelete(obs.id(), "cloud_sizes", H5P_DEFAULT);
-    h5::write_dataset(obs, "cloud_sizes", {2}, std::vector<std::int64_t>{5, 7});
+    data::h5::write_dataset(obs, "cloud_sizes", {2}, std::vector<std::int64_t>{5, 7});
   }
-  expect_bad([&] { read_demo(path, 0); }, path, "data/demo_0/obs/cloud_sizes",
+  expect_bad([&] { data::read_demo(path, 0); }, path, "data/demo_0/obs/cloud_sizes",
              "the sizes sum to 12 points, but cloud_points holds 11");
 }
 
 TEST(DemoFileBadInput, IndexOutOfRange) {
-  const std::string path = edited_file("range.h5", [](const h5::Node&) {});
-  expect_bad([&] { read_demo(path, 2); }, path, "data/demo_2", "out of range");
-  expect_bad([&] { read_demo(path, -1); }, path, "data/demo_-1", "out of range");
+  const std::string path = edited_file("range.h5", [](const data::h5::Node&) {});
+  expect_bad([&] { data::read_demo(path, 2); }, path, "data/demo_2", "out of range");
+  expect_bad([&] { data::read_demo(path, -1); }, path, "data/demo_-1", "out of range");
 }
 
 TEST(DemoFileBadInput, MissingDataset) {
   const std::string path =
-      edited_file("no_pose.h5", [](const h5::Node& f) { remove_link(f, "data/demo_0/obs/robot_pose"); });
-  expect_bad([&] { read_demo(path, 0); }, path, "data/demo_0/obs/robot_pose", "missing dataset");
-  EXPECT_NO_THROW(read_demo(path, 1));  // the other demo is intact
+      edited_file("no_pose.h5", [](const data::h5::Node& f) { remove_link(f, "data/demo_0/obs/robot_pose"); });
+  expect_bad([&] { data::read_demo(path, 0); }, path, "data/demo_0/obs/robot_pose", "missing dataset");
+  EXPECT_NO_THROW(data::read_demo(path, 1));  // the other demo is intact
 }
 
 TEST(DemoFileBadInput, WrongActionShape) {
-  const std::string path = edited_file("actions_n4.h5", [](const h5::Node& f) {
+  const std::string path = edited_file("actions_n4.h5", [](const data::h5::Node& f) {
     remove_link(f, "data/demo_0/actions");
-    h5::write_dataset<float>(h5::open_group(f, "data/demo_0"), "actions", {3, 4}, std::vector<float>(12, 0.0f));
+    data::h5::write_dataset<float>(data::h5::open_group(f, "data/demo_0"), "actions", {3, 4},
+                                   std::vector<float>(12, 0.0f));
   });
-  expect_bad([&] { read_demo(path, 0); }, path, "data/demo_0/actions", "expected shape (N, 5), got (3, 4)");
+  expect_bad([&] { data::read_demo(path, 0); }, path, "data/demo_0/actions", "expected shape (N, 5), got (3, 4)");
 }
 
 TEST(DemoFileBadInput, ObservationLengthDiffersFromNumSamples) {
-  const std::string path = edited_file("opening_short.h5", [](const h5::Node& f) {
+  const std::string path = edited_file("opening_short.h5", [](const data::h5::Node& f) {
     remove_link(f, "data/demo_1/obs/gripper_opening");
-    h5::write_dataset<double>(h5::open_group(f, "data/demo_1/obs"), "gripper_opening", {2}, {1.0, 0.5});
+    data::h5::write_dataset<double>(data::h5::open_group(f, "data/demo_1/obs"), "gripper_opening", {2}, {1.0, 0.5});
   });
-  expect_bad([&] { read_demo(path, 1); }, path, "data/demo_1/obs/gripper_opening",
+  expect_bad([&] { data::read_demo(path, 1); }, path, "data/demo_1/obs/gripper_opening",
              "expected shape (N,) with N = 3, got (2,)");
 }
 
 // A non-finite number in a pose, an opening or an action is refused where it is read, naming
 // the dataset, the step and the component.
-void replace_with_one_nan(const h5::Node& f, const std::string& group, const std::string& name, std::size_t index) {
-  const h5::Node parent = h5::open_group(f, group);
+void replace_with_one_nan(const data::h5::Node& f, const std::string& group, const std::string& name,
+                          std::size_t index) {
+  const data::h5::Node parent = data::h5::open_group(f, group);
   std::vector<double> values;
   std::vector<hsize_t> shape;
   {
-    const h5::Dataset ds(parent, name);
+    const data::h5::Dataset ds(parent, name);
     values = ds.read<double>();
     shape = ds.shape();
   }
   remove_link(f, group + "/" + name);
   values.at(index) = std::numeric_limits<double>::quiet_NaN();
-  h5::write_dataset<double>(parent, name, shape, values);
+  data::h5::write_dataset<double>(parent, name, shape, values);
 }
 
 TEST(DemoFileBadInput, NonFiniteNumbersNameTheirStep) {
-  const std::string pose = edited_file(
-      "nan_pose.h5", [](const h5::Node& f) { replace_with_one_nan(f, "data/demo_0/obs", "robot_pose", 4 * 2 + 1); });
-  expect_bad([&] { read_demo(pose, 0); }, pose, "data/demo_0/obs/robot_pose", "step 2 component 1 is nan");
-  EXPECT_THROW(read_demos(pose), Error);
-  EXPECT_NO_THROW(read_demo(pose, 1));
-  const std::string opening = edited_file("nan_opening.h5", [](const h5::Node& f) {
+  const std::string pose = edited_file("nan_pose.h5", [](const data::h5::Node& f) {
+    replace_with_one_nan(f, "data/demo_0/obs", "robot_pose", 4 * 2 + 1);
+  });
+  expect_bad([&] { data::read_demo(pose, 0); }, pose, "data/demo_0/obs/robot_pose", "step 2 component 1 is nan");
+  EXPECT_THROW(data::read_demos(pose), Error);
+  EXPECT_NO_THROW(data::read_demo(pose, 1));
+  const std::string opening = edited_file("nan_opening.h5", [](const data::h5::Node& f) {
     replace_with_one_nan(f, "data/demo_1/final_obs", "gripper_opening", 0);
   });
-  expect_bad([&] { read_demo(opening, 1); }, opening, "data/demo_1/final_obs/gripper_opening", "step 0 is nan");
-  const std::string action = edited_file(
-      "nan_action.h5", [](const h5::Node& f) { replace_with_one_nan(f, "data/demo_0", "actions_metric", 5 * 1 + 4); });
-  expect_bad([&] { read_demo(action, 0); }, action, "data/demo_0/actions_metric", "step 1 component 4 is nan");
+  expect_bad([&] { data::read_demo(opening, 1); }, opening, "data/demo_1/final_obs/gripper_opening", "step 0 is nan");
+  const std::string action = edited_file("nan_action.h5", [](const data::h5::Node& f) {
+    replace_with_one_nan(f, "data/demo_0", "actions_metric", 5 * 1 + 4);
+  });
+  expect_bad([&] { data::read_demo(action, 0); }, action, "data/demo_0/actions_metric", "step 1 component 4 is nan");
 }
 
 TEST(DemoFileBadInput, DepthWithoutIntrinsics) {
-  const std::string path = edited_file("no_fx.h5", [](const h5::Node& f) {
-    const h5::Dataset depth(h5::open_group(f, "data/demo_0/obs"), "side_depth");
+  const std::string path = edited_file("no_fx.h5", [](const data::h5::Node& f) {
+    const data::h5::Dataset depth(data::h5::open_group(f, "data/demo_0/obs"), "side_depth");
     ASSERT_GE(H5Adelete(depth.id(), "fx"), 0);
   });
-  expect_bad([&] { read_demo(path, 0); }, path, "data/demo_0/obs/side_depth/@fx", "missing attribute");
+  expect_bad([&] { data::read_demo(path, 0); }, path, "data/demo_0/obs/side_depth/@fx", "missing attribute");
 }
 
 // Replaces attribute `name` of the side camera's depth of demo_0 with `values`.
-void replace_depth_attr(const h5::Node& f, const char* name, const std::vector<double>& values) {
-  const h5::Dataset depth(h5::open_group(f, "data/demo_0/obs"), "side_depth");
+void replace_depth_attr(const data::h5::Node& f, const char* name, const std::vector<double>& values) {
+  const data::h5::Dataset depth(data::h5::open_group(f, "data/demo_0/obs"), "side_depth");
   ASSERT_GE(H5Adelete(depth.id(), name), 0);
   if (values.size() == 1) {
-    h5::write_attr<double>(depth.id(), f.file(), depth.field(), name, values[0]);
+    data::h5::write_attr<double>(depth.id(), f.file(), depth.field(), name, values[0]);
   } else {
-    h5::write_attr_array<double>(depth.id(), f.file(), depth.field(), name, values);
+    data::h5::write_attr_array<double>(depth.id(), f.file(), depth.field(), name, values);
   }
 }
 
 TEST(DemoFileBadInput, CamerasWithImpossibleIntrinsicsOrPoses) {
-  const std::string zero_fx = edited_file("zero_fx.h5", [](const h5::Node& f) { replace_depth_attr(f, "fx", {0.0}); });
-  expect_bad([&] { read_demo(zero_fx, 0); }, zero_fx, "data/demo_0/obs/side_depth/@fx",
+  const std::string zero_fx =
+      edited_file("zero_fx.h5", [](const data::h5::Node& f) { replace_depth_attr(f, "fx", {0.0}); });
+  expect_bad([&] { data::read_demo(zero_fx, 0); }, zero_fx, "data/demo_0/obs/side_depth/@fx",
              "must be a positive finite number, got 0.000000");
-  const std::string nan_cy = edited_file(
-      "nan_cy.h5", [](const h5::Node& f) { replace_depth_attr(f, "cy", {std::numeric_limits<double>::quiet_NaN()}); });
-  expect_bad([&] { read_demo(nan_cy, 0); }, nan_cy, "data/demo_0/obs/side_depth/@cy", "must be a finite number");
-  const std::string scaled = edited_file("scaled_pose.h5", [](const h5::Node& f) {
+  const std::string nan_cy = edited_file("nan_cy.h5", [](const data::h5::Node& f) {
+    replace_depth_attr(f, "cy", {std::numeric_limits<double>::quiet_NaN()});
+  });
+  expect_bad([&] { data::read_demo(nan_cy, 0); }, nan_cy, "data/demo_0/obs/side_depth/@cy", "must be a finite number");
+  const std::string scaled = edited_file("scaled_pose.h5", [](const data::h5::Node& f) {
     replace_depth_attr(f, "X_WC", {2, 0, 0, 0.1, 0, 2, 0, 0.2, 0, 0, 2, 0.3, 0, 0, 0, 1});
   });
-  expect_bad([&] { read_demo(scaled, 0); }, scaled, "data/demo_0/obs/side_depth/@X_WC",
+  expect_bad([&] { data::read_demo(scaled, 0); }, scaled, "data/demo_0/obs/side_depth/@X_WC",
              "not a rigid transform: its rotation part is not orthonormal (R^T R differs from I by 3.000000)");
-  const std::string mirrored = edited_file("mirrored_pose.h5", [](const h5::Node& f) {
+  const std::string mirrored = edited_file("mirrored_pose.h5", [](const data::h5::Node& f) {
     replace_depth_attr(f, "X_WC", {-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
   });
-  expect_bad([&] { read_demo(mirrored, 0); }, mirrored, "data/demo_0/obs/side_depth/@X_WC", "a reflection");
+  expect_bad([&] { data::read_demo(mirrored, 0); }, mirrored, "data/demo_0/obs/side_depth/@X_WC", "a reflection");
 }
 
 TEST(DemoFileBadInput, TotalDisagreesWithDemos) {
-  const std::string path = edited_file(
-      "total.h5", [](const h5::Node& f) { h5::write_attr<std::int64_t>(h5::open_group(f, "data"), "total", 5); });
+  const std::string path = edited_file("total.h5", [](const data::h5::Node& f) {
+    data::h5::write_attr<std::int64_t>(data::h5::open_group(f, "data"), "total", 5);
+  });
   expect_unreadable(path, "data/@total", "5");
 }
 

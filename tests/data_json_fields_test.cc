@@ -40,7 +40,7 @@ SEIL_JSON_FIELDS(Outer)
 
 std::string error_of(const nlohmann::json& j) {
   try {
-    parse_fields<Outer>(j, "F");
+    data::parse_fields<Outer>(j, "F");
   } catch (const Error& e) {
     return e.what();
   }
@@ -57,7 +57,7 @@ TEST(JsonFields, RoundTripKeepsEveryFieldAndNullForAnEmptyOptional) {
   const nlohmann::json j = o;
   EXPECT_TRUE(j["last"].is_null());
   EXPECT_EQ(j["items"][1]["seed"].get<std::uint64_t>(), std::numeric_limits<std::uint64_t>::max());
-  const Outer back = parse_fields<Outer>(j, "F");
+  const Outer back = data::parse_fields<Outer>(j, "F");
   EXPECT_EQ(back.name, "x");
   EXPECT_EQ(back.count, 3);
   EXPECT_TRUE(back.flag);
@@ -67,12 +67,12 @@ TEST(JsonFields, RoundTripKeepsEveryFieldAndNullForAnEmptyOptional) {
   EXPECT_EQ(back.items[0].rate, 0.25);
   EXPECT_EQ(back.one.seed, 5u);
   o.last = 0.75;
-  EXPECT_EQ(parse_fields<Outer>(nlohmann::json(o), "F").last, 0.75);
-  EXPECT_EQ(field_names<Outer>(), (std::vector<std::string>{"count", "flag", "items", "last", "name", "one"}));
+  EXPECT_EQ(data::parse_fields<Outer>(nlohmann::json(o), "F").last, 0.75);
+  EXPECT_EQ(data::field_names<Outer>(), (std::vector<std::string>{"count", "flag", "items", "last", "name", "one"}));
 }
 
 TEST(JsonFields, MissingKeysKeepTheirDefaultsAndUnknownKeysAreIgnored) {
-  const Outer o = parse_fields<Outer>(nlohmann::json{{"count", 2}, {"other", "x"}}, "F");
+  const Outer o = data::parse_fields<Outer>(nlohmann::json{{"count", 2}, {"other", "x"}}, "F");
   EXPECT_EQ(o.count, 2);
   EXPECT_EQ(o.name, "default");
   EXPECT_TRUE(o.items.empty());

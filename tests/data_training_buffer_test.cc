@@ -13,16 +13,16 @@ namespace {
 // Two expert demonstrations of Block Stacking, with small cameras to keep the test quick.
 const std::vector<Episode>& demos() {
   static const std::vector<Episode> episodes = [] {
-    SimulationConfig config;
-    config.rig = CameraRigConfig::reference(96);
-    Environment env(make_task("block_stacking"), config);
-    return std::vector<Episode>{expert_episode(env, 11), expert_episode(env, 12)};
+    sim::SimulationConfig config;
+    config.rig = sim::CameraRigConfig::reference(96);
+    tasks::Environment env(tasks::make_task("block_stacking"), config);
+    return std::vector<Episode>{tasks::expert_episode(env, 11), tasks::expert_episode(env, 12)};
   }();
   return episodes;
 }
 
-BufferConfig small_config() {
-  BufferConfig c;
+data::BufferConfig small_config() {
+  data::BufferConfig c;
   c.observation.size_px = 32;
   c.rotation.angles_per_sample = 8;
   c.seed = 3;
@@ -32,26 +32,26 @@ BufferConfig small_config() {
 std::size_t total_steps() { return demos()[0].num_steps() + demos()[1].num_steps(); }
 
 TEST(TrainingBuffer, EveryExpertStepIsJoinedByNTimesMSamples) {
-  const TrainingBuffer buffer(demos(), small_config(), ActionLimits{});
+  const data::TrainingBuffer buffer(demos(), small_config(), ActionLimits{});
   EXPECT_EQ(buffer.size(), total_steps() * 5);
-  const SimulationCounts& c = buffer.counts();
+  const augment::SimulationCounts& c = buffer.counts();
   EXPECT_EQ(c.expert, static_cast<int>(total_steps()));
   EXPECT_EQ(c.simulated + c.balanced, static_cast<int>(total_steps()) * 4);
   EXPECT_GT(c.simulated, 0);
   // Carrying the cube cannot be simulated: those steps are balanced with copies.
   EXPECT_GT(c.rejected_holding, 0);
   EXPECT_EQ(c.balanced, c.rejected);
-  BufferConfig no_ts = small_config();
+  data::BufferConfig no_ts = small_config();
   no_ts.transition_simulation = false;
-  EXPECT_EQ(TrainingBuffer(demos(), no_ts, ActionLimits{}).size(), total_steps());
+  EXPECT_EQ(data::TrainingBuffer(demos(), no_ts, ActionLimits{}).size(), total_steps());
 }
 
 TEST(TrainingBuffer, SimulatedSamplesShowTheGripperWhereTheirPoseIs) {
-  const TrainingBuffer buffer(demos(), small_config(), ActionLimits{});
+  const data::TrainingBuffer buffer(demos(), small_config(), ActionLimits{});
   int simulated = 0;
   for (std::size_t i = 0; i < buffer.size(); ++i) {
-    const TrainingSample& s = buffer.sample(i);
-    if (s.origin != SampleOrigin::kSimulated) continue;
+    const data::TrainingSample& s = buffer.sample(i);
+    if (s.origin != augment::SampleOrigin::kSimulated) continue;
     ++simulated;
     const Pose& real = demos()[s.episode].observations[s.step].robot.pose;
     // Within a few noisy steps of the real pose, rendered from the real step's cloud.
@@ -63,9 +63,9 @@ TEST(TrainingBuffer, SimulatedSamplesShowTheGripperWhereTheirPoseIs) {
 }
 
 TEST(TrainingBuffer, BatchesHaveTheLayoutAndAreReproducible) {
-  const TrainingBuffer buffer(demos(), small_config(), ActionLimits{});
+  const data::TrainingBuffer buffer(demos(), small_config(), ActionLimits{});
   Rng a(9), b(9), c(10);
-  const Batch x = buffer.batch(16, a), y = buffer.batch(16, b), z = buffer.batch(16, c);
+  const data::Batch x = buffer.batch(16, a), y = buffer.batch(16, b), z = buffer.batch(16, c);
   EXPECT_EQ(x.images.size(), 16u * 2 * 32 * 32);
   EXPECT_EQ(x.actions.size(), 16u * 5);
   EXPECT_EQ(x.images, y.images);
@@ -78,43 +78,43 @@ TEST(TrainingBuffer, BatchesHaveTheLayoutAndAreReproducible) {
     for (int j = 0; j < 5; ++j) EXPECT_LE(std::abs(x.actions[5 * k + j]), 1.0f);
   }
   // The same buffer built again from the same seed holds the same samples.
-  const TrainingBuffer again(demos(), small_config(), ActionLimits{});
+  const data::TrainingBuffer again(demos(), small_config(), ActionLimits{});
   Rng d(9);
   EXPECT_EQ(again.batch(16, d).images, x.images);
   EXPECT_THROW(buffer.batch(0, d), Error);
 }
 
 TEST(TrainingBuffer, AugmentationDrawsFromEachSamplesFixedAngles) {
-  const TrainingBuffer buffer(demos(), small_config(), ActionLimits{});
+  const data::TrainingBuffer buffer(demos(), small_config(), ActionLimits{});
   EXPECT_EQ(buffer.choices(), 9);
   EXPECT_EQ(buffer.angle(0, 0), 0.0);
-  const TrainingSample same = buffer.augmented(0, 0);
+  const data::TrainingSample same = buffer.augmented(0, 0);
   EXPECT_EQ(same.image.depth_m, buffer.sample(0).image.depth_m);
   for (int k = 1; k < 9; ++k) {
-    EXPECT_EQ(buffer.angle(5, k), sample_angle(buffer.sample(5).angle_seed, k - 1));
-    const TrainingSample t = buffer.augmented(5, k);
+    EXPECT_EQ(buffer.angle(5, k), augment::sample_angle(buffer.sample(5).angle_seed, k - 1));
+    const data::TrainingSample t = buffer.augmented(5, k);
     const double theta = buffer.angle(5, k);
     EXPECT_NEAR(t.robot.pose.yaw, buffer.sample(5).robot.pose.yaw + theta, 1e-12);
-    const NormalizedAction want = rotate_action(buffer.sample(5).action, theta, OutOfBoxRule::kScale);
+    const NormalizedAction want = augment::rotate_action(buffer.sample(5).action, theta, augment::OutOfBoxRule::kScale);
     EXPECT_EQ(t.action, want);
   }
   Rng rng(1);
-  const Batch batch = buffer.batch(64, rng);
+  const data::Batch batch = buffer.batch(64, rng);
   int rotated = 0;
   for (float a : batch.angles) rotated += a != 0.0f;
   EXPECT_GT(rotated, 40);  // 8 of 9 choices rotate
 }
 
 TEST(TrainingBuffer, ReprojectionAgreesWithImageResampling) {
-  BufferConfig config = small_config();
+  data::BufferConfig config = small_config();
   config.rotation.reproject = true;
-  const TrainingBuffer reprojected(demos(), config, ActionLimits{});
-  const TrainingBuffer resampled(demos(), small_config(), ActionLimits{});
+  const data::TrainingBuffer reprojected(demos(), config, ActionLimits{});
+  const data::TrainingBuffer resampled(demos(), small_config(), ActionLimits{});
   ASSERT_EQ(reprojected.size(), resampled.size());
   double diff = 0;
   int n = 0;
   for (std::size_t i = 0; i < reprojected.size(); i += 7) {
-    const TrainingSample a = reprojected.augmented(i, 3), b = resampled.augmented(i, 3);
+    const data::TrainingSample a = reprojected.augmented(i, 3), b = resampled.augmented(i, 3);
     EXPECT_EQ(a.action, b.action);
     for (std::size_t p = 0; p < a.image.depth_m.size(); ++p) diff += std::abs(a.image.depth_m[p] - b.image.depth_m[p]);
     n += static_cast<int>(a.image.depth_m.size());

@@ -11,15 +11,15 @@
 namespace seil {
 namespace {
 
-const TrainingBuffer& buffer() {
-  static const TrainingBuffer b = [] {
-    SimulationConfig sim;
-    sim.rig = CameraRigConfig::reference(64);
-    Environment env(make_task("block_stacking"), sim);
-    BufferConfig c;
+const data::TrainingBuffer& buffer() {
+  static const data::TrainingBuffer b = [] {
+    sim::SimulationConfig sim;
+    sim.rig = sim::CameraRigConfig::reference(64);
+    tasks::Environment env(tasks::make_task("block_stacking"), sim);
+    data::BufferConfig c;
     c.observation.size_px = 32;
     c.transition_simulation = false;
-    return TrainingBuffer({expert_episode(env, 21)}, c, ActionLimits{});
+    return data::TrainingBuffer({tasks::expert_episode(env, 21)}, c, ActionLimits{});
   }();
   return b;
 }
@@ -44,18 +44,18 @@ class EchoPolicy : public nn::PolicyImpl {
 };
 
 TEST(PolicyFit, ErrorsPairEachSampleWithItsOwnImageInEveryBatching) {
-  const TrainingBuffer& b = buffer();
+  const data::TrainingBuffer& b = buffer();
   ASSERT_GT(b.size(), 10u);
   std::array<double, 5> expected{};
   for (std::size_t i = 0; i < b.size(); ++i) {
-    const TrainingSample& s = b.sample(i);
+    const data::TrainingSample& s = b.sample(i);
     const double depth = std::accumulate(s.image.depth_m.begin(), s.image.depth_m.end(), 0.0) / s.image.depth_m.size();
     const double act[5] = {s.image.holding, std::clamp(depth, -1.0, 1.0), 0.25, 0.25, 0.25};
     for (int d = 0; d < 5; ++d) expected[d] += std::pow(act[d] - s.action[d], 2) / b.size();
   }
   EchoPolicy policy(0.25f);
   for (int batch : {1, 7, 256}) {
-    const PolicyFit fit = measure_policy_fit(policy, b, torch::kCPU, nn::Precision::kFp32, batch);
+    const eval::PolicyFit fit = eval::measure_policy_fit(policy, b, torch::kCPU, nn::Precision::kFp32, batch);
     EXPECT_EQ(fit.samples, static_cast<int>(b.size()));
     for (int d = 0; d < 5; ++d) EXPECT_NEAR(fit.dims[d].mse, expected[d], 1e-6) << "batch " << batch << " dim " << d;
     EXPECT_NEAR(fit.mse(), std::accumulate(expected.begin(), expected.end(), 0.0) / 5, 1e-6);
@@ -63,7 +63,7 @@ TEST(PolicyFit, ErrorsPairEachSampleWithItsOwnImageInEveryBatching) {
 }
 
 TEST(PolicyFit, AConstantActionExplainsNothingOnlyAtTheLabelsMean) {
-  const TrainingBuffer& b = buffer();
+  const data::TrainingBuffer& b = buffer();
   // The labels of dz: a constant at their mean has error = their variance.
   double mean = 0.0, sq = 0.0;
   for (std::size_t i = 0; i < b.size(); ++i) {
@@ -73,24 +73,24 @@ TEST(PolicyFit, AConstantActionExplainsNothingOnlyAtTheLabelsMean) {
   }
   ASSERT_GT(sq - mean * mean, 1e-3) << "the demonstration moves in z";
   EchoPolicy at_mean(static_cast<float>(mean));
-  const DimensionFit dz = measure_policy_fit(at_mean, b, torch::kCPU, nn::Precision::kFp32).dims[3];
+  const eval::DimensionFit dz = eval::measure_policy_fit(at_mean, b, torch::kCPU, nn::Precision::kFp32).dims[3];
   EXPECT_NEAR(dz.label_variance, sq - mean * mean, 1e-9);
   EXPECT_NEAR(dz.mse, dz.label_variance, 1e-6);
   EXPECT_NEAR(dz.explained(), 0.0, 1e-4);
   // Half a unit off the mean (towards 0, so that no clipping enters): 0.25 more error.
   EchoPolicy off(static_cast<float>(mean > 0 ? mean - 0.5 : mean + 0.5));
-  const DimensionFit worse = measure_policy_fit(off, b, torch::kCPU, nn::Precision::kFp32).dims[3];
+  const eval::DimensionFit worse = eval::measure_policy_fit(off, b, torch::kCPU, nn::Precision::kFp32).dims[3];
   EXPECT_NEAR(worse.mse, dz.label_variance + 0.25, 1e-6);
   EXPECT_NEAR(worse.explained(), -0.25 / dz.label_variance, 1e-4);
-  EXPECT_TRUE(std::isnan(DimensionFit{0.0, 0.0}.explained()));
+  EXPECT_TRUE(std::isnan(eval::DimensionFit{0.0, 0.0}.explained()));
 }
 
 TEST(PolicyFit, RejectsAnEmptyBufferAndABadBatch) {
   EchoPolicy policy(0.0f);
-  EXPECT_THROW(
-      measure_policy_fit(policy, TrainingBuffer({}, BufferConfig{}, ActionLimits{}), torch::kCPU, nn::Precision::kFp32),
-      Error);
-  EXPECT_THROW(measure_policy_fit(policy, buffer(), torch::kCPU, nn::Precision::kFp32, 0), Error);
+  EXPECT_THROW(eval::measure_policy_fit(policy, data::TrainingBuffer({}, data::BufferConfig{}, ActionLimits{}),
+                                        torch::kCPU, nn::Precision::kFp32),
+               Error);
+  EXPECT_THROW(eval::measure_policy_fit(policy, buffer(), torch::kCPU, nn::Precision::kFp32, 0), Error);
 }
 
 }  // namespace

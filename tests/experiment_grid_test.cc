@@ -24,7 +24,7 @@ std::string tmp_dir(const std::string& name) {
 
 std::string error_of(const nlohmann::json& j) {
   try {
-    parse_grid(j, "grid.json");
+    experiment::parse_grid(j, "grid.json");
   } catch (const Error& e) {
     return e.what();
   }
@@ -32,12 +32,12 @@ std::string error_of(const nlohmann::json& j) {
 }
 
 TEST(ExperimentGrid, ExpandsTasksVariantsDemosAndSeedsIntoFolders) {
-  const Grid g = parse_grid(nlohmann::json::parse(R"({
+  const experiment::Grid g = experiment::parse_grid(nlohmann::json::parse(R"({
     "tasks": ["drawer_opening", "block_in_bowl"], "methods": ["seil", "cnn_bc"],
     "variants": [{"name": "seil_no_balancing", "method": "seil",
                   "config": {"buffer": {"ts": {"data_balancing": false}}}}],
     "demos": [1, 10], "seeds": [0, 1], "config": {"steps": 300}, "parallel": 2})"),
-                            "grid.json");
+                                                    "grid.json");
   ASSERT_EQ(g.runs.size(), 2u * 3 * 2 * 2);
   EXPECT_EQ(g.parallel, 2);
   // Runs in the file's order; the table's task columns in the paper's.
@@ -48,9 +48,9 @@ TEST(ExperimentGrid, ExpandsTasksVariantsDemosAndSeedsIntoFolders) {
   EXPECT_EQ(g.variants, (std::vector<std::string>{"seil", "cnn_bc", "seil_no_balancing"}));
   // One demonstration set per (task, seed), large enough for the largest count.
   ASSERT_EQ(g.data.size(), 4u);
-  for (const GridData& d : g.data) EXPECT_EQ(d.episodes, 10);
+  for (const experiment::GridData& d : g.data) EXPECT_EQ(d.episodes, 10);
   // The method's own settings, then the grid's and the variant's on top; the seed per run.
-  for (const GridRun& r : g.runs) {
+  for (const experiment::GridRun& r : g.runs) {
     EXPECT_EQ(r.config.steps, 300);
     EXPECT_EQ(r.config.seed, r.seed);
     EXPECT_EQ(r.config.method, r.variant.method);
@@ -62,15 +62,15 @@ TEST(ExperimentGrid, ExpandsTasksVariantsDemosAndSeedsIntoFolders) {
 }
 
 TEST(ExperimentGrid, SubGridsInheritTheTopLevelAndOverlapsRunOnce) {
-  const Grid g = parse_grid(nlohmann::json::parse(R"({
+  const experiment::Grid g = experiment::parse_grid(nlohmann::json::parse(R"({
     "seeds": [0], "config": {"steps": 100},
     "grids": [{"tasks": ["block_in_bowl", "block_stacking"], "methods": ["seil"], "demos": [1, 10]},
               {"tasks": ["block_in_bowl"], "methods": ["seil", "equi_bc"], "demos": [1, 5]},
               {"tasks": ["drawer_opening"], "methods": ["seil"], "demos": [1], "config": {"eval_episodes": 3}}]})"),
-                            "grid.json");
+                                                    "grid.json");
   // 4 from the first; the second adds seil 5, equi_bc 1 and 5 (seil 1 is already there).
   ASSERT_EQ(g.runs.size(), 8u);
-  for (const GridRun& r : g.runs) EXPECT_EQ(r.config.steps, 100);
+  for (const experiment::GridRun& r : g.runs) EXPECT_EQ(r.config.steps, 100);
   EXPECT_EQ(g.runs[4].dir, "runs/block_in_bowl/seil/demos5/seed0");
   EXPECT_EQ(g.runs[7].dir, "runs/drawer_opening/seil/demos1/seed0");
   EXPECT_EQ(g.runs[7].config.eval_episodes, 3);
@@ -141,13 +141,13 @@ TEST(ExperimentGrid, EveryGridOfTheExperimentsFolderParses) {
   for (const auto& entry : fs::directory_iterator(SEIL_EXPERIMENTS_DIR)) {
     if (entry.path().extension() != ".json") continue;
     ++files;
-    const Grid g = read_grid(entry.path().string());
+    const experiment::Grid g = experiment::read_grid(entry.path().string());
     EXPECT_FALSE(g.runs.empty()) << entry.path();
   }
   EXPECT_GE(files, 5);
-  const Grid cuda = read_grid(std::string(SEIL_EXPERIMENTS_DIR) + "/table1_paper_cuda.json");
+  const experiment::Grid cuda = experiment::read_grid(std::string(SEIL_EXPERIMENTS_DIR) + "/table1_paper_cuda.json");
   ASSERT_EQ(cuda.runs.size(), 4u);
-  for (const GridRun& run : cuda.runs) {
+  for (const experiment::GridRun& run : cuda.runs) {
     EXPECT_EQ(run.config.device, "cuda");
     EXPECT_EQ(run.config.protocol, "paper");
     EXPECT_EQ(run.config.steps, 20000);
@@ -155,14 +155,14 @@ TEST(ExperimentGrid, EveryGridOfTheExperimentsFolderParses) {
 }
 
 TEST(ExperimentResults, MeanAndStandardErrorOnFixedValues) {
-  const MeanSe m = mean_and_se({0.5, 0.7, 0.9});
+  const experiment::MeanSe m = experiment::mean_and_se({0.5, 0.7, 0.9});
   EXPECT_EQ(m.n, 3);
   EXPECT_NEAR(m.mean, 0.7, 1e-12);
   EXPECT_NEAR(m.se, 0.2 / std::sqrt(3.0), 1e-12);  // sample sd 0.2
-  const MeanSe one = mean_and_se({0.4});
+  const experiment::MeanSe one = experiment::mean_and_se({0.4});
   EXPECT_NEAR(one.mean, 0.4, 1e-12);
   EXPECT_EQ(one.se, 0.0);
-  EXPECT_EQ(mean_and_se({}).n, 0);
+  EXPECT_EQ(experiment::mean_and_se({}).n, 0);
 }
 
 // Writes a finished run's summary with evaluations (step, rate).
@@ -170,14 +170,16 @@ void write_summary(const std::string& dir, int steps, const std::vector<std::pai
   fs::create_directories(dir);
   nlohmann::json e = nlohmann::json::array();
   for (const auto& [s, r] : evals) e.push_back({{"step", s}, {"success_rate", r}});
-  write_json(dir + "/summary.json", {{"steps", steps}, {"evals", e}, {"train_seconds", 10.0}, {"eval_seconds", 2.0}});
+  data::write_json(dir + "/summary.json",
+                   {{"steps", steps}, {"evals", e}, {"train_seconds", 10.0}, {"eval_seconds", 2.0}});
 }
 
 TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
   const std::string out = tmp_dir("aggregate");
-  const Grid g = parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["seil", "cnn_bc"],
+  const experiment::Grid g =
+      experiment::parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["seil", "cnn_bc"],
                                                       "demos": [1, 10], "seeds": [0, 1], "config": {"steps": 200}})"),
-                            "grid.json");
+                             "grid.json");
   const std::string base = out + "/runs/block_in_bowl/";
   write_summary(base + "seil/demos1/seed0", 200, {{100, 0.5}, {200, 0.4}});  // best 0.5
   write_summary(base + "seil/demos1/seed1", 200, {{100, 0.6}, {200, 0.7}});  // best 0.7
@@ -195,29 +197,30 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
   // cnn_bc demos10: nothing yet.
 
   // A finished run's own config.json is compared with the grid's settings for it.
-  write_json(base + "seil/demos1/seed0/config.json", {{"train", {{"lr", 0.01}}}});
-  EXPECT_EQ(read_results(g, out)[0].mismatch, "/lr");
+  data::write_json(base + "seil/demos1/seed0/config.json", {{"train", {{"lr", 0.01}}}});
+  EXPECT_EQ(experiment::read_results(g, out)[0].mismatch, "/lr");
   // Written before the head output was a setting: a tanh run, which the cpu protocol no longer is.
-  write_json(base + "seil/demos1/seed0/config.json",
-             {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"field_norm", true}}}}}});
-  EXPECT_EQ(read_results(g, out)[0].mismatch, "/policy/output");
+  data::write_json(base + "seil/demos1/seed0/config.json",
+                   {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"field_norm", true}}}}}});
+  EXPECT_EQ(experiment::read_results(g, out)[0].mismatch, "/policy/output");
   // Written before the field norms: a run of the network without them, which SEIL no longer is.
-  write_json(base + "seil/demos1/seed0/config.json",
-             {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"output", "linear"}}}}}});
-  EXPECT_EQ(read_results(g, out)[0].mismatch, "/policy/field_norm");
-  write_json(base + "seil/demos1/seed0/config.json",
-             {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"output", "linear"}, {"field_norm", true}}}}}});
+  data::write_json(base + "seil/demos1/seed0/config.json",
+                   {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"output", "linear"}}}}}});
+  EXPECT_EQ(experiment::read_results(g, out)[0].mismatch, "/policy/field_norm");
+  data::write_json(
+      base + "seil/demos1/seed0/config.json",
+      {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"output", "linear"}, {"field_norm", true}}}}}});
 
-  const std::vector<RunResult> results = read_results(g, out);
+  const std::vector<experiment::RunResult> results = experiment::read_results(g, out);
   ASSERT_EQ(results.size(), 8u);
-  for (const RunResult& r : results) EXPECT_EQ(r.mismatch, "");
-  EXPECT_EQ(results[0].status, RunStatus::kDone);
+  for (const experiment::RunResult& r : results) EXPECT_EQ(r.mismatch, "");
+  EXPECT_EQ(results[0].status, experiment::RunStatus::kDone);
   EXPECT_DOUBLE_EQ(results[0].best_success_rate(), 0.5);
-  EXPECT_EQ(results[5].status, RunStatus::kPartial);
+  EXPECT_EQ(results[5].status, experiment::RunStatus::kPartial);
   EXPECT_EQ(results[5].steps_done, 100);
-  EXPECT_EQ(results[6].status, RunStatus::kPending);
+  EXPECT_EQ(results[6].status, experiment::RunStatus::kPending);
 
-  const std::vector<CellSummary> cells = summarise(results);
+  const std::vector<experiment::CellSummary> cells = experiment::summarise(results);
   ASSERT_EQ(cells.size(), 4u);
   EXPECT_NEAR(cells[0].best.mean, 0.6, 1e-12);
   EXPECT_NEAR(cells[0].best.se, 0.1, 1e-12);
@@ -227,30 +230,31 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
   EXPECT_EQ(cells[2].finished, 1);
   EXPECT_EQ(cells[3].best.n, 0);
 
-  EXPECT_EQ(results_table_markdown(g, cells),
+  EXPECT_EQ(experiment::results_table_markdown(g, cells),
             "| method | block_in_bowl 1 | block_in_bowl 10 |\n"
             "|---|---:|---:|\n"
             "| seil | 60.0 ± 10.0 | 100.0 ± 0.0 |\n"
             "| cnn_bc | 30.0 ± 10.0 (1/2 done) | pending |\n");
   // The paper's figures for the same cells, same layout (Table I: SEIL 75.0 / 100, CNN BC
   // 19.0 / 99.0 on Block in Bowl at 1 / 10 demonstrations).
-  EXPECT_EQ(paper_table_markdown(g, cells),
+  EXPECT_EQ(experiment::paper_table_markdown(g, cells),
             "| method | block_in_bowl 1 | block_in_bowl 10 |\n"
             "|---|---:|---:|\n"
             "| seil | 75.0 | 100.0 |\n"
             "| cnn_bc | 19.0 | 99.0 |\n");
   // A variant with settings of its own has no paper figure; one renamed keeps its method's,
   // and a cell the paper did not run reads "-".
-  const Grid ablation = parse_grid(nlohmann::json::parse(R"({"tasks": ["shoe_packing"], "demos": [5, 20],
+  const experiment::Grid ablation =
+      experiment::parse_grid(nlohmann::json::parse(R"({"tasks": ["shoe_packing"], "demos": [5, 20],
       "variants": [{"name": "seil_without_ts", "method": "equi_bc"},
                    {"name": "seil_fp32", "method": "seil", "config": {"precision": "fp32"}}]})"),
-                                   "ablation.json");
-  EXPECT_EQ(paper_table_markdown(ablation, summarise(read_results(ablation, out))),
+                             "ablation.json");
+  EXPECT_EQ(experiment::paper_table_markdown(ablation, experiment::summarise(experiment::read_results(ablation, out))),
             "| method | shoe_packing 5 | shoe_packing 20 |\n"
             "|---|---:|---:|\n"
             "| seil_without_ts (Equi BC) | 22.5 | - |\n");
 
-  const std::string csv = results_csv(results);
+  const std::string csv = experiment::results_csv(results);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "task,variant,method,demos,seed,status,steps_done,steps,best_success_rate,best_step,last_success_rate,"
             "evaluations,train_seconds,eval_seconds");
@@ -259,7 +263,7 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
   EXPECT_NE(csv.find("\nblock_in_bowl,cnn_bc,cnn_bc,10,1,pending,0,200,,-1,,0,0.0,0.0"), std::string::npos);
 
   // Convergence: the mean over seeds at each step all of a cell's runs have reached.
-  const std::vector<Curve> curves = convergence_curves(results);
+  const std::vector<experiment::Curve> curves = experiment::convergence_curves(results);
   ASSERT_EQ(curves.size(), 4u);
   ASSERT_EQ(curves[0].points.size(), 2u);
   EXPECT_EQ(curves[0].points[1].step, 200);
@@ -270,44 +274,49 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
 }
 
 TEST(ExperimentResults, ARunIsReusableOnlyWithTheSameTaskDemonstrationsSettingsAndSteps) {
-  const Grid source = parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"],
+  const experiment::Grid source = experiment::parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"],
       "variants": [{"name": "seil_without_ts", "method": "equi_bc"}, {"name": "seil", "method": "seil"}],
       "demos": [1, 5], "seeds": [0], "config": {"steps": 200}})"),
-                                 "source.json");
+                                                         "source.json");
   ASSERT_EQ(source.runs.size(), 4u);  // equi_bc 1, equi_bc 5, seil 1, seil 5
-  std::vector<RunResult> done(source.runs.size());
-  for (RunResult& r : done) {
-    r.status = RunStatus::kDone;
+  std::vector<experiment::RunResult> done(source.runs.size());
+  for (experiment::RunResult& r : done) {
+    r.status = experiment::RunStatus::kDone;
     r.demo_seeds = {11, 12, 13, 14, 15};
   }
   done[0].demo_seeds = {11};
   done[2].demo_seeds = {11};
   // Another name for the same method and settings: found, whatever the variant is called.
-  const Grid same = parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["equi_bc"],
+  const experiment::Grid same =
+      experiment::parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["equi_bc"],
       "demos": [5], "seeds": [0], "config": {"steps": 200}})"),
-                               "same.json");
-  EXPECT_EQ(find_reusable_run(same.runs[0], {11, 12, 13, 14, 15}, source, done), 1);
+                             "same.json");
+  EXPECT_EQ(experiment::find_reusable_run(same.runs[0], {11, 12, 13, 14, 15}, source, done), 1);
   // Other demonstrations, other steps, other settings, another seed: not the same run.
-  EXPECT_EQ(find_reusable_run(same.runs[0], {11, 12, 13, 14, 16}, source, done), -1);
-  const Grid longer = parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["equi_bc"],
+  EXPECT_EQ(experiment::find_reusable_run(same.runs[0], {11, 12, 13, 14, 16}, source, done), -1);
+  const experiment::Grid longer =
+      experiment::parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["equi_bc"],
       "demos": [5], "seeds": [0], "config": {"steps": 300}})"),
-                                 "longer.json");
-  EXPECT_EQ(find_reusable_run(longer.runs[0], {11, 12, 13, 14, 15}, source, done), -1);
-  const Grid other = parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["equi_bc"],
+                             "longer.json");
+  EXPECT_EQ(experiment::find_reusable_run(longer.runs[0], {11, 12, 13, 14, 15}, source, done), -1);
+  const experiment::Grid other =
+      experiment::parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["equi_bc"],
       "demos": [5], "seeds": [0], "config": {"steps": 200, "lr": 0.01}})"),
-                                "other.json");
-  EXPECT_EQ(find_reusable_run(other.runs[0], {11, 12, 13, 14, 15}, source, done), -1);
-  const Grid seed1 = parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["equi_bc"],
+                             "other.json");
+  EXPECT_EQ(experiment::find_reusable_run(other.runs[0], {11, 12, 13, 14, 15}, source, done), -1);
+  const experiment::Grid seed1 =
+      experiment::parse_grid(nlohmann::json::parse(R"({"tasks": ["block_in_bowl"], "methods": ["equi_bc"],
       "demos": [5], "seeds": [1], "config": {"steps": 200}})"),
-                                "seed1.json");
-  EXPECT_EQ(find_reusable_run(seed1.runs[0], {11, 12, 13, 14, 15}, source, done), -1);
+                             "seed1.json");
+  EXPECT_EQ(experiment::find_reusable_run(seed1.runs[0], {11, 12, 13, 14, 15}, source, done), -1);
   // A source run that is unfinished, differs from its own grid, or never recorded its
   // demonstrations is not reused.
-  for (auto spoil : {+[](RunResult& r) { r.status = RunStatus::kPartial; }, +[](RunResult& r) { r.mismatch = "/lr"; },
-                     +[](RunResult& r) { r.demo_seeds.clear(); }}) {
-    std::vector<RunResult> spoiled = done;
+  for (auto spoil : {+[](experiment::RunResult& r) { r.status = experiment::RunStatus::kPartial; },
+                     +[](experiment::RunResult& r) { r.mismatch = "/lr"; },
+                     +[](experiment::RunResult& r) { r.demo_seeds.clear(); }}) {
+    std::vector<experiment::RunResult> spoiled = done;
     spoil(spoiled[1]);
-    EXPECT_EQ(find_reusable_run(same.runs[0], {11, 12, 13, 14, 15}, source, spoiled), -1);
+    EXPECT_EQ(experiment::find_reusable_run(same.runs[0], {11, 12, 13, 14, 15}, source, spoiled), -1);
   }
 }
 

@@ -61,8 +61,8 @@ TEST(RgbImage, FillBorderPaintsOnlyTheEdges) {
 TEST(Png, RoundTripGivesTheSameBytes) {
   const std::string path = temp_path("round_trip.png");
   const RgbImage image = gradient(37, 23, 1);  // odd sizes: no accidental row padding
-  write_png(path, image);
-  const RgbImage back = read_png(path);
+  imageio::write_png(path, image);
+  const RgbImage back = imageio::read_png(path);
   EXPECT_EQ(back.width, 37);
   EXPECT_EQ(back.height, 23);
   EXPECT_EQ(back.rgb, image.rgb);
@@ -71,16 +71,16 @@ TEST(Png, RoundTripGivesTheSameBytes) {
 TEST(Png, ErrorsNameTheFile) {
   const std::string missing = temp_path("missing.png");
   try {
-    read_png(missing);
+    imageio::read_png(missing);
     FAIL() << "read_png of a missing file did not throw";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(missing), std::string::npos) << e.what();
   }
   const std::string bad_dir = temp_path("no_such_dir") + "/x.png";
-  EXPECT_THROW(write_png(bad_dir, gradient(4, 4, 0)), Error);
+  EXPECT_THROW(imageio::write_png(bad_dir, gradient(4, 4, 0)), Error);
   RgbImage inconsistent = gradient(4, 4, 0);
   inconsistent.rgb.pop_back();
-  EXPECT_THROW(write_png(temp_path("inconsistent.png"), inconsistent), Error);
+  EXPECT_THROW(imageio::write_png(temp_path("inconsistent.png"), inconsistent), Error);
 }
 
 TEST(Gif, WritesALoopingAnimation) {
@@ -89,7 +89,7 @@ TEST(Gif, WritesALoopingAnimation) {
   std::vector<RgbImage> frames;
   for (int i = 0; i < 3; ++i) frames.push_back(gradient(width, height, i));
   {
-    GifWriter writer(path, width, height, 10);
+    imageio::GifWriter writer(path, width, height, 10);
     for (const RgbImage& frame : frames) writer.add(frame);
     EXPECT_FALSE(fs::exists(path)) << "the file must appear only at finish()";
     EXPECT_TRUE(fs::exists(path + ".partial"));
@@ -134,7 +134,7 @@ TEST(Gif, WritesALoopingAnimation) {
 TEST(Gif, DestroyedWithoutFinishLeavesNoFile) {
   const std::string path = temp_path("abandoned.gif");
   {
-    GifWriter writer(path, 8, 8);
+    imageio::GifWriter writer(path, 8, 8);
     writer.add(gradient(8, 8, 0));
   }
   EXPECT_FALSE(fs::exists(path));
@@ -143,7 +143,7 @@ TEST(Gif, DestroyedWithoutFinishLeavesNoFile) {
 
 TEST(Gif, WrongFrameSizeThrows) {
   const std::string path = temp_path("wrong_size.gif");
-  GifWriter writer(path, 8, 8);
+  imageio::GifWriter writer(path, 8, 8);
   EXPECT_THROW(writer.add(gradient(9, 8, 0)), Error);
   RgbImage short_buffer = gradient(8, 8, 0);
   short_buffer.rgb.resize(10);
@@ -154,10 +154,10 @@ TEST(Gif, WrongFrameSizeThrows) {
 }
 
 TEST(Gif, BadArgumentsThrow) {
-  EXPECT_THROW(GifWriter(temp_path("zero.gif"), 0, 8), Error);
-  EXPECT_THROW(GifWriter(temp_path("delay.gif"), 8, 8, -1), Error);
-  EXPECT_THROW(GifWriter(temp_path("no_such_dir") + "/x.gif", 8, 8), Error);
-  GifWriter empty(temp_path("empty.gif"), 8, 8);
+  EXPECT_THROW(imageio::GifWriter(temp_path("zero.gif"), 0, 8), Error);
+  EXPECT_THROW(imageio::GifWriter(temp_path("delay.gif"), 8, 8, -1), Error);
+  EXPECT_THROW(imageio::GifWriter(temp_path("no_such_dir") + "/x.gif", 8, 8), Error);
+  imageio::GifWriter empty(temp_path("empty.gif"), 8, 8);
   EXPECT_THROW(empty.finish(), Error);
 }
 

@@ -26,8 +26,8 @@ using testing::error_of;
 // base frame offset from seil's world frame; episode_0000 succeeds in 3 steps, episode_0001 fails.
 struct Fixture {
   std::string root, recording, cameras, workspace, out;
-  CameraSet camera_set;
-  WorkspaceCalibration w;
+  sensors::CameraSet camera_set;
+  sensors::WorkspaceCalibration w;
 };
 
 Fixture make_recording(const std::string& name) {
@@ -40,21 +40,21 @@ Fixture make_recording(const std::string& name) {
   f.workspace = f.root + "/workspace.json";
   f.out = f.root + "/out";
   const Eigen::Vector3d target_B(-0.527, -0.005, -0.075);
-  f.camera_set.cameras = {look_at_camera("left", 64, 48, 60.0, {-0.527, 0.6, 0.6}, target_B),
-                          look_at_camera("right", 64, 48, 60.0, {-0.527, -0.6, 0.6}, target_B)};
+  f.camera_set.cameras = {sensors::look_at_camera("left", 64, 48, 60.0, {-0.527, 0.6, 0.6}, target_B),
+                          sensors::look_at_camera("right", 64, 48, 60.0, {-0.527, -0.6, 0.6}, target_B)};
   f.w.crop = {{-0.727, -0.327}, {-0.205, 0.195}, {-0.09, 0.3}};
   f.w.table_height = -0.075;
   f.w.outliers.neighbours = 8;
   f.w.floor.spacing_m = 0.01;
-  write_json(f.cameras, f.camera_set);
-  write_json(f.workspace, f.w);
+  data::write_json(f.cameras, f.camera_set);
+  data::write_json(f.workspace, f.w);
 
-  const SensorFusion fusion(f.camera_set, f.w);
-  SyntheticScene scene;
+  const sensors::SensorFusion fusion(f.camera_set, f.w);
+  sensors::SyntheticScene scene;
   scene.boxes = {Eigen::AlignedBox3d(Eigen::Vector3d(0.42, 0.02, 0.0), Eigen::Vector3d(0.48, 0.08, 0.05))};
-  write_recording_info(f.recording, RecordingInfo{"block_in_bowl"});
+  sensors::write_recording_info(f.recording, sensors::RecordingInfo{"block_in_bowl"});
   for (int e = 0; e < 2; ++e) {
-    RecordedEpisode episode;
+    sensors::RecordedEpisode episode;
     episode.success = e == 0;
     std::vector<std::vector<DepthImage>> depth;
     for (int t = 0; t <= 3; ++t) {
@@ -62,20 +62,22 @@ Fixture make_recording(const std::string& name) {
       episode.states_B.push_back(RobotState{Pose{-0.527, -0.005 + 0.01 * t, 0.125 - 0.02 * t, 0.1}, 1.0, false});
       if (t < 3) episode.actions.push_back(Action{1.0, 0.0, 0.01, -0.02, 0.0});
       depth.emplace_back();
-      for (int c = 0; c < 2; ++c) depth.back().push_back(render_depth(scene, fusion.deprojector(c)));
+      for (int c = 0; c < 2; ++c) depth.back().push_back(sensors::render_depth(scene, fusion.deprojector(c)));
     }
     char dir[32];
     std::snprintf(dir, sizeof(dir), "/episode_%04d", e);
-    write_recorded_episode(f.recording + dir, episode, {"left", "right"}, depth);
+    sensors::write_recorded_episode(f.recording + dir, episode, {"left", "right"}, depth);
   }
   return f;
 }
 
-ImportOptions options_of(const Fixture& f) { return ImportOptions{f.recording, f.cameras, f.workspace, f.out}; }
+jobs::ImportOptions options_of(const Fixture& f) {
+  return jobs::ImportOptions{f.recording, f.cameras, f.workspace, f.out};
+}
 
 TEST(Import, FusesARecordingIntoTheDemonstrationFile) {
   const Fixture f = make_recording("good");
-  const ImportSummary summary = run_import(options_of(f));
+  const jobs::ImportSummary summary = jobs::run_import(options_of(f));
   EXPECT_EQ(summary.task, "block_in_bowl");
   EXPECT_EQ(summary.episodes, 1);
   EXPECT_EQ(summary.recorded, 2);
@@ -83,13 +85,13 @@ TEST(Import, FusesARecordingIntoTheDemonstrationFile) {
   EXPECT_EQ(summary.steps, 3);
   EXPECT_GT(summary.points_per_cloud, 500.0);
   EXPECT_TRUE(fs::exists(f.out + "/config.json"));
-  EXPECT_EQ(read_json_file(f.out + "/summary.json", "summary")["episodes"], 1);
+  EXPECT_EQ(data::read_json_file(f.out + "/summary.json", "summary")["episodes"], 1);
 
   const std::string file = f.out + "/demos.h5";
-  const DemoFileHeader header = read_demo_header(file);
+  const data::DemoFileHeader header = data::read_demo_header(file);
   EXPECT_EQ(header.env_args["env_name"], "block_in_bowl");
-  EXPECT_EQ(header.env_args["format_version"], kDemoFormatVersionClouds);
-  const Episode e = read_demo(file, 0);
+  EXPECT_EQ(header.env_args["format_version"], data::kDemoFormatVersionClouds);
+  const Episode e = data::read_demo(file, 0);
   ASSERT_EQ(e.observations.size(), 4u);
   EXPECT_TRUE(e.success);
   EXPECT_EQ(e.actions[1].dz, -0.02);
@@ -112,13 +114,13 @@ TEST(Import, FusesARecordingIntoTheDemonstrationFile) {
     EXPECT_GT(floor, 1000u);
   }
   // Transition Simulation and the buffer take the imported file as they take a collected one.
-  const TrainingBuffer buffer(read_demos(file), BufferConfig{}, header.limits);
+  const data::TrainingBuffer buffer(data::read_demos(file), data::BufferConfig{}, header.limits);
   EXPECT_GT(buffer.counts().simulated, 0);
   EXPECT_EQ(buffer.counts().expert, 3);
 }
 
 void expect_import_error(const Fixture& f, const std::string& message) {
-  const std::string got = error_of([&] { run_import(options_of(f)); });
+  const std::string got = error_of([&] { jobs::run_import(options_of(f)); });
   EXPECT_EQ(got, message);
   EXPECT_FALSE(fs::exists(f.out + "/demos.h5"));
 }
@@ -133,7 +135,7 @@ TEST(Import, AMissingPngNamesTheFileAndStep) {
 TEST(Import, AnImageOfTheWrongSizeNamesTheFileAndStep) {
   const Fixture f = make_recording("wrong_size");
   const std::string png = f.recording + "/episode_0000/left/000001.png";
-  write_depth_png(png, DepthImage{32, 24, std::vector<std::uint16_t>(32 * 24, 500)});
+  imageio::write_depth_png(png, DepthImage{32, 24, std::vector<std::uint16_t>(32 * 24, 500)});
   expect_import_error(f, png + ": step 1: a 32x24 image, but " + f.cameras + " gives camera left 64x48");
 }
 
@@ -154,7 +156,7 @@ TEST(Import, BadCalibrationIsRefusedBeforeTheOutputFolder) {
   const Fixture f = make_recording("bad_calibration");
   nlohmann::json j = f.camera_set;
   j["cameras"][1]["fx"] = -1.0;
-  write_json(f.cameras, j);
+  data::write_json(f.cameras, j);
   expect_import_error(f, f.cameras + ": field 'cameras/1/fx': must be positive, got -1.000000");
   EXPECT_FALSE(fs::exists(f.out));
 }
@@ -165,8 +167,8 @@ TEST(Import, ASimulatedRecordingImportsAsTheCollectedEpisodes) {
   const std::string root = (fs::path(SEIL_TEST_TMP) / "jobs_import" / "simulated").string();
   fs::remove_all(root);
   fs::create_directories(root);
-  write_json(root + "/sensor_model.json", SensorModel::off());
-  CollectOptions collect;
+  data::write_json(root + "/sensor_model.json", sensors::SensorModel::off());
+  jobs::CollectOptions collect;
   collect.task = "block_in_bowl";
   collect.episodes = 1;
   collect.seed = 4;
@@ -175,17 +177,17 @@ TEST(Import, ASimulatedRecordingImportsAsTheCollectedEpisodes) {
   collect.out = root + "/collected";
   collect.record = root + "/recording";
   collect.sensor_model = root + "/sensor_model.json";
-  run_collect(collect);
+  jobs::run_collect(collect);
   for (const char* file : {"recording.json", "cameras.json", "workspace.json", "sensor_model.json"}) {
     EXPECT_TRUE(fs::exists(collect.record + "/" + file)) << file;
   }
   EXPECT_FALSE(fs::exists(collect.record + ".partial"));
-  const ImportSummary summary = run_import(
+  const jobs::ImportSummary summary = jobs::run_import(
       {collect.record, collect.record + "/cameras.json", collect.record + "/workspace.json", root + "/imported"});
   EXPECT_EQ(summary.episodes, 1);
 
-  const Episode sim = read_demo(collect.out + "/demos.h5", 0);
-  const Episode real = read_demo(root + "/imported/demos.h5", 0);
+  const Episode sim = data::read_demo(collect.out + "/demos.h5", 0);
+  const Episode real = data::read_demo(root + "/imported/demos.h5", 0);
   ASSERT_EQ(real.actions.size(), sim.actions.size());
   for (std::size_t t = 0; t < sim.observations.size(); ++t) {
     const RobotState &a = sim.observations[t].robot, &b = real.observations[t].robot;
@@ -200,8 +202,8 @@ TEST(Import, ASimulatedRecordingImportsAsTheCollectedEpisodes) {
   // segmentation: the images agree to a few millimetres almost everywhere.
   for (std::size_t t : {std::size_t{0}, sim.observations.size() / 2, sim.observations.size() - 1}) {
     const RobotState& robot = sim.observations[t].robot;
-    const ObservationImage a = project(state_cloud(sim.observations[t], FusionOptions{}), robot);
-    const ObservationImage b = project(real.observations[t].cloud, robot);
+    const ObservationImage a = obs::project(state_cloud(sim.observations[t], FusionOptions{}), robot);
+    const ObservationImage b = obs::project(real.observations[t].cloud, robot);
     std::size_t close = 0;
     for (std::size_t i = 0; i < a.depth_m.size(); ++i) close += std::abs(a.depth_m[i] - b.depth_m[i]) < 0.003f;
     EXPECT_GT(close, a.depth_m.size() * 97 / 100) << "step " << t;

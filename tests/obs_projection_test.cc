@@ -43,13 +43,13 @@ TEST(Projection, EveryD4ElementMapsTheImageExactly) {
   // The pivot is on a float grid so that moving points about it is exact in float.
   const RobotState robot = gripper_at(0.4375, 0.0625, 0.15, 0.3, 0.7, true);
   const PointCloud cloud = random_scene(robot.pose, 1);
-  const ObservationImage base = project(cloud, robot);
+  const ObservationImage base = obs::project(cloud, robot);
   ASSERT_EQ(base.size, 128);
   EXPECT_EQ(base.holding, 1.0f);
   for (const D4Element& g : D4Element::all()) {
     RobotState moved = robot;
     moved.pose.yaw = g.apply_yaw(robot.pose.yaw);
-    const ObservationImage image = project(transform_cloud(cloud, robot.pose, g), moved);
+    const ObservationImage image = obs::project(transform_cloud(cloud, robot.pose, g), moved);
     const std::vector<float> expected = g.apply_image(base.depth_m, base.size);
     int differ = 0;
     for (std::size_t i = 0; i < expected.size(); ++i) differ += image.depth_m[i] != expected[i];
@@ -62,16 +62,16 @@ TEST(Projection, EveryD4ElementMapsTheImageExactly) {
 }
 
 TEST(Projection, RotatedImageModeIsInvariantToTheGrippersYaw) {
-  ObservationConfig config;
+  obs::ObservationConfig config;
   config.rotate_with_yaw = true;
   const RobotState robot = gripper_at(0.4375, 0.0625, 0.15, 0.0);
   const PointCloud cloud = random_scene(robot.pose, 2);
-  const ObservationImage base = project(cloud, robot, config);
+  const ObservationImage base = obs::project(cloud, robot, config);
   // Turning scene and gripper together by 90 degrees leaves a yaw-aligned image unchanged.
   const D4Element quarter{1, false};
   RobotState turned = robot;
   turned.pose.yaw = quarter.apply_yaw(0.0);
-  const ObservationImage image = project(transform_cloud(cloud, robot.pose, quarter), turned, config);
+  const ObservationImage image = obs::project(transform_cloud(cloud, robot.pose, quarter), turned, config);
   int differ = 0;
   for (std::size_t i = 0; i < image.depth_m.size(); ++i) differ += std::abs(image.depth_m[i] - base.depth_m[i]) > 1e-6f;
   EXPECT_LE(differ, 2);  // cos(pi/2) is not exactly 0: a point on a pixel border may move
@@ -85,9 +85,9 @@ TEST(Projection, FloorAndBoxGiveExpectedDepthsAndFootprint) {
   // A box top at 4 cm covering x in [0.50, 0.55], y in [0.05, 0.10].
   for (double x = 0.5005; x < 0.55; x += 0.001)
     for (double y = 0.0505; y < 0.10; y += 0.001) cloud.push_back(Eigen::Vector3f(x, y, 0.04f), kSegmentObject0);
-  ObservationConfig config;
+  obs::ObservationConfig config;
   config.draw_fingers = false;
-  const ObservationImage image = project(cloud, robot, config);
+  const ObservationImage image = obs::project(cloud, robot, config);
   const double px = config.pixel_m();
   int box = 0;
   for (int r = 0; r < 128; ++r) {
@@ -114,27 +114,27 @@ TEST(Projection, PointsAboveTheFingertipsAreCropped) {
   PointCloud cloud;
   cloud.push_back(Eigen::Vector3f(0.45f, 0.0f, 0.0f), kSegmentTable);
   cloud.push_back(Eigen::Vector3f(0.451f, 0.001f, 0.095f), kSegmentObject0);  // above z_g - 0.01
-  ObservationConfig config;
+  obs::ObservationConfig config;
   config.draw_fingers = false;
-  const ObservationImage image = project(cloud, robot, config);
+  const ObservationImage image = obs::project(cloud, robot, config);
   for (float d : image.depth_m) EXPECT_FLOAT_EQ(d, 0.1f);
 }
 
 TEST(Projection, EmptyCloudNaNAndOutsidePoints) {
   const RobotState robot = gripper_at(0.45, 0.0, 0.2, 0.0);
-  EXPECT_THROW(project(PointCloud{}, robot), Error);
+  EXPECT_THROW(obs::project(PointCloud{}, robot), Error);
   PointCloud only_outside;
   only_outside.push_back(Eigen::Vector3f(1.5f, 0.0f, 0.0f), kSegmentTable);  // beyond the 0.3 m half extent
   only_outside.push_back(Eigen::Vector3f(NAN, 0.0f, 0.0f), kSegmentTable);
-  EXPECT_THROW(project(only_outside, robot), Error);
+  EXPECT_THROW(obs::project(only_outside, robot), Error);
 
   PointCloud cloud = only_outside;
   cloud.push_back(Eigen::Vector3f(0.40f, 0.02f, 0.03f), kSegmentObject0);
   cloud.push_back(Eigen::Vector3f(0.45f, NAN, 1.0f), kSegmentObject0);
   cloud.push_back(Eigen::Vector3f(0.45f, 0.0f, std::numeric_limits<float>::infinity()), kSegmentObject0);
-  ObservationConfig config;
+  obs::ObservationConfig config;
   config.draw_fingers = false;
-  const ObservationImage image = project(cloud, robot, config);
+  const ObservationImage image = obs::project(cloud, robot, config);
   // One valid point: hole filling spreads it over the whole image; nothing else leaks in.
   for (float d : image.depth_m) EXPECT_NEAR(d, 0.17f, 1e-6f);
 }
@@ -147,7 +147,7 @@ TEST(HoleFilling, NearestPixelWinsAndTiesTakeTheHigherSurface) {
   set(0, 0, 0.5f);
   set(0, 4, 0.3f);
   set(7, 7, 0.9f);
-  fill_holes(&image, &empty, n);
+  obs::fill_holes(&image, &empty, n);
   EXPECT_FLOAT_EQ(image[0 * n + 1], 0.5f);
   EXPECT_FLOAT_EQ(image[0 * n + 2], 0.3f);  // equidistant from (0,0) and (0,4): the smaller depth
   EXPECT_FLOAT_EQ(image[6 * n + 6], 0.9f);
@@ -155,14 +155,14 @@ TEST(HoleFilling, NearestPixelWinsAndTiesTakeTheHigherSurface) {
   for (unsigned char e : empty) EXPECT_EQ(e, 0);
   std::vector<float> none(4, 0.0f);
   std::vector<unsigned char> all_empty(4, 1);
-  EXPECT_THROW(fill_holes(&none, &all_empty, 2), Error);
+  EXPECT_THROW(obs::fill_holes(&none, &all_empty, 2), Error);
 }
 
 TEST(Fingers, DrawnAtDepthZeroAtTheOpeningAndYaw) {
   const RobotState open = gripper_at(0.45, 0.0, 0.2, 0.0, 1.0);
   PointCloud floor;
   floor.push_back(Eigen::Vector3f(0.45f, 0.0f, 0.0f), kSegmentTable);
-  const ObservationImage image = project(floor, open);
+  const ObservationImage image = obs::project(floor, open);
   // Pads 1 cm x 2 cm at x = +-(4.5 .. 5.5) cm: rows 64 + 9..11 and 64 - 12..-10, 4 columns.
   int zeros = 0;
   for (int r = 0; r < 128; ++r)
@@ -174,11 +174,11 @@ TEST(Fingers, DrawnAtDepthZeroAtTheOpeningAndYaw) {
       }
   EXPECT_EQ(zeros, 2 * 2 * 4);
   // At yaw pi/2 the fingers separate along the columns.
-  const ObservationImage turned = project(floor, gripper_at(0.45, 0.0, 0.2, M_PI / 2, 1.0));
+  const ObservationImage turned = obs::project(floor, gripper_at(0.45, 0.0, 0.2, M_PI / 2, 1.0));
   EXPECT_EQ(turned.at(64 - 2, 64 + 10), 0.0f);
   EXPECT_NE(turned.at(64 + 10, 64), 0.0f);
   // Closed: the pads meet at the centre.
-  const ObservationImage closed = project(floor, gripper_at(0.45, 0.0, 0.2, 0.0, 0.0));
+  const ObservationImage closed = obs::project(floor, gripper_at(0.45, 0.0, 0.2, 0.0, 0.0));
   EXPECT_EQ(closed.at(64, 64), 0.0f);
   EXPECT_EQ(closed.at(63, 63), 0.0f);
 }

@@ -28,9 +28,9 @@ nlohmann::json good_workspace() {
 }
 
 TEST(Calibration, ReadsCamerasWithOpenCvPrincipalPoint) {
-  const CameraSet set = parse_cameras(good_cameras(), "cameras.json");
+  const sensors::CameraSet set = sensors::parse_cameras(good_cameras(), "cameras.json");
   ASSERT_EQ(set.cameras.size(), 1u);
-  const CameraCalibration& c = set.cameras[0];
+  const sensors::CameraCalibration& c = set.cameras[0];
   EXPECT_EQ(c.name, "front");
   EXPECT_EQ(c.width, 640);
   EXPECT_EQ(c.depth_range_m, (std::vector<double>{0.1, 3.0}));  // the default
@@ -42,7 +42,7 @@ TEST(Calibration, ReadsCamerasWithOpenCvPrincipalPoint) {
 }
 
 TEST(Calibration, WorldFrameMovesCropCentreAndTable) {
-  const WorkspaceCalibration w = parse_workspace(good_workspace(), "workspace.json");
+  const sensors::WorkspaceCalibration w = sensors::parse_workspace(good_workspace(), "workspace.json");
   const Eigen::Vector3d centre_B(-0.527, -0.005, -0.075);
   EXPECT_LT((w.X_WB() * centre_B - Eigen::Vector3d(0.45, 0.0, 0.0)).norm(), 1e-12);
   EXPECT_TRUE(w.X_WB().linear().isIdentity());
@@ -98,7 +98,7 @@ TEST(Calibration, BadCameraFilesNameTheFileAndField) {
   for (const Bad& c : cases) {
     nlohmann::json j = good_cameras();
     c.edit(j);
-    const std::string message = error_of([&] { parse_cameras(j, "cameras.json"); });
+    const std::string message = error_of([&] { sensors::parse_cameras(j, "cameras.json"); });
     EXPECT_EQ(message.rfind(c.message, 0), 0u) << c.what << ": " << message;
     EXPECT_EQ(message.find('\n'), std::string::npos);
   }
@@ -129,7 +129,7 @@ TEST(Calibration, BadWorkspaceFilesNameTheFileAndField) {
   for (const Bad& c : cases) {
     nlohmann::json j = good_workspace();
     c.edit(j);
-    const std::string message = error_of([&] { parse_workspace(j, "workspace.json"); });
+    const std::string message = error_of([&] { sensors::parse_workspace(j, "workspace.json"); });
     EXPECT_EQ(message.rfind(c.message, 0), 0u) << c.what << ": " << message;
   }
 }

@@ -6,8 +6,8 @@ namespace seil {
 namespace {
 
 // A camera 1 m above the table looking straight down, small enough to check by hand.
-CameraCalibration down_camera() {
-  CameraCalibration c;
+sensors::CameraCalibration down_camera() {
+  sensors::CameraCalibration c;
   c.name = "down";
   c.width = 4;
   c.height = 3;
@@ -23,7 +23,7 @@ CameraCalibration down_camera() {
 
 TEST(Deprojection, MatchesAHandComputedPoint) {
   const Eigen::Isometry3d X_WB(Eigen::Translation3d(0.35, -0.2, 0.0));
-  const Deprojector d(down_camera(), X_WB);
+  const sensors::Deprojector d(down_camera(), X_WB);
   // Pixel (row 2, col 3) at 800 units = 0.8 m: x_C = (3 - 1) / 2 * 0.8 = 0.8, y_C = (2 - 1) / 4 * 0.8 = 0.2.
   // In B: (0.1 + 0.8, 0.2 - 0.2, 1.0 - 0.8) = (0.9, 0.0, 0.2); in W add (0.35, -0.2, 0).
   const Eigen::Vector3d p = d.p_W(2, 3, 800);
@@ -43,7 +43,7 @@ TEST(Deprojection, MatchesAHandComputedPoint) {
 }
 
 TEST(Deprojection, KeepsOnlyWhatTheFilterKeeps) {
-  const Deprojector d(down_camera(), Eigen::Isometry3d::Identity());
+  const sensors::Deprojector d(down_camera(), Eigen::Isometry3d::Identity());
   DepthImage image{4, 3, std::vector<std::uint16_t>(12, 1000)};
   std::vector<Eigen::Vector3f> points;
   // At 1 m, columns 0..3 see x_B = -0.4, 0.1, 0.6, 1.1: two columns of three rows pass.

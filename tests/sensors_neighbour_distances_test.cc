@@ -9,10 +9,10 @@ namespace seil {
 namespace {
 
 // The grid must give the k-d tree's answer: the same float for every point, whatever the cloud.
-void expect_same_as_tree(const std::vector<Eigen::Vector3f>& points, int k, NeighbourSearchStats* stats) {
-  const std::vector<float> tree = mean_neighbour_distances_by_tree(points, k, 1);
+void expect_same_as_tree(const std::vector<Eigen::Vector3f>& points, int k, sensors::NeighbourSearchStats* stats) {
+  const std::vector<float> tree = sensors::mean_neighbour_distances_by_tree(points, k, 1);
   for (int threads : {1, 2}) {
-    const std::vector<float> grid = mean_neighbour_distances(points, k, threads, stats);
+    const std::vector<float> grid = sensors::mean_neighbour_distances(points, k, threads, stats);
     ASSERT_EQ(grid.size(), points.size());
     std::size_t differ = 0;
     for (std::size_t i = 0; i < points.size(); ++i) differ += std::abs(grid[i] - tree[i]) > 1e-6f * tree[i];
@@ -36,7 +36,7 @@ TEST(NeighbourDistances, AScannedTabletopIsAnsweredByTheGridAsTheTreeWould) {
     }
   }
   for (int f = 0; f < 60; ++f) points.emplace_back(0.4f * u(rng), 0.4f * u(rng), 0.2f * u(rng));
-  NeighbourSearchStats stats;
+  sensors::NeighbourSearchStats stats;
   for (int k : {1, 8, 50}) expect_same_as_tree(points, k, &stats);
   // Most points have their 50 neighbours within the grid's guarantee; the flying ones do not.
   EXPECT_GT(stats.from_block, 9 * points.size() / 10);
@@ -48,21 +48,21 @@ TEST(NeighbourDistances, AVolumeACollinearCloudAndDuplicatesAreAnsweredAsTheTree
   std::normal_distribution<float> n(0.0f, 0.05f);
   std::vector<Eigen::Vector3f> volume;
   for (int i = 0; i < 5000; ++i) volume.emplace_back(n(rng), n(rng), n(rng));
-  NeighbourSearchStats stats;
+  sensors::NeighbourSearchStats stats;
   expect_same_as_tree(volume, 10, &stats);
 
   std::vector<Eigen::Vector3f> line;
   for (int i = 0; i < 3000; ++i) line.emplace_back(0.001f * i, 0.0f, 0.0f);
   for (int i = 0; i < 100; ++i) line.push_back(line[i * 7]);  // duplicates are neighbours at 0
   expect_same_as_tree(line, 20, &stats);
-  EXPECT_FLOAT_EQ(mean_neighbour_distances(line, 1, 1)[7], 0.0f);
+  EXPECT_FLOAT_EQ(sensors::mean_neighbour_distances(line, 1, 1)[7], 0.0f);
 }
 
 TEST(NeighbourDistances, NeedsMorePointsThanNeighbours) {
   const std::vector<Eigen::Vector3f> three = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
-  EXPECT_THROW(mean_neighbour_distances(three, 3, 1), Error);
-  EXPECT_THROW(mean_neighbour_distances(three, 0, 1), Error);
-  EXPECT_NO_THROW(mean_neighbour_distances(three, 2, 1));
+  EXPECT_THROW(sensors::mean_neighbour_distances(three, 3, 1), Error);
+  EXPECT_THROW(sensors::mean_neighbour_distances(three, 0, 1), Error);
+  EXPECT_NO_THROW(sensors::mean_neighbour_distances(three, 2, 1));
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ TEST(OutlierRemoval, RemovesPlantedOutliersAndKeepsTheSurface) {
     cloud.push_back(points[i]);
     if (i % 500 == 0 && i / 500 < outliers.size()) cloud.push_back(outliers[i / 500]);
   }
-  const OutlierRemovalStats stats = remove_statistical_outliers(&cloud, 20, 2.0);
+  const sensors::OutlierRemovalStats stats = sensors::remove_statistical_outliers(&cloud, 20, 2.0);
   EXPECT_EQ(stats.removed, 20u);
   EXPECT_EQ(cloud, points);  // every surface point kept, in order
   // Interior grid points' 20 nearest neighbours: 4 at 1 mm, 4 at 1.41 mm, 4 at 2 mm, 8 at 2.24 mm.
@@ -33,8 +33,8 @@ TEST(OutlierRemoval, RemovesPlantedOutliersAndKeepsTheSurface) {
 
 TEST(OutlierRemoval, ZeroNeighboursOrATinyCloudIsLeftAlone) {
   std::vector<Eigen::Vector3f> cloud = {{0, 0, 0}, {1, 1, 1}, {0, 0, 0.001f}};
-  EXPECT_EQ(remove_statistical_outliers(&cloud, 0, 2.0).removed, 0u);
-  EXPECT_EQ(remove_statistical_outliers(&cloud, 5, 2.0).removed, 0u);
+  EXPECT_EQ(sensors::remove_statistical_outliers(&cloud, 0, 2.0).removed, 0u);
+  EXPECT_EQ(sensors::remove_statistical_outliers(&cloud, 5, 2.0).removed, 0u);
   EXPECT_EQ(cloud.size(), 3u);
 }
 
@@ -44,8 +44,8 @@ TEST(OutlierRemoval, OneAndTwoThreadsAgree) {
   std::normal_distribution<float> n(0.0f, 0.05f);
   for (int i = 0; i < 20000; ++i) a.emplace_back(n(rng), n(rng), n(rng));
   std::vector<Eigen::Vector3f> b = a;
-  remove_statistical_outliers(&a, 10, 1.0, 1);
-  remove_statistical_outliers(&b, 10, 1.0, 2);
+  sensors::remove_statistical_outliers(&a, 10, 1.0, 1);
+  sensors::remove_statistical_outliers(&b, 10, 1.0, 2);
   EXPECT_EQ(a, b);
   EXPECT_LT(a.size(), 20000u);
 }

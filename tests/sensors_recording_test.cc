@@ -20,8 +20,8 @@ std::string fresh_dir(const std::string& name) {
   return dir.string();
 }
 
-RecordedEpisode two_step_episode() {
-  RecordedEpisode e;
+sensors::RecordedEpisode two_step_episode() {
+  sensors::RecordedEpisode e;
   e.success = true;
   e.states_B = {RobotState{Pose{-0.5, 0.01, 0.1, 0.25}, 1.0, false}, RobotState{Pose{-0.49, 0.0, 0.09, 0.2}, 0.5, true},
                 RobotState{Pose{-0.48, 0.0, 0.1, 0.2}, 0.0, true}};
@@ -43,13 +43,13 @@ std::vector<std::vector<DepthImage>> images(std::size_t steps) {
 
 TEST(Recording, RoundTripsAnEpisode) {
   const std::string dir = fresh_dir("round_trip");
-  write_recording_info(dir, RecordingInfo{"block_in_bowl"});
-  const RecordedEpisode want = two_step_episode();
+  sensors::write_recording_info(dir, sensors::RecordingInfo{"block_in_bowl"});
+  const sensors::RecordedEpisode want = two_step_episode();
   const auto depth = images(3);
-  write_recorded_episode(dir + "/episode_0001", want, {"left", "right"}, depth);
-  EXPECT_EQ(read_recording_info(dir).task, "block_in_bowl");
-  ASSERT_EQ(recording_episodes(dir), std::vector<std::string>{dir + "/episode_0001"});
-  const RecordedEpisode got = read_recorded_episode(dir + "/episode_0001");
+  sensors::write_recorded_episode(dir + "/episode_0001", want, {"left", "right"}, depth);
+  EXPECT_EQ(sensors::read_recording_info(dir).task, "block_in_bowl");
+  ASSERT_EQ(sensors::recording_episodes(dir), std::vector<std::string>{dir + "/episode_0001"});
+  const sensors::RecordedEpisode got = sensors::read_recorded_episode(dir + "/episode_0001");
   EXPECT_TRUE(got.success);
   ASSERT_EQ(got.states_B.size(), 3u);
   ASSERT_EQ(got.actions.size(), 2u);
@@ -62,7 +62,7 @@ TEST(Recording, RoundTripsAnEpisode) {
   EXPECT_EQ(got.actions[1].dz, 0.01);
   EXPECT_EQ(got.actions[0].dyaw, -0.05);
   // 16-bit depth, value for value, at the documented path.
-  EXPECT_EQ(read_depth_png(dir + "/episode_0001/right/000002.png").units, depth[2][1].units);
+  EXPECT_EQ(imageio::read_depth_png(dir + "/episode_0001/right/000002.png").units, depth[2][1].units);
   // The last line, the final observation, has no action.
   std::ifstream in(dir + "/episode_0001/steps.jsonl");
   std::string line, last;
@@ -103,20 +103,20 @@ TEST(Recording, BadStepsNameTheFileStepAndField) {
   };
   for (const Case& c : cases) {
     write_steps(dir, c.text);
-    const std::string message = error_of([&] { read_recorded_episode(dir); });
+    const std::string message = error_of([&] { sensors::read_recorded_episode(dir); });
     EXPECT_EQ(message.substr(0, c.message.size()), c.message) << message;
   }
   std::ofstream(dir + "/episode.json") << R"({"success": "yes"})";
-  EXPECT_EQ(error_of([&] { read_recorded_episode(dir); }),
+  EXPECT_EQ(error_of([&] { sensors::read_recorded_episode(dir); }),
             dir + "/episode.json: field 'success': expected true or false, got \"yes\"");
 }
 
 TEST(Recording, ARecordingNeedsEpisodesAndATask) {
   const std::string dir = fresh_dir("empty");
-  EXPECT_EQ(error_of([&] { recording_episodes(dir); }),
+  EXPECT_EQ(error_of([&] { sensors::recording_episodes(dir); }),
             dir + ": no episode_* folder (docs/robot.md describes a recording)");
   std::ofstream(dir + "/recording.json") << "{}";
-  EXPECT_EQ(error_of([&] { read_recording_info(dir); }), dir + "/recording.json: field 'task': missing");
+  EXPECT_EQ(error_of([&] { sensors::read_recording_info(dir); }), dir + "/recording.json: field 'task': missing");
 }
 
 }  // namespace

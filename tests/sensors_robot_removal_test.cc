@@ -6,10 +6,10 @@ namespace seil {
 namespace {
 
 TEST(RobotRemoval, RemovesEverythingAboveTheGripperAndItsFingers) {
-  RobotRemovalSettings settings;  // min height 0.05, margin 0.01
+  sensors::RobotRemovalSettings settings;  // min height 0.05, margin 0.01
   // Low gripper, yawed 90 degrees: its fingers separate along world y.
   const RobotState robot{Pose{0.45, 0.0, 0.02, M_PI / 2}, 1.0, false};
-  const RobotMask mask(settings, robot);
+  const sensors::RobotMask mask(settings, robot);
   EXPECT_TRUE(mask.removes({0.30f, 0.1f, 0.05f}));    // at the height floor max(0.02, 0.05): the arm
   EXPECT_FALSE(mask.removes({0.30f, 0.1f, 0.049f}));  // below it, away from the gripper: the scene
   // The open finger pads sit at G's x = +-0.05 m, i.e. world y = +-0.05 m, from the tips up 6 cm.
@@ -22,7 +22,7 @@ TEST(RobotRemoval, RemovesEverythingAboveTheGripperAndItsFingers) {
 }
 
 TEST(RobotRemoval, AHighGripperCropsAtItsOwnHeight) {
-  const RobotMask mask(RobotRemovalSettings{}, RobotState{Pose{0.45, 0.0, 0.2, 0.0}, 0.0, false});
+  const sensors::RobotMask mask(sensors::RobotRemovalSettings{}, RobotState{Pose{0.45, 0.0, 0.2, 0.0}, 0.0, false});
   EXPECT_TRUE(mask.removes({0.2f, 0.2f, 0.2f}));
   EXPECT_FALSE(mask.removes({0.2f, 0.2f, 0.19f}));  // a tall object under a high gripper stays
 }

@@ -8,8 +8,8 @@ namespace seil {
 namespace {
 
 // A base frame offset from seil's world frame as a real robot's is: W = B + (0.45 - cx, -cy, 0.075).
-WorkspaceCalibration workspace() {
-  WorkspaceCalibration w;
+sensors::WorkspaceCalibration workspace() {
+  sensors::WorkspaceCalibration w;
   w.crop = {{-0.727, -0.327}, {-0.205, 0.195}, {-0.09, 0.3}};
   w.table_height = -0.075;
   w.outliers.neighbours = 0;  // the box's points exactly (outlier removal has its own test)
@@ -18,29 +18,29 @@ WorkspaceCalibration workspace() {
   return w;
 }
 
-CameraSet two_cameras(int width, int height) {
+sensors::CameraSet two_cameras(int width, int height) {
   const Eigen::Vector3d target_B(-0.527, -0.005, -0.075);
-  CameraSet set;
-  set.cameras.push_back(look_at_camera("left", width, height, 50.0, {-0.527, 0.6, 0.6}, target_B));
-  set.cameras.push_back(look_at_camera("right", width, height, 50.0, {-0.527, -0.61, 0.6}, target_B));
+  sensors::CameraSet set;
+  set.cameras.push_back(sensors::look_at_camera("left", width, height, 50.0, {-0.527, 0.6, 0.6}, target_B));
+  set.cameras.push_back(sensors::look_at_camera("right", width, height, 50.0, {-0.527, -0.61, 0.6}, target_B));
   return set;
 }
 
 // A 6 cm cube on the table at W (0.45, 0.05).
 const Eigen::AlignedBox3d kBox(Eigen::Vector3d(0.42, 0.02, 0.0), Eigen::Vector3d(0.48, 0.08, 0.06));
 
-std::vector<DepthImage> render(const SensorFusion& fusion, const SyntheticScene& scene) {
+std::vector<DepthImage> render(const sensors::SensorFusion& fusion, const sensors::SyntheticScene& scene) {
   std::vector<DepthImage> images;
   for (std::size_t c = 0; c < fusion.cameras().cameras.size(); ++c)
-    images.push_back(render_depth(scene, fusion.deprojector(c)));
+    images.push_back(sensors::render_depth(scene, fusion.deprojector(c)));
   return images;
 }
 
 const RobotState kRobotFarAbove{Pose{0.6, -0.15, 0.25, 0.0}, 1.0, false};
 
 TEST(SensorFusion, TwoCamerasOfAKnownBoxGiveItsSurfaces) {
-  const SensorFusion fusion(two_cameras(160, 120), workspace());
-  SyntheticScene scene;
+  const sensors::SensorFusion fusion(two_cameras(160, 120), workspace());
+  sensors::SyntheticScene scene;
   scene.boxes = {kBox};
   const PointCloud cloud = fusion.fuse(render(fusion, scene), kRobotFarAbove);
   ASSERT_GT(cloud.size(), 1000u);
@@ -66,8 +66,8 @@ TEST(SensorFusion, TwoCamerasOfAKnownBoxGiveItsSurfaces) {
 }
 
 TEST(SensorFusion, CropsToTheWorkspaceBox) {
-  const SensorFusion fusion(two_cameras(160, 120), workspace());
-  const PointCloud cloud = fusion.fuse(render(fusion, SyntheticScene{}), kRobotFarAbove);
+  const sensors::SensorFusion fusion(two_cameras(160, 120), workspace());
+  const PointCloud cloud = fusion.fuse(render(fusion, sensors::SyntheticScene{}), kRobotFarAbove);
   ASSERT_GT(cloud.size(), 1000u);
   Eigen::Vector3f lo = cloud.p_W[0], hi = cloud.p_W[0];
   for (const auto& p : cloud.p_W) {
@@ -84,14 +84,14 @@ TEST(SensorFusion, CropsToTheWorkspaceBox) {
 }
 
 TEST(SensorFusion, RemovesTheRobotAndAddsTheFloor) {
-  WorkspaceCalibration w = workspace();
+  sensors::WorkspaceCalibration w = workspace();
   w.floor.enabled = true;
   w.floor.margin_m = 0.1;
   w.floor.spacing_m = 0.01;
-  const SensorFusion fusion(two_cameras(160, 120), w);
+  const sensors::SensorFusion fusion(two_cameras(160, 120), w);
   // The gripper low over the table and the arm above it, as the cameras see them.
   const RobotState robot{Pose{0.45, -0.1, 0.03, 0.0}, 0.5, false};
-  SyntheticScene scene;
+  sensors::SyntheticScene scene;
   scene.boxes = {Eigen::AlignedBox3d(Eigen::Vector3d(0.43, -0.115, 0.03), Eigen::Vector3d(0.47, -0.085, 0.5)), kBox};
   const PointCloud cloud = fusion.fuse(render(fusion, scene), robot);
   std::size_t floor = 0;
@@ -108,13 +108,13 @@ TEST(SensorFusion, RemovesTheRobotAndAddsTheFloor) {
   // The floor ring: (0.6 / 0.01 + 1)^2 grid points minus those inside the 0.4 m square.
   EXPECT_EQ(floor, 61u * 61u - 41u * 41u);
   // The projection takes the fused cloud as it takes a simulated one.
-  const ObservationImage image = project(cloud, robot);
+  const ObservationImage image = obs::project(cloud, robot);
   EXPECT_EQ(image.size, 128);
 }
 
 TEST(SensorFusion, RefusesAnImageOfTheWrongSize) {
-  const SensorFusion fusion(two_cameras(16, 12), workspace());
-  std::vector<DepthImage> images = render(fusion, SyntheticScene{});
+  const sensors::SensorFusion fusion(two_cameras(16, 12), workspace());
+  std::vector<DepthImage> images = render(fusion, sensors::SyntheticScene{});
   images[1] = DepthImage{8, 12, std::vector<std::uint16_t>(96, 0)};
   try {
     fusion.fuse(images, kRobotFarAbove);
@@ -125,7 +125,7 @@ TEST(SensorFusion, RefusesAnImageOfTheWrongSize) {
 }
 
 TEST(SensorFusion, BaseFramePosesMoveToTheWorldFrame) {
-  const SensorFusion fusion(two_cameras(16, 12), workspace());
+  const sensors::SensorFusion fusion(two_cameras(16, 12), workspace());
   const RobotState w = fusion.to_world(RobotState{Pose{-0.527, -0.005, 0.125, 0.4}, 0.3, true});
   EXPECT_NEAR(w.pose.x, 0.45, 1e-12);
   EXPECT_NEAR(w.pose.y, 0.0, 1e-12);

@@ -29,7 +29,7 @@ CameraFrame wall(int w, int h, float z, float step = 0.0f) {
 TEST(SensorModel, OffOnlyQuantises) {
   CameraFrame f = wall(8, 6, 0.8004f);
   f.depth_m[3] = 0.0f;  // no return stays none
-  const DepthImage image = sense_depth(f, SensorModel::off(), 1);
+  const DepthImage image = sensors::sense_depth(f, sensors::SensorModel::off(), 1);
   ASSERT_EQ(image.width, 8);
   ASSERT_EQ(image.height, 6);
   EXPECT_EQ(image.units[3], 0);
@@ -41,11 +41,11 @@ TEST(SensorModel, OffOnlyQuantises) {
 }
 
 TEST(SensorModel, NoiseGrowsWithTheSquareOfDepth) {
-  SensorModel m = SensorModel::off();
+  sensors::SensorModel m = sensors::SensorModel::off();
   m.noise_at_1m_m = 0.002;
   m.depth_scale_m = 0.0001;
   const auto spread = [&](float z) {
-    const DepthImage image = sense_depth(wall(200, 200, z), m, 3);
+    const DepthImage image = sensors::sense_depth(wall(200, 200, z), m, 3);
     double sum2 = 0.0;
     for (std::uint16_t u : image.units) sum2 += std::pow(u * m.depth_scale_m - z, 2);
     return std::sqrt(sum2 / image.units.size());
@@ -55,11 +55,11 @@ TEST(SensorModel, NoiseGrowsWithTheSquareOfDepth) {
 }
 
 TEST(SensorModel, EdgesLoseReturnsAndTheRestIsKept) {
-  SensorModel m = SensorModel::off();
+  sensors::SensorModel m = sensors::SensorModel::off();
   m.edge_dropout = 1.0;
   m.edge_threshold_m = 0.01;
   const int w = 40, h = 40;
-  const DepthImage image = sense_depth(wall(w, h, 1.0f, 0.1f), m, 5);
+  const DepthImage image = sensors::sense_depth(wall(w, h, 1.0f, 0.1f), m, 5);
   const auto inside = [&](int r, int c) { return r >= h / 4 && r < 3 * h / 4 && c >= w / 4 && c < 3 * w / 4; };
   std::size_t missing = 0;
   for (int r = 0; r < h; ++r) {
@@ -80,7 +80,7 @@ TEST(SensorModel, EdgesLoseReturnsAndTheRestIsKept) {
   EXPECT_EQ(missing, 76u + 80u);
 
   m.edge_dropout = 0.5;
-  const DepthImage half = sense_depth(wall(w, h, 1.0f, 0.1f), m, 5);
+  const DepthImage half = sensors::sense_depth(wall(w, h, 1.0f, 0.1f), m, 5);
   std::size_t half_missing = 0;
   for (std::uint16_t u : half.units) half_missing += u == 0;
   EXPECT_GT(half_missing, 40u);
@@ -88,15 +88,15 @@ TEST(SensorModel, EdgesLoseReturnsAndTheRestIsKept) {
 }
 
 TEST(SensorModel, TheSameSeedGivesTheSameImage) {
-  const SensorModel m;
+  const sensors::SensorModel m;
   const CameraFrame f = wall(30, 20, 0.9f, 0.05f);
-  EXPECT_EQ(sense_depth(f, m, 9).units, sense_depth(f, m, 9).units);
-  EXPECT_NE(sense_depth(f, m, 9).units, sense_depth(f, m, 10).units);
+  EXPECT_EQ(sensors::sense_depth(f, m, 9).units, sensors::sense_depth(f, m, 9).units);
+  EXPECT_NE(sensors::sense_depth(f, m, 9).units, sensors::sense_depth(f, m, 10).units);
 }
 
 TEST(SensorModel, ASimulatedCameraIsDescribedAsCamerasJsonWouldBe) {
   const CameraFrame f = wall(64, 48, 1.0f);
-  const CameraCalibration c = calibration_of(f, 0.001);
+  const sensors::CameraCalibration c = sensors::calibration_of(f, 0.001);
   EXPECT_EQ(c.name, "cam");
   EXPECT_EQ(c.cx, 31.5);  // OpenCV's pixel centres
   const CameraIntrinsics K = c.intrinsics();
@@ -104,22 +104,22 @@ TEST(SensorModel, ASimulatedCameraIsDescribedAsCamerasJsonWouldBe) {
   EXPECT_EQ(K.cy, f.K.cy);
   EXPECT_TRUE(c.pose_BC().isApprox(f.X_WC, 1e-15));
   // The calibration reader takes it as it is.
-  const CameraSet set = parse_cameras(nlohmann::json(CameraSet{{c}}), "cameras.json");
+  const sensors::CameraSet set = sensors::parse_cameras(nlohmann::json(sensors::CameraSet{{c}}), "cameras.json");
   EXPECT_EQ(set.cameras.size(), 1u);
 }
 
 TEST(SensorModel, BadFilesNameTheField) {
   EXPECT_EQ(error_of([] {
-              parse_sensor_model(nlohmann::json{{"noise_at_1m", 0.001}}, "m.json");
+              sensors::parse_sensor_model(nlohmann::json{{"noise_at_1m", 0.001}}, "m.json");
             }),
             "m.json: field 'noise_at_1m': not a key of this file's format");
   EXPECT_EQ(error_of([] {
-              parse_sensor_model(nlohmann::json{{"edge_dropout", 1.5}}, "m.json");
+              sensors::parse_sensor_model(nlohmann::json{{"edge_dropout", 1.5}}, "m.json");
             }),
             "m.json: field 'edge_dropout': expected a number from 0 to 1, got 1.5");
-  const SensorModel m = parse_sensor_model(nlohmann::json{{"noise_at_1m_m", 0.0}}, "m.json");
+  const sensors::SensorModel m = sensors::parse_sensor_model(nlohmann::json{{"noise_at_1m_m", 0.0}}, "m.json");
   EXPECT_EQ(m.noise_at_1m_m, 0.0);
-  EXPECT_EQ(m.edge_dropout, SensorModel{}.edge_dropout);
+  EXPECT_EQ(m.edge_dropout, sensors::SensorModel{}.edge_dropout);
 }
 
 }  // namespace

@@ -39,14 +39,14 @@ ServerOptions test_options() {
 
 // The same policy in this process, as the evaluator calls it.
 Action in_process(const PointCloud& cloud, const RobotState& robot) {
-  static const LoadedCheckpoint checkpoint = [] {
-    LoadedCheckpoint c = load_checkpoint(test::random_checkpoint(), torch::kCPU);
+  static const train::LoadedCheckpoint checkpoint = [] {
+    train::LoadedCheckpoint c = train::load_checkpoint(test::random_checkpoint(), torch::kCPU);
     c.policy->eval();
     return c;
   }();
-  const TrainConfig& c = checkpoint.meta.config;
-  const PolicyRunner runner(checkpoint.policy, c.buffer.observation, c.buffer.fusion, checkpoint.meta.limits,
-                            torch::kCPU, c.precision);
+  const train::TrainConfig& c = checkpoint.meta.config;
+  const eval::PolicyRunner runner(checkpoint.policy, c.buffer.observation, c.buffer.fusion, checkpoint.meta.limits,
+                                  torch::kCPU, c.precision);
   return runner.act(cloud, robot);
 }
 
@@ -61,8 +61,8 @@ void expect_same(const Action& a, const Action& b) {
 struct Served {
   PolicyService service;
   PolicyServer server;
-  explicit Served(ServerOptions o = test_options(), std::optional<SensorFusion> fusion = std::nullopt)
-      : service(load_checkpoint(test::random_checkpoint(), torch::kCPU), std::move(fusion), torch::kCPU),
+  explicit Served(ServerOptions o = test_options(), std::optional<sensors::SensorFusion> fusion = std::nullopt)
+      : service(train::load_checkpoint(test::random_checkpoint(), torch::kCPU), std::move(fusion), torch::kCPU),
         server(service, o) {
     server.start();
   }
@@ -102,26 +102,27 @@ TEST(PolicyServer, SendsMetadataAnswersHealthzAndActsAsTheInProcessRunner) {
 }
 
 TEST(PolicyServer, DepthImagesAreFusedAsImportFusesThemInTheBaseFrame) {
-  WorkspaceCalibration w;
+  sensors::WorkspaceCalibration w;
   w.crop = {{-0.727, -0.327}, {-0.205, 0.195}, {-0.095, 0.225}};
   w.table_height = -0.075;
   w.outliers.neighbours = 8;
-  CameraSet cameras;
+  sensors::CameraSet cameras;
   const Eigen::Vector3d target_B(-0.527, -0.005, -0.075);
-  cameras.cameras.push_back(look_at_camera("left", 80, 60, 58.0, {-0.527, 0.55, 0.55}, target_B));
-  cameras.cameras.push_back(look_at_camera("right", 64, 48, 58.0, {-0.527, -0.56, 0.55}, target_B));
-  const SensorFusion fusion(cameras, w);
-  Served s(test_options(), SensorFusion(cameras, w));
+  cameras.cameras.push_back(sensors::look_at_camera("left", 80, 60, 58.0, {-0.527, 0.55, 0.55}, target_B));
+  cameras.cameras.push_back(sensors::look_at_camera("right", 64, 48, 58.0, {-0.527, -0.56, 0.55}, target_B));
+  const sensors::SensorFusion fusion(cameras, w);
+  Served s(test_options(), sensors::SensorFusion(cameras, w));
   PolicyClient client(url(s.server));
   EXPECT_EQ(client.metadata()["frame"], "base");
   ASSERT_EQ(client.metadata()["cameras"].size(), 2u);
   EXPECT_EQ(client.metadata()["cameras"][1]["width"], 64);
 
-  SyntheticScene scene;
+  sensors::SyntheticScene scene;
   scene.boxes = {Eigen::AlignedBox3d(Eigen::Vector3d(0.40, -0.1, 0.0), Eigen::Vector3d(0.45, -0.05, 0.05))};
   Request r;
   r.robot = RobotState{Pose{-0.5, 0.01, 0.05, 0.2}, 0.7, false};  // base frame
-  for (int c = 0; c < 2; ++c) r.depth.emplace_back(cameras.cameras[c].name, render_depth(scene, fusion.deprojector(c)));
+  for (int c = 0; c < 2; ++c)
+    r.depth.emplace_back(cameras.cameras[c].name, sensors::render_depth(scene, fusion.deprojector(c)));
   const Reply reply = client.infer(r);
   const RobotState robot_W = fusion.to_world(r.robot);
   expect_same(reply.action, in_process(fusion.fuse({r.depth[0].second, r.depth[1].second}, robot_W), robot_W));
@@ -145,7 +146,7 @@ TEST(PolicyServer, DepthImagesAreFusedAsImportFusesThemInTheBaseFrame) {
     return std::string("no error");
   };
   Request wrong_size = r;
-  wrong_size.depth[1].second = render_depth(scene, fusion.deprojector(0));
+  wrong_size.depth[1].second = sensors::render_depth(scene, fusion.deprojector(0));
   EXPECT_EQ(error_of(wrong_size), "policy server: field 'depth/right': expected shape (48, 64), got (60, 80)");
   Request missing = r;
   missing.depth.pop_back();
@@ -379,16 +380,16 @@ TEST(PolicyServer, ThePythonExampleClientGetsTheSameAnswers) {
 TEST(PolicyServer, EpisodesThroughTheServerAreTheInProcessEpisodes) {
   Served s;
   PolicyClient client(url(s.server));
-  SimulationConfig sim;
-  sim.rig = CameraRigConfig::reference(64);  // the checkpoint's
-  Environment env(make_task("block_stacking"), sim);
-  EvalOptions o;
+  sim::SimulationConfig sim;
+  sim.rig = sim::CameraRigConfig::reference(64);  // the checkpoint's
+  tasks::Environment env(tasks::make_task("block_stacking"), sim);
+  eval::EvalOptions o;
   o.episodes = 2;
   o.seed = 17;
-  const auto run = [&](const PolicyFn& policy) {
+  const auto run = [&](const tasks::PolicyFn& policy) {
     std::vector<Episode> episodes;
     o.on_episode = [&episodes](int, const Episode& e) { episodes.push_back(e); };
-    evaluate(env, policy, o);
+    eval::evaluate(env, policy, o);
     return episodes;
   };
   FusionOptions fusion;  // as the policy was trained, which the metadata tells a simulator

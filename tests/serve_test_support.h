@@ -28,19 +28,19 @@ inline const std::string& random_checkpoint() {
   static const std::string path = [] {
     const std::string dir = std::string(SEIL_TEST_TMP) + "/serve_" + std::to_string(::getpid());
     std::filesystem::create_directories(dir);
-    TrainConfig c = make_train_config("cnn_bc", "cpu");
+    train::TrainConfig c = train::make_train_config("cnn_bc", "cpu");
     c.policy.input_size = 32;
     c.policy.first_pool = false;
     c.buffer.observation.size_px = 32;
     torch::manual_seed(5);
     auto policy = nn::make_policy(c.policy);
-    CheckpointMeta meta;
+    train::CheckpointMeta meta;
     meta.config = c;
     meta.task = "block_stacking";
-    SimulationConfig sim;
-    sim.rig = CameraRigConfig::reference(64);  // small cameras: quick closed-loop episodes
-    meta.simulation = simulation_config_json(sim);
-    save_checkpoint(dir + "/random.ckpt", meta, *policy, nullptr);
+    sim::SimulationConfig sim;
+    sim.rig = sim::CameraRigConfig::reference(64);  // small cameras: quick closed-loop episodes
+    meta.simulation = sim::simulation_config_json(sim);
+    train::save_checkpoint(dir + "/random.ckpt", meta, *policy, nullptr);
     return dir + "/random.ckpt";
   }();
   return path;

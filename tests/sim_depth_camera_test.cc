@@ -13,10 +13,10 @@ namespace {
 using testing::cube_scene;
 
 TEST(DepthCamera, IntrinsicsFollowFieldOfView) {
-  DepthCameraConfig c;
+  sim::DepthCameraConfig c;
   c.resolution = 100;
   c.fovy_deg = 90.0;
-  const DepthCamera camera(c);
+  const sim::DepthCamera camera(c);
   EXPECT_NEAR(camera.intrinsics().fy, 50.0, 1e-9);
   EXPECT_NEAR(camera.intrinsics().cx, 50.0, 1e-12);
   // The optical axis points from the eye to the target.
@@ -25,7 +25,7 @@ TEST(DepthCamera, IntrinsicsFollowFieldOfView) {
 }
 
 TEST(DepthCamera, TableAppearsAtZeroHeight) {
-  Simulation sim = cube_scene();
+  sim::Simulation sim = cube_scene();
   sim.place_object(0, {0.3, 0.18, 0.025}, 0.0);
   const PointCloud cloud = fuse_frames(sim.capture());
   int table = 0;
@@ -38,7 +38,7 @@ TEST(DepthCamera, TableAppearsAtZeroHeight) {
 }
 
 TEST(DepthCamera, CubeAppearsAtItsPlaceAndSize) {
-  Simulation sim = cube_scene();
+  sim::Simulation sim = cube_scene();
   const Eigen::Vector3d centre(0.40, 0.05, 0.025);
   sim.place_object(0, centre, 0.0);
   // Move the gripper away so that it hides nothing of the cube.
@@ -64,7 +64,7 @@ TEST(DepthCamera, CubeAppearsAtItsPlaceAndSize) {
 }
 
 TEST(DepthCamera, GripperIsSegmentedOutOfTheCloud) {
-  Simulation sim = cube_scene();
+  sim::Simulation sim = cube_scene();
   sim.place_object(0, {0.3, -0.15, 0.025}, 0.0);
   for (int i = 0; i < 5; ++i) sim.step(Action{1.0, 0, 0, -0.02, 0});  // gripper down to z = 0.1
   const std::vector<CameraFrame> frames = sim.capture();
@@ -87,7 +87,7 @@ TEST(DepthCamera, FusedCloudLeavesNoHoleInTheObservationSquare) {
   // receives at least one table point from the default rig (256 px cameras). The cube is
   // put outside the square: behind an object the table is occluded, a shadow and not a
   // sampling hole.
-  Simulation sim = cube_scene();
+  sim::Simulation sim = cube_scene();
   sim.place_object(0, {0.9, 0.5, 0.025}, 0.0);
   const PointCloud cloud = fuse_frames(sim.capture());
   const int n = 128;
@@ -104,7 +104,7 @@ TEST(DepthCamera, FusedCloudLeavesNoHoleInTheObservationSquare) {
 }
 
 TEST(DepthCamera, RenderIsDeterministic) {
-  Simulation sim = cube_scene();
+  sim::Simulation sim = cube_scene();
   sim.place_object(0, {0.5, 0.0, 0.025}, 0.4);
   const auto a = sim.capture();
   const auto b = sim.capture();

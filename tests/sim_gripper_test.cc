@@ -10,7 +10,7 @@ using testing::cube_scene;
 using testing::move_to;
 
 TEST(Gripper, StartsAtStartPoseOpen) {
-  Simulation sim = cube_scene();
+  sim::Simulation sim = cube_scene();
   const RobotState r = sim.robot_state();
   EXPECT_NEAR(r.pose.x, 0.45, 1e-6);
   EXPECT_NEAR(r.pose.y, 0.0, 1e-6);
@@ -20,9 +20,9 @@ TEST(Gripper, StartsAtStartPoseOpen) {
 }
 
 TEST(Gripper, StepsAreClippedTo2cmAndPiOver8) {
-  Simulation sim = cube_scene();
+  sim::Simulation sim = cube_scene();
   sim.place_object(0, {0.6, 0.15, 0.025}, 0.0);
-  const StepInfo info = sim.step(Action{1.0, 0.05, 0.0, -0.10, 1.0});
+  const sim::StepInfo info = sim.step(Action{1.0, 0.05, 0.0, -0.10, 1.0});
   EXPECT_FALSE(info.clipped);
   const Pose p = sim.robot_state().pose;
   EXPECT_NEAR(p.x, 0.47, 1.5e-3);
@@ -31,16 +31,16 @@ TEST(Gripper, StepsAreClippedTo2cmAndPiOver8) {
 }
 
 TEST(Gripper, WorkspaceClipIsReportedAndEnforced) {
-  Simulation sim = cube_scene();
+  sim::Simulation sim = cube_scene();
   sim.place_object(0, {0.3, -0.15, 0.025}, 0.0);
-  StepInfo info;
+  sim::StepInfo info;
   for (int i = 0; i < 5; ++i) info = sim.step(Action{1.0, 0.0, 0.0, 0.02, 0.0});
   EXPECT_TRUE(info.clipped);
   EXPECT_NEAR(sim.robot_state().pose.z, 0.25, 1.5e-3);
 }
 
 TEST(Gripper, GraspHoldsCubeThroughFrictionWhileLifting) {
-  Simulation sim = cube_scene();
+  sim::Simulation sim = cube_scene();
   sim.place_object(0, {0.45, 0.0, 0.025}, 0.2);
   sim.advance(100);
   move_to(sim, Pose{0.45, 0.0, 0.025, 0.2}, 1.0);
@@ -61,7 +61,7 @@ TEST(Gripper, GraspHoldsCubeThroughFrictionWhileLifting) {
 }
 
 TEST(Gripper, ClosingOnNothingIsNotHolding) {
-  Simulation sim = cube_scene();
+  sim::Simulation sim = cube_scene();
   sim.place_object(0, {0.3, 0.15, 0.025}, 0.0);
   sim.step(Action{0.0, 0, 0, -0.02, 0});
   EXPECT_FALSE(sim.robot_state().holding);
@@ -70,7 +70,7 @@ TEST(Gripper, ClosingOnNothingIsNotHolding) {
 
 TEST(Simulation, SameActionsGiveIdenticalStates) {
   auto run = [] {
-    Simulation sim = cube_scene();
+    sim::Simulation sim = cube_scene();
     sim.place_object(0, {0.45, 0.0, 0.025}, 0.3);
     move_to(sim, Pose{0.45, 0.0, 0.025, 0.3}, 1.0);
     sim.step(Action{0.0, 0, 0, 0, 0});
@@ -81,7 +81,7 @@ TEST(Simulation, SameActionsGiveIdenticalStates) {
 }
 
 TEST(Simulation, StateRoundTripRestoresTheScene) {
-  Simulation sim = cube_scene();
+  sim::Simulation sim = cube_scene();
   sim.place_object(0, {0.45, 0.0, 0.025}, 0.3);
   sim.step(Action{1.0, 0.01, 0.0, -0.02, 0.0});
   const std::vector<double> saved = sim.state();

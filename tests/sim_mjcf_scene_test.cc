@@ -12,33 +12,33 @@ using testing::error_of;
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 TEST(MjcfScene, TheTableSceneAndTheGripperCompileIntoASelfContainedText) {
-  const SceneMjcf scene{"empty.xml", {{"empty.xml", R"(<mujoco model="seil">
+  const sim::SceneMjcf scene{"empty.xml", {{"empty.xml", R"(<mujoco model="seil">
   <include file="table_scene.xml"/>
   <include file="gripper.xml"/>
 </mujoco>
 )"}}};
-  const std::string xml = scene_xml(scene);
+  const std::string xml = sim::scene_xml(scene);
   EXPECT_FALSE(contains(xml, "<include"));
-  const ModelPtr model = compile_mjcf(xml);
+  const sim::ModelPtr model = sim::compile_mjcf(xml);
   EXPECT_GE(mj_name2id(model.get(), mjOBJ_GEOM, "table"), 0);
   EXPECT_GE(mj_name2id(model.get(), mjOBJ_BODY, "gripper"), 0);
   EXPECT_EQ(model->opt.timestep, 0.002);
 }
 
 TEST(MjcfScene, AFileTheSceneLacksIsAnErrorNamingIt) {
-  const SceneMjcf scene{"task.xml", {{"task.xml", "<mujoco>\n  <include file=\"bowl.xml\"/>\n</mujoco>\n"}}};
-  const std::string message = error_of([&] { scene_xml(scene); });
+  const sim::SceneMjcf scene{"task.xml", {{"task.xml", "<mujoco>\n  <include file=\"bowl.xml\"/>\n</mujoco>\n"}}};
+  const std::string message = error_of([&] { sim::scene_xml(scene); });
   EXPECT_TRUE(contains(message, "'task.xml' includes 'bowl.xml', which is not a scene file")) << message;
 }
 
 TEST(MjcfScene, ASceneFileMayNotTakeTheNameOfTheLibrarysOwn) {
-  const SceneMjcf scene{"gripper.xml", {{"gripper.xml", "<mujoco/>"}}};
-  EXPECT_TRUE(contains(error_of([&] { scene_xml(scene); }), "two scene files named 'gripper.xml'"));
+  const sim::SceneMjcf scene{"gripper.xml", {{"gripper.xml", "<mujoco/>"}}};
+  EXPECT_TRUE(contains(error_of([&] { sim::scene_xml(scene); }), "two scene files named 'gripper.xml'"));
 }
 
 TEST(MjcfScene, MujocosMessageNamesWhatDoesNotCompile) {
   const std::string message =
-      error_of([] { compile_mjcf("<mujoco><worldbody><geom type=\"nonsense\"/></worldbody></mujoco>"); });
+      error_of([] { sim::compile_mjcf("<mujoco><worldbody><geom type=\"nonsense\"/></worldbody></mujoco>"); });
   EXPECT_TRUE(contains(message, "scene does not compile")) << message;
 }
 

@@ -66,8 +66,8 @@ class SceneRendererTest : public ::testing::Test {
     mj_forward(model_.get(), data_.get());
   }
 
-  static ViewPoint looking_at_box() {
-    ViewPoint view;
+  static render::ViewPoint looking_at_box() {
+    render::ViewPoint view;
     for (int i = 0; i < 3; ++i) view.lookat[i] = kBoxCentre_W[i];
     view.distance = 0.6;
     return view;
@@ -102,7 +102,7 @@ bool reddish(const RgbImage& image, int row, int col) {
 
 // Where MuJoCo's free camera (mjv_updateCamera) images the world point p_W: the camera sits at
 // lookat - distance * forward and has a vertical field of view of the model's vis.global.fovy.
-void project(const ViewPoint& view, double fovy_deg, int width, int height, const double p_W[3], double& row,
+void project(const render::ViewPoint& view, double fovy_deg, int width, int height, const double p_W[3], double& row,
              double& col) {
   const double az = view.azimuth_deg * M_PI / 180, el = view.elevation_deg * M_PI / 180;
   const double forward[3] = {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
@@ -118,7 +118,7 @@ void project(const ViewPoint& view, double fovy_deg, int width, int height, cons
 }
 
 TEST_F(SceneRendererTest, RendersTheBoxWhereTheCameraLooks) {
-  SceneRenderer renderer(model_.get(), 160, 120);
+  render::SceneRenderer renderer(model_.get(), 160, 120);
   std::cout << "GL backend: " << renderer.backend() << std::endl;
   const RgbImage image = renderer.render(data_.get(), looking_at_box());
   ASSERT_EQ(image.width, 160);
@@ -138,9 +138,9 @@ TEST_F(SceneRendererTest, RendersTheBoxWhereTheCameraLooks) {
 // the pinhole projection of the box centre.
 TEST_F(SceneRendererTest, ImageMatchesThePinholeProjection) {
   const int width = 160, height = 120;
-  SceneRenderer renderer(model_.get(), width, height);
+  render::SceneRenderer renderer(model_.get(), width, height);
   for (const auto& offset_W : {std::array<double, 3>{0, 0, 0.12}, std::array<double, 3>{0.08, 0.1, 0}}) {
-    ViewPoint view = looking_at_box();
+    render::ViewPoint view = looking_at_box();
     for (int i = 0; i < 3; ++i) view.lookat[i] += offset_W[i];
     double row = 0, col = 0;
     project(view, model_->vis.global.fovy, width, height, kBoxCentre_W, row, col);
@@ -159,7 +159,7 @@ TEST_F(SceneRendererTest, ImageMatchesThePinholeProjection) {
 }
 
 TEST_F(SceneRendererTest, RenderingIsDeterministic) {
-  SceneRenderer renderer(model_.get(), 160, 120);
+  render::SceneRenderer renderer(model_.get(), 160, 120);
   const RgbImage first = renderer.render(data_.get(), looking_at_box());
   const RgbImage second = renderer.render(data_.get(), looking_at_box());
   EXPECT_EQ(first.rgb, second.rgb);
@@ -168,19 +168,19 @@ TEST_F(SceneRendererTest, RenderingIsDeterministic) {
 TEST_F(SceneRendererTest, RenderersCanBeCreatedOneAfterAnother) {
   RgbImage first, second;
   {
-    SceneRenderer renderer(model_.get(), 160, 120);
+    render::SceneRenderer renderer(model_.get(), 160, 120);
     first = renderer.render(data_.get(), looking_at_box());
   }
   {
-    SceneRenderer renderer(model_.get(), 160, 120);
+    render::SceneRenderer renderer(model_.get(), 160, 120);
     second = renderer.render(data_.get(), looking_at_box());
   }
   EXPECT_EQ(first.rgb, second.rgb);
 }
 
 TEST_F(SceneRendererTest, TwoLiveRenderersTakeTurns) {
-  SceneRenderer small(model_.get(), 80, 60);
-  SceneRenderer large(model_.get(), 160, 120);
+  render::SceneRenderer small(model_.get(), 80, 60);
+  render::SceneRenderer large(model_.get(), 160, 120);
   const RgbImage a = small.render(data_.get(), looking_at_box());
   const RgbImage b = large.render(data_.get(), looking_at_box());
   const RgbImage c = small.render(data_.get(), looking_at_box());
@@ -189,10 +189,10 @@ TEST_F(SceneRendererTest, TwoLiveRenderersTakeTurns) {
 }
 
 TEST_F(SceneRendererTest, SizeBeyondTheOffscreenBufferThrows) {
-  EXPECT_THROW(SceneRenderer(model_.get(), 641, 100), Error);
-  EXPECT_THROW(SceneRenderer(model_.get(), 100, 641), Error);
-  EXPECT_THROW(SceneRenderer(model_.get(), 0, 100), Error);
-  SceneRenderer largest(model_.get(), 640, 640);
+  EXPECT_THROW(render::SceneRenderer(model_.get(), 641, 100), Error);
+  EXPECT_THROW(render::SceneRenderer(model_.get(), 100, 641), Error);
+  EXPECT_THROW(render::SceneRenderer(model_.get(), 0, 100), Error);
+  render::SceneRenderer largest(model_.get(), 640, 640);
   EXPECT_EQ(largest.render(data_.get(), looking_at_box()).width, 640);
 }
 
@@ -200,8 +200,8 @@ TEST_F(SceneRendererTest, SizeBeyondTheOffscreenBufferThrows) {
 // exits 0 only if it rendered the box with the backend asked for.
 void render_with_forced_backend(const mjModel* model, const mjData* data, const char* backend) {
   setenv("SEIL_GL", backend, 1);
-  SceneRenderer renderer(model, 160, 120);
-  ViewPoint view;
+  render::SceneRenderer renderer(model, 160, 120);
+  render::ViewPoint view;
   for (int i = 0; i < 3; ++i) view.lookat[i] = kBoxCentre_W[i];
   view.distance = 0.6;
   const RgbImage image = renderer.render(data, view);
@@ -226,7 +226,7 @@ TEST_F(SceneRendererTest, FallsBackToOsmesaWhenEglFails) {
       {
         unsetenv("SEIL_GL");
         setenv("__EGL_VENDOR_LIBRARY_FILENAMES", "/nonexistent/seil_no_egl_vendor.json", 1);
-        SceneRenderer renderer(model_.get(), 160, 120);
+        render::SceneRenderer renderer(model_.get(), 160, 120);
         const RgbImage image = renderer.render(data_.get(), looking_at_box());
         std::exit(std::strcmp(renderer.backend(), "osmesa") == 0 && reddish(image, 60, 80) ? 0 : 1);
       },
@@ -239,7 +239,7 @@ TEST_F(SceneRendererTest, UnknownForcedBackendThrows) {
       {
         setenv("SEIL_GL", "vulkan", 1);
         try {
-          SceneRenderer renderer(model_.get(), 160, 120);
+          render::SceneRenderer renderer(model_.get(), 160, 120);
         } catch (const Error& e) {
           std::cerr << e.what() << std::endl;
           std::exit(3);

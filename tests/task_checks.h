@@ -9,23 +9,24 @@
 namespace seil::testing {
 
 inline int expert_successes(const std::string& task, int episodes, std::uint64_t seed) {
-  Environment env(make_task(task));
-  RolloutOptions options;
+  tasks::Environment env(tasks::make_task(task));
+  tasks::RolloutOptions options;
   options.record_observations = false;
   int successes = 0;
-  for (int k = 0; k < episodes; ++k) successes += expert_episode(env, derive_seed(seed, k), options).success;
+  for (int k = 0; k < episodes; ++k) successes += tasks::expert_episode(env, derive_seed(seed, k), options).success;
   return successes;
 }
 
 inline int random_successes(const std::string& task, int episodes, std::uint64_t seed) {
-  Environment env(make_task(task));
-  RolloutOptions options;
+  tasks::Environment env(tasks::make_task(task));
+  tasks::RolloutOptions options;
   options.record_observations = false;
   options.capture = false;
   int successes = 0;
   for (int k = 0; k < episodes; ++k) {
-    successes +=
-        rollout(env, derive_seed(seed, k), random_policy(derive_seed(seed + 1, k), ActionLimits{}), options).success;
+    successes += tasks::rollout(env, derive_seed(seed, k),
+                                tasks::random_policy(derive_seed(seed + 1, k), ActionLimits{}), options)
+                     .success;
   }
   return successes;
 }

@@ -16,7 +16,7 @@ TEST(BlockInBowl, RandomActionsSucceedInAtMost2Of100Seeds) {
 
 class BlockInBowlStates : public ::testing::Test {
  protected:
-  Environment env{make_task("block_in_bowl")};
+  tasks::Environment env{tasks::make_task("block_in_bowl")};
   const Eigen::Vector3d bowl{0.45, -0.08, 0.0};
   void SetUp() override {
     env.reset(1);
@@ -44,7 +44,7 @@ TEST_F(BlockInBowlStates, CubeLeaningOnTheOutsideWallFails) {
 }
 
 TEST_F(BlockInBowlStates, TippedBowlFails) {
-  Simulation& sim = env.mutable_sim();
+  sim::Simulation& sim = env.mutable_sim();
   sim.set_object_pose(1, bowl + Eigen::Vector3d(0, 0, 0.08),
                       Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX())));
   sim.place_object(0, bowl + Eigen::Vector3d(0, 0, 0.03), 0.0);
@@ -53,8 +53,8 @@ TEST_F(BlockInBowlStates, TippedBowlFails) {
 }
 
 TEST(BlockInBowl, SameSeedSameEpisode) {
-  Environment a(make_task("block_in_bowl")), b(make_task("block_in_bowl"));
-  testing::expect_same_episode(expert_episode(a, 7), expert_episode(b, 7));
+  tasks::Environment a(tasks::make_task("block_in_bowl")), b(tasks::make_task("block_in_bowl"));
+  testing::expect_same_episode(tasks::expert_episode(a, 7), tasks::expert_episode(b, 7));
 }
 
 }  // namespace

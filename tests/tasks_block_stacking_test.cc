@@ -16,14 +16,14 @@ TEST(BlockStacking, RandomActionsSucceedInAtMost2Of100Seeds) {
 
 class BlockStackingStates : public ::testing::Test {
  protected:
-  Environment env{make_task("block_stacking")};
+  tasks::Environment env{tasks::make_task("block_stacking")};
   void SetUp() override {
     env.reset(1);
     // Gripper out of the way, open.
     for (int i = 0; i < 4; ++i) env.mutable_sim().step(Action{1.0, 0.02, 0.02, 0.02, 0});
   }
   bool stack(const Eigen::Vector3d& upper, int settle_steps) {
-    Simulation& sim = env.mutable_sim();
+    sim::Simulation& sim = env.mutable_sim();
     sim.place_object(1, {0.40, -0.05, 0.025}, 0.0);
     sim.place_object(0, upper, 0.0);
     sim.advance(settle_steps);
@@ -42,8 +42,8 @@ TEST_F(BlockStackingStates, StackOffCentreBy4cmFails) {
 TEST_F(BlockStackingStates, CubesSideBySideFail) { EXPECT_FALSE(stack({0.46, -0.05, 0.025}, 100)); }
 
 TEST(BlockStacking, SameSeedSameEpisodeDifferentSeedDifferentStart) {
-  Environment a(make_task("block_stacking")), b(make_task("block_stacking"));
-  testing::expect_same_episode(expert_episode(a, 42), expert_episode(b, 42));
+  tasks::Environment a(tasks::make_task("block_stacking")), b(tasks::make_task("block_stacking"));
+  testing::expect_same_episode(tasks::expert_episode(a, 42), tasks::expert_episode(b, 42));
   a.reset(42);
   const Eigen::Vector3d p42 = a.sim().object_position(0);
   a.reset(43);

@@ -14,11 +14,11 @@ namespace seil {
 namespace {
 
 TEST(Registry, KnowsTheTasksAndRejectsUnknownNames) {
-  const auto names = task_names();
+  const auto names = tasks::task_names();
   EXPECT_NE(std::find(names.begin(), names.end(), "block_stacking"), names.end());
   EXPECT_NE(std::find(names.begin(), names.end(), "block_in_bowl"), names.end());
   try {
-    make_task("block_juggling");
+    tasks::make_task("block_juggling");
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("block_juggling"), std::string::npos);
@@ -27,18 +27,18 @@ TEST(Registry, KnowsTheTasksAndRejectsUnknownNames) {
 }
 
 TEST(EpisodeWorkers, EveryIndexRunsOnceOnItsWorkersEnvironment) {
-  Environment env(make_task("block_stacking"));
-  const EnvironmentPool pool(env, 3);
+  tasks::Environment env(tasks::make_task("block_stacking"));
+  const tasks::EnvironmentPool pool(env, 3);
   ASSERT_EQ(pool.envs().size(), 3u);
   EXPECT_EQ(pool.envs()[0], &env);
   EXPECT_EQ(pool.envs()[1]->task().name(), "block_stacking");
   std::vector<std::atomic<int>> runs(11);
-  std::vector<const Environment*> ran_on(11);
+  std::vector<const tasks::Environment*> ran_on(11);
   std::atomic<int> inits{0};
   std::vector<std::thread::id> threads(11);
-  for_each_episode(
+  tasks::for_each_episode(
       pool.envs(), 11,
-      [&](Environment& e, int i) {
+      [&](tasks::Environment& e, int i) {
         ++runs[i];
         ran_on[i] = &e;
         threads[i] = std::this_thread::get_id();
@@ -54,9 +54,9 @@ TEST(EpisodeWorkers, EveryIndexRunsOnceOnItsWorkersEnvironment) {
   inits = 0;
   const std::thread::id caller = std::this_thread::get_id();
   int ran = 0;
-  for_each_episode(
+  tasks::for_each_episode(
       {&env}, 2,
-      [&](Environment&, int) {
+      [&](tasks::Environment&, int) {
         EXPECT_EQ(std::this_thread::get_id(), caller);
         ++ran;
       },
@@ -66,11 +66,11 @@ TEST(EpisodeWorkers, EveryIndexRunsOnceOnItsWorkersEnvironment) {
 }
 
 TEST(EpisodeWorkers, TheFirstErrorStopsTheWorkAndReachesTheCaller) {
-  Environment env(make_task("block_stacking"));
-  const EnvironmentPool pool(env, 2);
+  tasks::Environment env(tasks::make_task("block_stacking"));
+  const tasks::EnvironmentPool pool(env, 2);
   std::atomic<int> started{0};
   try {
-    for_each_episode(pool.envs(), 1000, [&](Environment&, int i) {
+    for_each_episode(pool.envs(), 1000, [&](tasks::Environment&, int i) {
       ++started;
       if (i == 3) throw Error("episode 3 failed");
       // Episodes take milliseconds; empty ones let the other worker run all 1000 while the
@@ -82,14 +82,14 @@ TEST(EpisodeWorkers, TheFirstErrorStopsTheWorkAndReachesTheCaller) {
     EXPECT_EQ(std::string(e.what()), "episode 3 failed");
   }
   EXPECT_LT(started, 1000) << "work went on after the error";
-  EXPECT_EQ(worker_count(0, 1), 1);
-  EXPECT_EQ(worker_count(5, 3), 3);
-  EXPECT_EQ(worker_count(2, 50), 2);
+  EXPECT_EQ(tasks::worker_count(0, 1), 1);
+  EXPECT_EQ(tasks::worker_count(5, 3), 3);
+  EXPECT_EQ(tasks::worker_count(2, 50), 2);
 }
 
 TEST(Rollout, EpisodeHasOneMoreObservationThanActions) {
-  Environment env(make_task("block_stacking"));
-  const Episode e = expert_episode(env, 3);
+  tasks::Environment env(tasks::make_task("block_stacking"));
+  const Episode e = tasks::expert_episode(env, 3);
   EXPECT_TRUE(e.success);
   EXPECT_EQ(e.observations.size(), e.num_steps() + 1);
   EXPECT_EQ(e.seed, 3u);
@@ -110,10 +110,10 @@ TEST(Rollout, EpisodeHasOneMoreObservationThanActions) {
 }
 
 TEST(Rollout, EpisodesEndAtTheStepLimit) {
-  Environment env(make_task("block_in_bowl"));
-  RolloutOptions options;
+  tasks::Environment env(tasks::make_task("block_in_bowl"));
+  tasks::RolloutOptions options;
   options.capture = false;
-  const Episode e = rollout(
+  const Episode e = tasks::rollout(
       env, 5,
       [](const Observation&) {
         return Action{1.0, 0, 0, 0, 0};
@@ -125,9 +125,9 @@ TEST(Rollout, EpisodesEndAtTheStepLimit) {
 }
 
 TEST(WaypointExpert, SymmetricYawIsNearestToReference) {
-  EXPECT_NEAR(nearest_symmetric_yaw(1.4, 0.0, M_PI / 2), 1.4 - M_PI / 2, 1e-12);
-  EXPECT_NEAR(nearest_symmetric_yaw(0.3, 0.0, M_PI / 2), 0.3, 1e-12);
-  EXPECT_NEAR(nearest_symmetric_yaw(-1.0, 0.0, M_PI / 2), -1.0 + M_PI / 2, 1e-12);
+  EXPECT_NEAR(tasks::nearest_symmetric_yaw(1.4, 0.0, M_PI / 2), 1.4 - M_PI / 2, 1e-12);
+  EXPECT_NEAR(tasks::nearest_symmetric_yaw(0.3, 0.0, M_PI / 2), 0.3, 1e-12);
+  EXPECT_NEAR(tasks::nearest_symmetric_yaw(-1.0, 0.0, M_PI / 2), -1.0 + M_PI / 2, 1e-12);
 }
 
 }  // namespace

@@ -16,11 +16,11 @@ TEST(ShoePacking, RandomActionsSucceedInAtMost2Of100Seeds) {
 
 class ShoePackingStates : public ::testing::Test {
  protected:
-  Environment env{make_task("shoe_packing")};
+  tasks::Environment env{tasks::make_task("shoe_packing")};
   const double rack_yaw = 0.4;
   void SetUp() override {
     env.reset(1);
-    Simulation& sim = env.mutable_sim();
+    sim::Simulation& sim = env.mutable_sim();
     // Shoes out of the way, gripper up, then the rack where the tests want it.
     sim.place_object(1, {0.3, -0.17, 0.0}, 0.0);
     sim.place_object(2, {0.3, 0.17, 0.0}, 0.0);
@@ -30,7 +30,7 @@ class ShoePackingStates : public ::testing::Test {
     return Eigen::Quaterniond(Eigen::AngleAxisd(rack_yaw - M_PI / 2, Eigen::Vector3d::UnitZ()));
   }
   void shoe_in_slot(int shoe, int k) {
-    const Eigen::Vector3d at = ShoePackingTask::slot(env.sim(), k) + Eigen::Vector3d(0, 0, 0.002);
+    const Eigen::Vector3d at = tasks::ShoePackingTask::slot(env.sim(), k) + Eigen::Vector3d(0, 0, 0.002);
     env.mutable_sim().set_object_pose(shoe, at, placed_heading());
   }
   bool settled_success() {
@@ -44,7 +44,7 @@ TEST_F(ShoePackingStates, BothShoesUprightInTheSlotsSucceed) {
   shoe_in_slot(2, 1);
   EXPECT_TRUE(settled_success());
   // They rest on the rack's top.
-  EXPECT_NEAR(env.sim().object_position(1).z(), ShoePackingTask::rack().height_m, 2e-3);
+  EXPECT_NEAR(env.sim().object_position(1).z(), tasks::ShoePackingTask::rack().height_m, 2e-3);
 }
 
 TEST_F(ShoePackingStates, SwappedShoesSucceed) {
@@ -56,7 +56,7 @@ TEST_F(ShoePackingStates, SwappedShoesSucceed) {
 TEST_F(ShoePackingStates, ShoeOnItsSideInASlotFails) {
   shoe_in_slot(2, 1);
   // Lying on its side: rolled a quarter turn about its length.
-  const Eigen::Vector3d at = ShoePackingTask::slot(env.sim(), 0) + Eigen::Vector3d(0, 0, 0.021);
+  const Eigen::Vector3d at = tasks::ShoePackingTask::slot(env.sim(), 0) + Eigen::Vector3d(0, 0, 0.021);
   const Eigen::Quaterniond side = placed_heading() * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY());
   env.mutable_sim().set_object_pose(1, at, side);
   EXPECT_FALSE(settled_success());
@@ -71,12 +71,12 @@ TEST_F(ShoePackingStates, OneShoeInASlotAndOneOnTheTableFails) {
 TEST_F(ShoePackingStates, BothShoesOnTheTableFail) { EXPECT_FALSE(settled_success()); }
 
 TEST(ShoePacking, SameSeedSameEpisode) {
-  Environment a(make_task("shoe_packing")), b(make_task("shoe_packing"));
-  testing::expect_same_episode(expert_episode(a, 7), expert_episode(b, 7));
+  tasks::Environment a(tasks::make_task("shoe_packing")), b(tasks::make_task("shoe_packing"));
+  testing::expect_same_episode(tasks::expert_episode(a, 7), tasks::expert_episode(b, 7));
 }
 
 TEST(ShoePacking, FusedCloudShowsTheRackAndBothShoes) {
-  Environment env(make_task("shoe_packing"));
+  tasks::Environment env(tasks::make_task("shoe_packing"));
   for (int k = 0; k < 5; ++k) {
     env.reset(derive_seed(21, k));
     const PointCloud cloud = fuse_frames(env.sim().capture());
@@ -91,10 +91,10 @@ TEST(ShoePacking, FusedCloudShowsTheRackAndBothShoes) {
 }
 
 TEST(ShoePacking, InitialObjectsDoNotOverlap) {
-  Environment env(make_task("shoe_packing"));
+  tasks::Environment env(tasks::make_task("shoe_packing"));
   for (int k = 0; k < 100; ++k) {
     env.reset(derive_seed(31, k));
-    const Simulation& sim = env.sim();
+    const sim::Simulation& sim = env.sim();
     EXPECT_FALSE(sim.objects_touch(0, 1) || sim.objects_touch(0, 2) || sim.objects_touch(1, 2)) << k;
     for (int shoe = 1; shoe <= 2; ++shoe) EXPECT_NEAR(sim.object_position(shoe).z(), 0.0, 1e-3) << k;
   }

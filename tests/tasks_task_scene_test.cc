@@ -10,12 +10,12 @@ namespace seil {
 namespace {
 
 TEST(TaskScenes, EveryTasksSceneCompilesWithTheBodiesTheTaskNames) {
-  for (const std::string& name : task_names()) {
+  for (const std::string& name : tasks::task_names()) {
     SCOPED_TRACE(name);
-    const auto task = make_task(name);
-    const std::string xml = scene_xml(task->scene());
+    const auto task = tasks::make_task(name);
+    const std::string xml = sim::scene_xml(task->scene());
     EXPECT_EQ(xml.find("<include"), std::string::npos);
-    const ModelPtr model = compile_mjcf(xml);
+    const sim::ModelPtr model = sim::compile_mjcf(xml);
     for (const std::string& body : task->object_bodies()) {
       const int id = mj_name2id(model.get(), mjOBJ_BODY, body.c_str());
       ASSERT_GE(id, 0) << body;
@@ -27,16 +27,17 @@ TEST(TaskScenes, EveryTasksSceneCompilesWithTheBodiesTheTaskNames) {
 }
 
 TEST(TaskScenes, EachTaskFolderHasItsSceneFile) {
-  for (const std::string& name : task_names()) EXPECT_EQ(task_mjcf_files().count(name + ".xml"), 1u) << name;
+  for (const std::string& name : tasks::task_names())
+    EXPECT_EQ(tasks::task_mjcf_files().count(name + ".xml"), 1u) << name;
 }
 
 TEST(TaskScenes, TheCubesAre5cmAsTheirSceneFilesSay) {
   for (const std::string& name : {"block_stacking", "block_in_bowl"}) {
-    Environment env(make_task(name));
-    EXPECT_EQ(cube_half_side(env.sim(), 0), 0.025) << name;
+    tasks::Environment env(tasks::make_task(name));
+    EXPECT_EQ(tasks::cube_half_side(env.sim(), 0), 0.025) << name;
   }
-  Environment drawer(make_task("drawer_opening"));
-  EXPECT_THROW(cube_half_side(drawer.sim(), 0), Error);
+  tasks::Environment drawer(tasks::make_task("drawer_opening"));
+  EXPECT_THROW(tasks::cube_half_side(drawer.sim(), 0), Error);
 }
 
 }  // namespace

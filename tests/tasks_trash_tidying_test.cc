@@ -16,18 +16,20 @@ TEST(TrashTidying, RandomActionsSucceedInAtMost2Of100Seeds) {
 
 class TrashTidyingStates : public ::testing::Test {
  protected:
-  Environment env{make_task("trash_tidying")};
+  tasks::Environment env{tasks::make_task("trash_tidying")};
   const double bin_yaw = 0.3;
   void SetUp() override {
     env.reset(1);
-    Simulation& sim = env.mutable_sim();
+    sim::Simulation& sim = env.mutable_sim();
     // The pieces to one side, then the bin where the tests want it.
     for (int k = 1; k <= 3; ++k) sim.place_object(k, {0.3 + 0.1 * k, -0.17, rest_z(k)}, 0.0);
-    sim.place_fixture(TrashTidyingTask::kBin, {0.5, 0.05, 0.0}, bin_yaw);
+    sim.place_fixture(tasks::TrashTidyingTask::kBin, {0.5, 0.05, 0.0}, bin_yaw);
   }
-  double rest_z(int k) const { return TrashTidyingTask::rest_height(env.sim(), k); }
+  double rest_z(int k) const { return tasks::TrashTidyingTask::rest_height(env.sim(), k); }
   // Piece k dropped from above its spot in the bin.
-  void drop_in_bin(int k) { env.mutable_sim().place_object(k, TrashTidyingTask::drop_spot(env.sim(), k), bin_yaw); }
+  void drop_in_bin(int k) {
+    env.mutable_sim().place_object(k, tasks::TrashTidyingTask::drop_spot(env.sim(), k), bin_yaw);
+  }
   bool settled_success() {
     env.mutable_sim().advance(400);
     return env.task().success(env.sim());
@@ -39,8 +41,8 @@ TEST_F(TrashTidyingStates, AllPiecesInTheBinSucceed) {
   EXPECT_TRUE(settled_success());
   // They rest on the bin's floor.
   for (int k = 1; k <= 3; ++k) {
-    EXPECT_NEAR(TrashTidyingTask::in_bin_frame(env.sim(), k).z(), TrashTidyingTask::bin().floor_thickness_m + rest_z(k),
-                3e-3)
+    EXPECT_NEAR(tasks::TrashTidyingTask::in_bin_frame(env.sim(), k).z(),
+                tasks::TrashTidyingTask::bin().floor_thickness_m + rest_z(k), 3e-3)
         << k;
   }
 }
@@ -54,9 +56,9 @@ TEST_F(TrashTidyingStates, TwoPiecesInTheBinFail) {
 TEST_F(TrashTidyingStates, PieceOnTheRimFails) {
   for (int k = 1; k <= 2; ++k) drop_in_bin(k);
   // The carton lying across the rim's wall, outside the inner walls.
-  const double side = TrashTidyingTask::bin().outer_half_side_m() + 0.02;
-  const Eigen::Vector3d at = env.sim().object_position(TrashTidyingTask::kBin) +
-                             env.sim().object_orientation(TrashTidyingTask::kBin) * Eigen::Vector3d(side, 0, 0);
+  const double side = tasks::TrashTidyingTask::bin().outer_half_side_m() + 0.02;
+  const Eigen::Vector3d at = env.sim().object_position(tasks::TrashTidyingTask::kBin) +
+                             env.sim().object_orientation(tasks::TrashTidyingTask::kBin) * Eigen::Vector3d(side, 0, 0);
   env.mutable_sim().place_object(3, at + Eigen::Vector3d(0, 0, rest_z(3)), bin_yaw);
   EXPECT_FALSE(settled_success());
 }
@@ -68,12 +70,12 @@ TEST_F(TrashTidyingStates, ClosedGripperFails) {
 }
 
 TEST(TrashTidying, SameSeedSameEpisode) {
-  Environment a(make_task("trash_tidying")), b(make_task("trash_tidying"));
-  testing::expect_same_episode(expert_episode(a, 7), expert_episode(b, 7));
+  tasks::Environment a(tasks::make_task("trash_tidying")), b(tasks::make_task("trash_tidying"));
+  testing::expect_same_episode(tasks::expert_episode(a, 7), tasks::expert_episode(b, 7));
 }
 
 TEST(TrashTidying, FusedCloudShowsTheBinAndEveryPiece) {
-  Environment env(make_task("trash_tidying"));
+  tasks::Environment env(tasks::make_task("trash_tidying"));
   for (int k = 0; k < 5; ++k) {
     env.reset(derive_seed(21, k));
     const PointCloud cloud = fuse_frames(env.sim().capture());
@@ -88,16 +90,16 @@ TEST(TrashTidying, FusedCloudShowsTheBinAndEveryPiece) {
 }
 
 TEST(TrashTidying, InitialPiecesRestApartOnTheTable) {
-  Environment env(make_task("trash_tidying"));
+  tasks::Environment env(tasks::make_task("trash_tidying"));
   for (int k = 0; k < 100; ++k) {
     env.reset(derive_seed(31, k));
-    const Simulation& sim = env.sim();
+    const sim::Simulation& sim = env.sim();
     for (int i = 0; i <= 3; ++i) {
       for (int j = i + 1; j <= 3; ++j) EXPECT_FALSE(sim.objects_touch(i, j)) << k << ": " << i << ", " << j;
     }
     for (int piece = 1; piece <= 3; ++piece) {
       EXPECT_TRUE(sim.object_touches_table(piece)) << k << ": " << piece;
-      EXPECT_NEAR(sim.object_position(piece).z(), TrashTidyingTask::rest_height(sim, piece), 2e-3) << k;
+      EXPECT_NEAR(sim.object_position(piece).z(), tasks::TrashTidyingTask::rest_height(sim, piece), 2e-3) << k;
     }
   }
 }

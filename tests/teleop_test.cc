@@ -38,7 +38,7 @@ std::string fresh_dir(const std::string& name) {
 void write_file(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 TEST(TeleopRecorder, TargetStaysWithinOneActionOfTheStepStart) {
-  Environment env(make_task("block_in_bowl"));
+  tasks::Environment env(tasks::make_task("block_in_bowl"));
   teleop::Recorder recorder(env, 3);
   const Pose start = recorder.step_start();
   recorder.apply({0, EventKind::kMoveX, 1.0});
@@ -57,7 +57,7 @@ TEST(TeleopRecorder, TargetStaysWithinOneActionOfTheStepStart) {
 }
 
 TEST(TeleopRecorder, RecordStoresTheStepAndTheNextStartsWhereItEnded) {
-  Environment env(make_task("block_in_bowl"));
+  tasks::Environment env(tasks::make_task("block_in_bowl"));
   teleop::Recorder recorder(env, 3);
   recorder.apply({0, EventKind::kMoveY, -1.0});
   recorder.advance(1.0);
@@ -75,7 +75,7 @@ TEST(TeleopRecorder, RecordStoresTheStepAndTheNextStartsWhereItEnded) {
 }
 
 TEST(TeleopRecorder, SuccessKeepsAndAbandonDropsAndBothStartTheNextEpisode) {
-  Environment env(make_task("block_in_bowl"));
+  tasks::Environment env(tasks::make_task("block_in_bowl"));
   teleop::Recorder recorder(env, 3);
   std::vector<Episode> kept;
   recorder.on_kept = [&kept](const Episode& e) { kept.push_back(e); };
@@ -136,10 +136,10 @@ TEST(TeleopGamepad, ADeviceThatIsNoGamepadIsRefusedByName) {
 // grasp toggled when the opening changes, then "record"; "success" when the task's check holds.
 // Event times sit half a tick before the tick that applies them.
 std::vector<InputEvent> expert_input(const std::string& task, std::uint64_t seed, Episode* recorded) {
-  Environment env(make_task(task));
+  tasks::Environment env(tasks::make_task(task));
   teleop::Recorder recorder(env, seed);
   recorder.on_kept = [recorded](const Episode& e) { *recorded = e; };
-  std::unique_ptr<Expert> expert = env.task().make_expert();
+  std::unique_ptr<tasks::Expert> expert = env.task().make_expert();
   const ActionLimits limits = env.sim().config().limits;
   std::vector<InputEvent> events;
   long tick = 1;
@@ -176,8 +176,8 @@ std::string write_input(const std::string& path, const std::vector<InputEvent>& 
 TEST(TeleopRecorder, ExpertInputRecordsTheExpertsActions) {
   Episode recorded;
   const auto events = expert_input("block_in_bowl", 11, &recorded);
-  Environment env(make_task("block_in_bowl"));
-  const Episode expert = expert_episode(env, derive_seed(11, 0));
+  tasks::Environment env(tasks::make_task("block_in_bowl"));
+  const Episode expert = tasks::expert_episode(env, derive_seed(11, 0));
   ASSERT_EQ(recorded.num_steps(), expert.num_steps());
   // Alike to within a micrometre: the target is reached by summing the per-tick moves, and the
   // last bits of a pose carry through the physics.
@@ -238,7 +238,7 @@ TEST(TeleopCommand, ReplaysABlockInBowlEpisodeInTheWindowUnderXvfb) {
                                      "/again.txt --screenshot " + dir + "/window.png",
                                  dir + "/err.txt");
   ASSERT_EQ(r.status, 0) << r.err;
-  const Episode stored = read_demo(dir + "/out/demos.h5", 0);
+  const Episode stored = data::read_demo(dir + "/out/demos.h5", 0);
   ASSERT_EQ(stored.num_steps(), recorded.num_steps());
   for (std::size_t t = 0; t < stored.num_steps(); ++t) {
     EXPECT_EQ(stored.actions[t].dx, recorded.actions[t].dx) << t;
@@ -246,7 +246,7 @@ TEST(TeleopCommand, ReplaysABlockInBowlEpisodeInTheWindowUnderXvfb) {
     EXPECT_EQ(stored.actions[t].p_open, recorded.actions[t].p_open) << t;
   }
   EXPECT_TRUE(stored.success);
-  EXPECT_EQ(read_demo_header(dir + "/out/demos.h5").num_demos, 1);
+  EXPECT_EQ(data::read_demo_header(dir + "/out/demos.h5").num_demos, 1);
   const auto summary = nlohmann::json::parse(test::read_text(dir + "/out/summary.json"));
   EXPECT_EQ(summary["episodes"], 1);
   EXPECT_EQ(summary["task_successes"], 1);
@@ -265,7 +265,7 @@ TEST(TeleopCommand, ScriptedInputRunsWithoutADisplayAndLiveInputNamesDisplay) {
       "env -u DISPLAY " + kSeil + " teleop --task block_in_bowl --input " + input + " --seed 5 --out " + dir + "/out",
       dir + "/err.txt");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(read_demo(dir + "/out/demos.h5", 0).num_steps(), recorded.num_steps());
+  EXPECT_EQ(data::read_demo(dir + "/out/demos.h5", 0).num_steps(), recorded.num_steps());
 
   const auto live = test::run_shell("env -u DISPLAY " + kSeil + " teleop --task block_in_bowl --out " + dir + "/live",
                                     dir + "/err2.txt");
@@ -300,7 +300,7 @@ TEST(TeleopCommand, InputEndingMidEpisodeKeepsTheKeptEpisodesOnly) {
       "env -u DISPLAY " + kSeil + " teleop --task block_in_bowl --input " + input + " --seed 5 --out " + dir + "/out",
       dir + "/err.txt");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(read_demo_header(dir + "/out/demos.h5").num_demos, 1);
+  EXPECT_EQ(data::read_demo_header(dir + "/out/demos.h5").num_demos, 1);
   const auto summary = nlohmann::json::parse(test::read_text(dir + "/out/summary.json"));
   EXPECT_EQ(summary["ended"], "input_end");
   EXPECT_NE(r.err.find("the open episode (1 steps) was not kept"), std::string::npos) << r.err;
@@ -327,17 +327,17 @@ TEST(TeleopCommand, AGamepadLostMidEpisodeKeepsWhatWasKeptAndSaysSo) {
   const double t = events.back().time_s;
   events.push_back({t + 0.1, EventKind::kRecord});
   events.push_back({t + 0.2, EventKind::kRecord});
-  TeleopOptions options;
+  jobs::TeleopOptions options;
   options.task = "block_in_bowl";
   options.seed = 5;
   options.out = dir + "/out";
   options.window = false;
-  EXPECT_EQ(testing::error_of([&] { run_teleop(options, std::make_unique<VanishingGamepad>(events)); }),
+  EXPECT_EQ(testing::error_of([&] { jobs::run_teleop(options, std::make_unique<VanishingGamepad>(events)); }),
             "gamepad /dev/input/event7 (Test Pad) was lost: No such device; the open episode (2 steps) is not saved, "
             "1 episodes kept in " +
                 dir + "/out/demos.h5");
-  ASSERT_EQ(read_demo_header(dir + "/out/demos.h5").num_demos, 1);
-  EXPECT_EQ(read_demo(dir + "/out/demos.h5", 0).num_steps(), recorded.num_steps());
+  ASSERT_EQ(data::read_demo_header(dir + "/out/demos.h5").num_demos, 1);
+  EXPECT_EQ(data::read_demo(dir + "/out/demos.h5", 0).num_steps(), recorded.num_steps());
   const auto summary = nlohmann::json::parse(test::read_text(dir + "/out/summary.json"));
   EXPECT_EQ(summary["ended"], "device_lost");
   EXPECT_EQ(summary["episodes"], 1);

@@ -5,8 +5,8 @@
 namespace seil::testing {
 
 // One 5 cm cube of 0.1 kg named "cube" (object 0) on the table.
-inline Simulation cube_scene(SimulationConfig config = {}) {
-  const SceneMjcf scene{"cube_scene.xml", {{"cube_scene.xml", R"(<mujoco model="seil">
+inline sim::Simulation cube_scene(sim::SimulationConfig config = {}) {
+  const sim::SceneMjcf scene{"cube_scene.xml", {{"cube_scene.xml", R"(<mujoco model="seil">
   <include file="table_scene.xml"/>
   <include file="gripper.xml"/>
   <worldbody>
@@ -17,11 +17,11 @@ inline Simulation cube_scene(SimulationConfig config = {}) {
   </worldbody>
 </mujoco>
 )"}}};
-  return Simulation(scene, {"cube"}, config);
+  return sim::Simulation(scene, {"cube"}, config);
 }
 
 // Moves the gripper by repeated steps toward `goal` with the given opening.
-inline void move_to(Simulation& sim, const Pose& goal, double p_open, int max_steps = 40) {
+inline void move_to(sim::Simulation& sim, const Pose& goal, double p_open, int max_steps = 40) {
   for (int i = 0; i < max_steps; ++i) {
     const Pose p = sim.robot_state().pose;
     sim.step(Action{p_open, goal.x - p.x, goal.y - p.y, goal.z - p.z, wrap_angle(goal.yaw - p.yaw)});

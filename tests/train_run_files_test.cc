@@ -23,7 +23,7 @@ std::string tmp_dir(const std::string& name) {
 }
 
 TEST(RunFiles, ASummaryReadsBackAsWritten) {
-  TrainSummary s;
+  train::TrainSummary s;
   s.method = "seil";
   s.task = "block_stacking";
   s.demos = 2;
@@ -37,8 +37,8 @@ TEST(RunFiles, ASummaryReadsBackAsWritten) {
   s.buffer.bytes = 22000000;
   s.checkpoints = {"OUT/best.ckpt", "OUT/last.ckpt"};
   const std::string path = tmp_dir("round_trip") + "/summary.json";
-  write_json(path, s);
-  const TrainSummary back = read_train_summary(path);
+  data::write_json(path, s);
+  const train::TrainSummary back = train::read_train_summary(path);
   EXPECT_EQ(back.demo_seeds, s.demo_seeds);
   ASSERT_EQ(back.evals.size(), 2u);
   EXPECT_EQ(back.evals[1].step, 1000);
@@ -49,13 +49,14 @@ TEST(RunFiles, ASummaryReadsBackAsWritten) {
   // No evaluation: the last rate is null, not a number.
   s.evals.clear();
   s.last_success_rate.reset();
-  write_json(path, s);
-  EXPECT_TRUE(read_json_file(path, "x")["last_success_rate"].is_null());
-  EXPECT_FALSE(read_train_summary(path).last_success_rate.has_value());
+  data::write_json(path, s);
+  EXPECT_TRUE(data::read_json_file(path, "x")["last_success_rate"].is_null());
+  EXPECT_FALSE(train::read_train_summary(path).last_success_rate.has_value());
 }
 
 TEST(RunFiles, ASummaryWrittenBeforeTheContractReads) {
-  const TrainSummary s = read_train_summary(std::string(SEIL_TEST_DATA) + "/train_summary_before_contract.json");
+  const train::TrainSummary s =
+      train::read_train_summary(std::string(SEIL_TEST_DATA) + "/train_summary_before_contract.json");
   EXPECT_EQ(s.method, "cnn_bc");
   EXPECT_EQ(s.demos, 1);
   EXPECT_EQ(s.demo_seeds, std::vector<std::uint64_t>{16294208416658607535ull});
@@ -67,14 +68,14 @@ TEST(RunFiles, ASummaryWrittenBeforeTheContractReads) {
 TEST(RunFiles, DamagedFilesNameTheFieldAndRunConfigsRefuseKeysTheyDoNotHave) {
   const std::string dir = tmp_dir("damaged");
   std::ofstream(dir + "/summary.json") << R"({"steps": 10, "evals": [{"step": "x"}]})";
-  EXPECT_EQ(error_of([&] { read_train_summary(dir + "/summary.json"); }),
+  EXPECT_EQ(error_of([&] { train::read_train_summary(dir + "/summary.json"); }),
             dir + "/summary.json: field 'evals/0/step': expected an integer from -2147483648 to 2147483647, got \"x\"");
   std::ofstream(dir + "/config.json") << R"({"train": {}, "stepz": 5})";
   EXPECT_EQ(
-      error_of([&] { read_run_config(dir + "/config.json"); }),
+      error_of([&] { train::read_run_config(dir + "/config.json"); }),
       dir + "/config.json: field 'stepz' is not a key of a run's config.json (training settings go inside 'train')");
   std::ofstream(dir + "/config.json") << R"({"train": {"steps": 5}, "max_demos": 2, "task": "block_in_bowl"})";
-  const RunConfig c = read_run_config(dir + "/config.json");
+  const train::RunConfig c = train::read_run_config(dir + "/config.json");
   EXPECT_EQ(c.max_demos, 2);
   EXPECT_EQ(c.train["steps"], 5);
   EXPECT_EQ(c.command, "train");
@@ -82,16 +83,16 @@ TEST(RunFiles, DamagedFilesNameTheFieldAndRunConfigsRefuseKeysTheyDoNotHave) {
 
 TEST(RunFiles, MetricsKeepTheLastEvaluationPerStepAndSkipATornLine) {
   const std::string path = tmp_dir("metrics") + "/metrics.jsonl";
-  EXPECT_TRUE(read_metrics_evals(path).empty());  // no file yet
+  EXPECT_TRUE(train::read_metrics_evals(path).empty());  // no file yet
   {
     std::ofstream out(path);
-    out << metrics_loss_line(50, 0.5).dump() << "\n";
-    out << metrics_eval_line({100, 0.25, 5, 20, 40.0, 3.0}).dump() << "\n";
-    out << metrics_eval_line({200, 0.5, 10, 20, 30.0, 3.0}).dump() << "\n";
-    out << metrics_eval_line({200, 0.75, 15, 20, 30.0, 3.0}).dump() << "\n";  // logged again after a resume
-    out << R"({"eval": {"step": 300, "succ)";                                 // torn by a kill
+    out << train::metrics_loss_line(50, 0.5).dump() << "\n";
+    out << train::metrics_eval_line({100, 0.25, 5, 20, 40.0, 3.0}).dump() << "\n";
+    out << train::metrics_eval_line({200, 0.5, 10, 20, 30.0, 3.0}).dump() << "\n";
+    out << train::metrics_eval_line({200, 0.75, 15, 20, 30.0, 3.0}).dump() << "\n";  // logged again after a resume
+    out << R"({"eval": {"step": 300, "succ)";                                        // torn by a kill
   }
-  const std::vector<EvalRecord> evals = read_metrics_evals(path);
+  const std::vector<train::EvalRecord> evals = train::read_metrics_evals(path);
   ASSERT_EQ(evals.size(), 2u);
   EXPECT_EQ(evals[0].step, 100);
   EXPECT_EQ(evals[0].successes, 5);

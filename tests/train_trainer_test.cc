@@ -38,21 +38,22 @@ const std::string& demo_file() {
   static const std::string path = [] {
     // Per process: ctest runs each test of this file in a process of its own, in parallel.
     const std::string dir = tmp_dir("demos_" + std::to_string(::getpid()));
-    SimulationConfig sim;
-    sim.rig = CameraRigConfig::reference(64);
-    Environment env(make_task("block_stacking"), sim);
-    DemoWriter writer(dir + "/demos.h5",
-                      {{"env_name", "block_stacking"}, {"env_kwargs", {{"simulation", simulation_config_json(sim)}}}},
-                      sim.limits);
-    for (int k = 0; k < 2; ++k) writer.add(expert_episode(env, derive_seed(3, k)));
+    sim::SimulationConfig sim;
+    sim.rig = sim::CameraRigConfig::reference(64);
+    tasks::Environment env(tasks::make_task("block_stacking"), sim);
+    data::DemoWriter writer(
+        dir + "/demos.h5",
+        {{"env_name", "block_stacking"}, {"env_kwargs", {{"simulation", sim::simulation_config_json(sim)}}}},
+        sim.limits);
+    for (int k = 0; k < 2; ++k) writer.add(tasks::expert_episode(env, derive_seed(3, k)));
     writer.finish();
     return dir + "/demos.h5";
   }();
   return path;
 }
 
-TrainConfig tiny(const std::string& method) {
-  TrainConfig c = make_train_config(method, "cpu");
+train::TrainConfig tiny(const std::string& method) {
+  train::TrainConfig c = train::make_train_config(method, "cpu");
   c.steps = 6;
   c.batch_size = 4;
   c.eval_every = 3;
@@ -70,47 +71,47 @@ TrainConfig tiny(const std::string& method) {
   return c;
 }
 
-nlohmann::json run(const TrainConfig& c, const std::string& out) {
-  TrainRequest r;
+nlohmann::json run(const train::TrainConfig& c, const std::string& out) {
+  train::TrainRequest r;
   r.config = c;
   r.data = demo_file();
   r.out = out;
-  return train(r);
+  return train::train(r);
 }
 
 using test::flat_weights;
 
 TEST(TrainConfig, JsonRoundTripAndBadFields) {
-  TrainConfig c = make_train_config("cnn_bc_ts", "paper");
-  c.buffer.rotation.out_of_box = OutOfBoxRule::kClip;
+  train::TrainConfig c = train::make_train_config("cnn_bc_ts", "paper");
+  c.buffer.rotation.out_of_box = augment::OutOfBoxRule::kClip;
   c.seed = 17;
-  const TrainConfig back = train_config_from_json(to_json(c), TrainConfig{}, "test");
+  const train::TrainConfig back = train::train_config_from_json(to_json(c), train::TrainConfig{}, "test");
   EXPECT_EQ(to_json(back), to_json(c));
   EXPECT_EQ(back.policy.architecture, nn::Architecture::kCnn);
   EXPECT_TRUE(back.buffer.transition_simulation);
-  EXPECT_EQ(back.buffer.rotation.out_of_box, OutOfBoxRule::kClip);
-  EXPECT_THROW(train_config_from_json({{"stpes", 5}}, c, "f.json"), Error);
-  EXPECT_THROW(train_config_from_json({{"steps", "many"}}, c, "f.json"), Error);
-  EXPECT_THROW(make_train_config("dqn", "cpu"), Error);
-  EXPECT_THROW(make_train_config("seil", "gpu"), Error);
+  EXPECT_EQ(back.buffer.rotation.out_of_box, augment::OutOfBoxRule::kClip);
+  EXPECT_THROW(train::train_config_from_json({{"stpes", 5}}, c, "f.json"), Error);
+  EXPECT_THROW(train::train_config_from_json({{"steps", "many"}}, c, "f.json"), Error);
+  EXPECT_THROW(train::make_train_config("dqn", "cpu"), Error);
+  EXPECT_THROW(train::make_train_config("seil", "gpu"), Error);
   try {
-    make_train_config("dqn", "gpu");
+    train::make_train_config("dqn", "gpu");
     ADD_FAILURE() << "no error for an unknown method and protocol";
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()), "unknown method 'dqn' (known: seil, equi_bc, cnn_bc, cnn_bc_ts, implicit_bc)");
   }
-  EXPECT_EQ(name_list(protocol_names(), " or "), "cpu or paper");
+  EXPECT_EQ(name_list(train::protocol_names(), " or "), "cpu or paper");
   EXPECT_EQ(name_list({"a"}, " or "), "a");
   EXPECT_EQ(name_list({}), "");
   try {
-    train_config_from_json({{"policy", {{"n_hiden", 3}}}}, c, "f.json");
+    train::train_config_from_json({{"policy", {{"n_hiden", 3}}}}, c, "f.json");
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("policy/n_hiden"), std::string::npos) << e.what();
   }
-  EXPECT_FALSE(make_train_config("equi_bc", "cpu").buffer.transition_simulation);
-  EXPECT_EQ(make_train_config("implicit_bc", "cpu").weight_decay, 0.0);
+  EXPECT_FALSE(train::make_train_config("equi_bc", "cpu").buffer.transition_simulation);
+  EXPECT_EQ(train::make_train_config("implicit_bc", "cpu").weight_decay, 0.0);
   try {
-    train_config_from_json({{"policy", {{"output", "sigmoid"}}}}, c, "f.json");
+    train::train_config_from_json({{"policy", {{"output", "sigmoid"}}}}, c, "f.json");
     ADD_FAILURE() << "no error for an unknown output";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("f.json: field 'policy/output'"), std::string::npos) << e.what();
@@ -119,10 +120,10 @@ TEST(TrainConfig, JsonRoundTripAndBadFields) {
 }
 
 TEST(TrainConfig, EveryValueOutOfItsRangeIsAnErrorNamingTheFileFieldAndValue) {
-  const TrainConfig base = make_train_config("seil", "cpu");
+  const train::TrainConfig base = train::make_train_config("seil", "cpu");
   auto error_of = [&base](const nlohmann::json& j) {
     try {
-      train_config_from_json(j, base, "f.json");
+      train::train_config_from_json(j, base, "f.json");
     } catch (const Error& e) {
       return std::string(e.what());
     }
@@ -152,41 +153,42 @@ TEST(TrainConfig, EveryValueOutOfItsRangeIsAnErrorNamingTheFileFieldAndValue) {
             "f.json: field 'policy/input_size': the equivariant network takes the observation's size "
             "(buffer/observation/size_px 64), got 128");
   EXPECT_NE(error_of({{"policy", {{"architecture", "mlp"}}}}).find("field 'policy/architecture'"), std::string::npos);
-  EXPECT_NO_THROW(train_config_from_json({{"policy", {{"n_hidden", 4}}}}, make_train_config("cnn_bc", "cpu"), "f"));
+  EXPECT_NO_THROW(
+      train::train_config_from_json({{"policy", {{"n_hidden", 4}}}}, train::make_train_config("cnn_bc", "cpu"), "f"));
   // In range: accepted, a CUDA device too (a saved config may name one this machine lacks).
   EXPECT_EQ(error_of({{"threads", 1}, {"eval_episodes", 0}, {"device", "cuda:1"}}), "no error");
-  EXPECT_NO_THROW(check_train_config(make_train_config("implicit_bc", "paper"), "paper"));
+  EXPECT_NO_THROW(train::check_train_config(train::make_train_config("implicit_bc", "paper"), "paper"));
 }
 
 TEST(TrainConfig, TheCpuProtocolRegressesTheRawOutputAndThePaperProtocolKeepsTheReferenceTanh) {
-  for (const std::string& method : method_names()) {
+  for (const std::string& method : train::method_names()) {
     if (method == "implicit_bc") continue;  // an energy model: no head output to choose
-    EXPECT_EQ(make_train_config(method, "cpu").policy.output, nn::HeadOutput::kLinear) << method;
-    EXPECT_EQ(make_train_config(method, "paper").policy.output, nn::HeadOutput::kTanh) << method;
+    EXPECT_EQ(train::make_train_config(method, "cpu").policy.output, nn::HeadOutput::kLinear) << method;
+    EXPECT_EQ(train::make_train_config(method, "paper").policy.output, nn::HeadOutput::kTanh) << method;
   }
 }
 
 TEST(TrainConfig, ASavedConfigWithoutTheOutputFieldWasATanhRun) {
-  const TrainConfig linear = make_train_config("seil", "cpu");
+  const train::TrainConfig linear = train::make_train_config("seil", "cpu");
   ASSERT_EQ(linear.policy.output, nn::HeadOutput::kLinear);
   nlohmann::json old = to_json(linear);
   old["policy"].erase("output");  // as every config.json written before the field existed
-  EXPECT_EQ(saved_train_config_from_json(old, linear, "config.json").policy.output, nn::HeadOutput::kTanh);
-  EXPECT_EQ(train_config_from_json(old, linear, "override.json").policy.output,
+  EXPECT_EQ(train::saved_train_config_from_json(old, linear, "config.json").policy.output, nn::HeadOutput::kTanh);
+  EXPECT_EQ(train::train_config_from_json(old, linear, "override.json").policy.output,
             nn::HeadOutput::kLinear);  // an override keeps the base
-  EXPECT_EQ(saved_train_config_from_json(to_json(linear), TrainConfig{}, "config.json").policy.output,
+  EXPECT_EQ(train::saved_train_config_from_json(to_json(linear), train::TrainConfig{}, "config.json").policy.output,
             nn::HeadOutput::kLinear);
 }
 
 TEST(TrainConfig, ASavedConfigWithoutTheWarmUpFieldHadNone) {
-  TrainConfig warm = make_train_config("seil", "cpu");
+  train::TrainConfig warm = train::make_train_config("seil", "cpu");
   warm.lr_warmup = 100;
   nlohmann::json old = to_json(warm);
   old.erase("lr_warmup");
-  EXPECT_EQ(saved_train_config_from_json(old, warm, "config.json").lr_warmup, 0);
-  EXPECT_EQ(saved_train_config_from_json(to_json(warm), TrainConfig{}, "config.json").lr_warmup, 100);
+  EXPECT_EQ(train::saved_train_config_from_json(old, warm, "config.json").lr_warmup, 0);
+  EXPECT_EQ(train::saved_train_config_from_json(to_json(warm), train::TrainConfig{}, "config.json").lr_warmup, 100);
   try {
-    train_config_from_json({{"lr_warmup", -5}}, warm, "f.json");
+    train::train_config_from_json({{"lr_warmup", -5}}, warm, "f.json");
     ADD_FAILURE() << "no error for a negative warm-up";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("f.json: field 'lr_warmup'"), std::string::npos) << e.what();
@@ -195,50 +197,50 @@ TEST(TrainConfig, ASavedConfigWithoutTheWarmUpFieldHadNone) {
 }
 
 TEST(TrainConfig, LearningRateWarmsUpLinearlyThenDecaysStepwise) {
-  TrainConfig c;
+  train::TrainConfig c;
   c.lr = 1e-3;
-  EXPECT_EQ(learning_rate_at(c, 0), 1e-3);  // no schedule: constant
-  EXPECT_EQ(learning_rate_at(c, 5000), 1e-3);
+  EXPECT_EQ(train::learning_rate_at(c, 0), 1e-3);  // no schedule: constant
+  EXPECT_EQ(train::learning_rate_at(c, 5000), 1e-3);
   c.lr_warmup = 4;
-  EXPECT_DOUBLE_EQ(learning_rate_at(c, 0), 0.25e-3);  // the first update already moves
-  EXPECT_DOUBLE_EQ(learning_rate_at(c, 1), 0.5e-3);
-  EXPECT_DOUBLE_EQ(learning_rate_at(c, 3), 1e-3);
-  EXPECT_DOUBLE_EQ(learning_rate_at(c, 4), 1e-3);
+  EXPECT_DOUBLE_EQ(train::learning_rate_at(c, 0), 0.25e-3);  // the first update already moves
+  EXPECT_DOUBLE_EQ(train::learning_rate_at(c, 1), 0.5e-3);
+  EXPECT_DOUBLE_EQ(train::learning_rate_at(c, 3), 1e-3);
+  EXPECT_DOUBLE_EQ(train::learning_rate_at(c, 4), 1e-3);
   c.lr_step_every = 2;
   c.lr_gamma = 0.5;
-  EXPECT_DOUBLE_EQ(learning_rate_at(c, 1), 0.5e-3 * 1.0);
-  EXPECT_DOUBLE_EQ(learning_rate_at(c, 2), 0.75e-3 * 0.5);
-  EXPECT_DOUBLE_EQ(learning_rate_at(c, 5), 1e-3 * 0.25);
+  EXPECT_DOUBLE_EQ(train::learning_rate_at(c, 1), 0.5e-3 * 1.0);
+  EXPECT_DOUBLE_EQ(train::learning_rate_at(c, 2), 0.75e-3 * 0.5);
+  EXPECT_DOUBLE_EQ(train::learning_rate_at(c, 5), 1e-3 * 0.25);
   c.lr_warmup = 0;
-  EXPECT_DOUBLE_EQ(learning_rate_at(c, 4), 1e-3 * 0.25);  // StepLR as before the warm-up existed
+  EXPECT_DOUBLE_EQ(train::learning_rate_at(c, 4), 1e-3 * 0.25);  // StepLR as before the warm-up existed
 }
 
 TEST(Trainer, InterruptedAndResumedRunEndsWithTheSameWeights) {
   const std::string whole = tmp_dir("whole"), parts = tmp_dir("parts");
   for (const std::string method : {"cnn_bc", "implicit_bc"}) {
     fs::remove_all(whole), fs::remove_all(parts);
-    const TrainConfig c = tiny(method);
+    const train::TrainConfig c = tiny(method);
     run(c, whole);
-    TrainConfig first = c;
+    train::TrainConfig first = c;
     first.steps = 3;
     run(first, parts);
     const nlohmann::json summary = run(c, parts);  // resumes at step 3 from parts/last.ckpt
     EXPECT_EQ(summary["steps"], 6);
     EXPECT_TRUE(torch::equal(flat_weights(whole + "/last.ckpt"), flat_weights(parts + "/last.ckpt"))) << method;
     // The checkpoint and the summary name the demonstrations, as the file's header does.
-    const std::vector<std::uint64_t> seeds = read_demo_header(demo_file()).seeds;
-    EXPECT_EQ(load_checkpoint(parts + "/last.ckpt", torch::kCPU).meta.demo_seeds, seeds);
+    const std::vector<std::uint64_t> seeds = data::read_demo_header(demo_file()).seeds;
+    EXPECT_EQ(train::load_checkpoint(parts + "/last.ckpt", torch::kCPU).meta.demo_seeds, seeds);
     EXPECT_EQ(summary["demo_seeds"].get<std::vector<std::uint64_t>>(), seeds);
   }
 }
 
 TEST(Trainer, TheWarmUpChangesTheUpdatesAndResumesWhereItStopped) {
   const std::string cold = tmp_dir("cold"), whole = tmp_dir("warm_whole"), parts = tmp_dir("warm_parts");
-  TrainConfig c = tiny("cnn_bc");
+  train::TrainConfig c = tiny("cnn_bc");
   run(c, cold);
   c.lr_warmup = 5;  // the interruption at step 3 falls inside it
   run(c, whole);
-  TrainConfig first = c;
+  train::TrainConfig first = c;
   first.steps = 3;
   run(first, parts);
   run(c, parts);
@@ -249,14 +251,14 @@ TEST(Trainer, TheWarmUpChangesTheUpdatesAndResumesWhereItStopped) {
 
 TEST(Trainer, DiagnosticsAreWrittenAndLeaveTheWeightsBitIdentical) {
   const std::string plain = tmp_dir("diag_plain"), diagnosed = tmp_dir("diag_on");
-  const TrainConfig c = tiny("seil");
+  const train::TrainConfig c = tiny("seil");
   run(c, plain);
-  TrainRequest r;
+  train::TrainRequest r;
   r.config = c;
   r.data = demo_file();
   r.out = diagnosed;
   r.diagnose_every = 2;
-  train(r);
+  train::train(r);
   EXPECT_TRUE(torch::equal(flat_weights(plain + "/last.ckpt"), flat_weights(diagnosed + "/last.ckpt")));
   EXPECT_FALSE(fs::exists(plain + "/diagnostics.jsonl"));
   std::ifstream in(diagnosed + "/diagnostics.jsonl");
@@ -280,15 +282,15 @@ TEST(Trainer, DiagnosticsAreWrittenAndLeaveTheWeightsBitIdentical) {
 // checkpoint loads as a run without them, and the same run retrained ends on the same bits.
 TEST(Trainer, TheFieldNormSwitchRestoresTheNetworkOfTheCodeBeforeIt) {
   const std::string before = std::string(SEIL_TEST_DATA) + "/seil_before_field_norm.ckpt";
-  const LoadedCheckpoint old = load_checkpoint(before, torch::kCPU);
+  const train::LoadedCheckpoint old = train::load_checkpoint(before, torch::kCPU);
   EXPECT_FALSE(old.meta.config.policy.field_norm);
   EXPECT_EQ(old.meta.step, 6);
-  EXPECT_TRUE(make_train_config("seil", "cpu").policy.field_norm);
-  EXPECT_TRUE(make_train_config("equi_bc", "paper").policy.field_norm);
-  EXPECT_FALSE(make_train_config("cnn_bc", "cpu").policy.field_norm);
-  TrainConfig c = tiny("seil");
+  EXPECT_TRUE(train::make_train_config("seil", "cpu").policy.field_norm);
+  EXPECT_TRUE(train::make_train_config("equi_bc", "paper").policy.field_norm);
+  EXPECT_FALSE(train::make_train_config("cnn_bc", "cpu").policy.field_norm);
+  train::TrainConfig c = tiny("seil");
   c.policy.field_norm = false;
-  EXPECT_EQ(config_mismatch(old.meta.config, c), "");  // a grid reuses such a run as it is
+  EXPECT_EQ(train::config_mismatch(old.meta.config, c), "");  // a grid reuses such a run as it is
   const std::string out = tmp_dir("switch_off");
   run(c, out);
   const CpuInfo cpu = read_cpu_info();
@@ -305,7 +307,7 @@ TEST(Trainer, TheFieldNormSwitchRestoresTheNetworkOfTheCodeBeforeIt) {
 // the setting reads as one without it.
 TEST(Trainer, RecomputedNormStatisticsLeaveTheWeightsAndReplaceTheRunningStatistics) {
   const std::string plain = tmp_dir("stats_plain"), recomputed = tmp_dir("stats_recomputed");
-  TrainConfig c = tiny("seil");
+  train::TrainConfig c = tiny("seil");
   ASSERT_TRUE(c.policy.field_norm);
   run(c, plain);
   c.norm_statistics_batches = 3;
@@ -313,23 +315,23 @@ TEST(Trainer, RecomputedNormStatisticsLeaveTheWeightsAndReplaceTheRunningStatist
   EXPECT_TRUE(torch::equal(flat_weights(plain + "/last.ckpt"), flat_weights(recomputed + "/last.ckpt")));
   const auto buffers = [](const std::string& checkpoint) {
     std::vector<torch::Tensor> all;
-    for (const auto& b : load_checkpoint(checkpoint, torch::kCPU).policy->buffers()) {
+    for (const auto& b : train::load_checkpoint(checkpoint, torch::kCPU).policy->buffers()) {
       if (b.is_floating_point()) all.push_back(b.detach().flatten().to(torch::kFloat64));
     }
     return torch::cat(all);
   };
   EXPECT_FALSE(torch::equal(buffers(plain + "/last.ckpt"), buffers(recomputed + "/last.ckpt")));
-  EXPECT_EQ(config_mismatch(load_checkpoint(plain + "/last.ckpt", torch::kCPU).meta.config, c),
+  EXPECT_EQ(train::config_mismatch(train::load_checkpoint(plain + "/last.ckpt", torch::kCPU).meta.config, c),
             "/norm_statistics_batches");
-  const LoadedCheckpoint old =
-      load_checkpoint(std::string(SEIL_TEST_DATA) + "/seil_before_field_norm.ckpt", torch::kCPU);
+  const train::LoadedCheckpoint old =
+      train::load_checkpoint(std::string(SEIL_TEST_DATA) + "/seil_before_field_norm.ckpt", torch::kCPU);
   EXPECT_EQ(old.meta.config.norm_statistics_batches, 0);
 }
 
 TEST(Trainer, AResumeWithAnotherConfigIsRefused) {
   const std::string out = tmp_dir("mismatch");
   run(tiny("cnn_bc"), out);
-  TrainConfig other = tiny("cnn_bc");
+  train::TrainConfig other = tiny("cnn_bc");
   other.lr = 0.5;
   try {
     run(other, out);
@@ -341,7 +343,7 @@ TEST(Trainer, AResumeWithAnotherConfigIsRefused) {
 
 TEST(Trainer, EvaluatesWritesCheckpointsAndSummary) {
   const std::string out = tmp_dir("eval");
-  TrainConfig c = tiny("seil");
+  train::TrainConfig c = tiny("seil");
   c.eval_episodes = 1;
   const nlohmann::json s = run(c, out);
   EXPECT_EQ(s["evals"].size(), 2u);  // at steps 3 and 6
@@ -354,7 +356,7 @@ TEST(Trainer, EvaluatesWritesCheckpointsAndSummary) {
     EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
   }
   // The checkpoint is self-contained: config, limits, group, task, simulation.
-  const LoadedCheckpoint loaded = load_checkpoint(out + "/last.ckpt", torch::kCPU);
+  const train::LoadedCheckpoint loaded = train::load_checkpoint(out + "/last.ckpt", torch::kCPU);
   EXPECT_EQ(loaded.meta.task, "block_stacking");
   EXPECT_EQ(loaded.meta.config.policy.architecture, nn::Architecture::kEquivariant);
   EXPECT_EQ(loaded.meta.step, 6);
@@ -363,36 +365,36 @@ TEST(Trainer, EvaluatesWritesCheckpointsAndSummary) {
 
 TEST(Checkpoint, RoundTripGivesIdenticalOutputsAndBadFilesAreClearErrors) {
   const std::string dir = tmp_dir("checkpoint");
-  TrainConfig c = tiny("cnn_bc");
+  train::TrainConfig c = tiny("cnn_bc");
   torch::manual_seed(1);
   auto policy = nn::make_policy(c.policy);
-  CheckpointMeta meta;
+  train::CheckpointMeta meta;
   meta.config = c;
   meta.task = "block_stacking";
-  save_checkpoint(dir + "/a.ckpt", meta, *policy, nullptr);
-  const LoadedCheckpoint back = load_checkpoint(dir + "/a.ckpt", torch::kCPU);
+  train::save_checkpoint(dir + "/a.ckpt", meta, *policy, nullptr);
+  const train::LoadedCheckpoint back = train::load_checkpoint(dir + "/a.ckpt", torch::kCPU);
   const torch::Tensor x = torch::rand({3, 2, 32, 32});
   EXPECT_TRUE(torch::equal(policy->act(x), back.policy->act(x)));
   EXPECT_FALSE(fs::exists(dir + "/a.ckpt.partial"));
 
-  EXPECT_THROW(load_checkpoint(dir + "/missing.ckpt", torch::kCPU), Error);
+  EXPECT_THROW(train::load_checkpoint(dir + "/missing.ckpt", torch::kCPU), Error);
   std::ofstream(dir + "/text.ckpt") << "not a checkpoint";
-  EXPECT_THROW(load_checkpoint(dir + "/text.ckpt", torch::kCPU), Error);
+  EXPECT_THROW(train::load_checkpoint(dir + "/text.ckpt", torch::kCPU), Error);
   std::ifstream in(dir + "/a.ckpt", std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), {});
   std::ofstream(dir + "/cut.ckpt", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   try {
-    load_checkpoint(dir + "/cut.ckpt", torch::kCPU);
+    train::load_checkpoint(dir + "/cut.ckpt", torch::kCPU);
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("cut.ckpt"), std::string::npos);
   }
   // Weights of another shape than the config says.
-  TrainConfig wider = c;
+  train::TrainConfig wider = c;
   wider.policy.n_hidden = 16;
   auto other = nn::make_policy(wider.policy);
-  save_checkpoint(dir + "/mismatch.ckpt", meta, *other, nullptr);
-  EXPECT_THROW(load_checkpoint(dir + "/mismatch.ckpt", torch::kCPU), Error);
+  train::save_checkpoint(dir + "/mismatch.ckpt", meta, *other, nullptr);
+  EXPECT_THROW(train::load_checkpoint(dir + "/mismatch.ckpt", torch::kCPU), Error);
 }
 
 // Found by fuzz/checkpoint_fuzz: one byte of the archive's TorchScript code changed makes
@@ -401,7 +403,7 @@ TEST(Checkpoint, DamagedTorchScriptCodeIsAnErrorNamingTheFile) {
   const std::string path = SEIL_FUZZ_CORPUS "/checkpoint/damaged_torchscript.ckpt";
   std::string message;
   try {
-    load_checkpoint(path, torch::kCPU);
+    train::load_checkpoint(path, torch::kCPU);
   } catch (const Error& e) {
     message = e.what();
   }
@@ -436,25 +438,25 @@ TEST(Evaluator, TwoWorkersGiveTheSameEpisodesAsOne) {
   c.ibc_samples = 64;
   auto policy = nn::make_policy(c);
   policy->eval();
-  ObservationConfig observation;
+  obs::ObservationConfig observation;
   observation.size_px = 32;
-  SimulationConfig sim;
-  sim.rig = CameraRigConfig::reference(64);
-  const PolicyRunner runner(policy, observation, FusionOptions{}, sim.limits, torch::kCPU);
-  Environment env(make_task("block_stacking"), sim);
-  EvalOptions options;
+  sim::SimulationConfig sim;
+  sim.rig = sim::CameraRigConfig::reference(64);
+  const eval::PolicyRunner runner(policy, observation, FusionOptions{}, sim.limits, torch::kCPU);
+  tasks::Environment env(tasks::make_task("block_stacking"), sim);
+  eval::EvalOptions options;
   options.episodes = 4;
   options.seed = 77;
   options.on_episode_start = [&runner](std::uint64_t seed) { runner.begin_episode(seed); };
-  const PolicyFn act = [&runner](const Observation& o) { return runner(o); };
+  const tasks::PolicyFn act = [&runner](const Observation& o) { return runner(o); };
   auto evaluate_with = [&](int workers) {
-    const EnvironmentPool pool(env, workers);
+    const tasks::EnvironmentPool pool(env, workers);
     std::vector<std::vector<double>> actions(options.episodes);
-    EvalOptions o = options;
+    eval::EvalOptions o = options;
     o.on_episode = [&](int index, const Episode& e) {
       for (const Action& a : e.actions) actions[index].push_back(a.dx + 10 * a.dy + 100 * a.dz + 1000 * a.dyaw);
     };
-    const EvalResult r = evaluate(pool.envs(), act, o);
+    const eval::EvalResult r = eval::evaluate(pool.envs(), act, o);
     return std::make_pair(r, actions);
   };
   const auto [one, one_actions] = evaluate_with(1);
@@ -477,14 +479,14 @@ TEST(Evaluator, TwoWorkersGiveTheSameEpisodesAsOne) {
 // A fixed batch of 8 real steps, fitted by Adam at the protocols' lr 1e-3 for 300 steps;
 // returns {first loss, best loss, last loss}.
 std::array<double, 3> fit_real_steps(nn::Architecture arch, nn::HeadOutput output) {
-  const std::vector<Episode> demos = {read_demo(demo_file(), 0)};
-  BufferConfig b;
+  const std::vector<Episode> demos = {data::read_demo(demo_file(), 0)};
+  data::BufferConfig b;
   b.observation.size_px = 64;  // the smallest input the equivariant layout takes
   b.transition_simulation = false;
   b.rotation.enabled = false;
-  const TrainingBuffer buffer(demos, b, ActionLimits{});
+  const data::TrainingBuffer buffer(demos, b, ActionLimits{});
   Rng rng(1);
-  Batch batch = buffer.batch(8, rng);
+  data::Batch batch = buffer.batch(8, rng);
   const torch::Tensor x = torch::from_blob(batch.images.data(), {8, 2, 64, 64}).clone();
   const torch::Tensor y = torch::from_blob(batch.actions.data(), {8, 5}).clone();
   torch::manual_seed(3);

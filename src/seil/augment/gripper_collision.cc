@@ -5,7 +5,7 @@
 
 #include "seil/core/gripper_geometry.h"
 
-namespace seil {
+namespace seil::augment {
 
 PointCloud points_near(const PointCloud& cloud, const Eigen::Vector3d& centre_W, double radius_m, double max_z_m) {
   PointCloud near;
@@ -42,4 +42,4 @@ int gripper_collisions(const PointCloud& cloud, const Pose& pose, double open_ra
   return hits;
 }
 
-}  // namespace seil
+}  // namespace seil::augment

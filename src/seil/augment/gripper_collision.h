@@ -5,7 +5,7 @@
 #include "seil/core/point_cloud.h"
 #include "seil/core/pose.h"
 
-namespace seil {
+namespace seil::augment {
 
 // The cloud's points within `radius_m` (xy) of `centre_W` and below `max_z_m`: the only
 // ones a gripper near the centre can touch. Testing many nearby poses against this
@@ -16,4 +16,4 @@ PointCloud points_near(const PointCloud& cloud, const Eigen::Vector3d& centre_W,
 // given open ratio (0 = closed, 1 = open).
 int gripper_collisions(const PointCloud& cloud, const Pose& pose, double open_ratio);
 
-}  // namespace seil
+}  // namespace seil::augment

@@ -6,7 +6,7 @@
 #include "seil/core/d4.h"
 #include "seil/core/rng.h"
 
-namespace seil {
+namespace seil::augment {
 
 const std::vector<EnumName<OutOfBoxRule>>& enum_names(OutOfBoxRule) {
   static const std::vector<EnumName<OutOfBoxRule>> names = {{OutOfBoxRule::kScale, "scale"},
@@ -87,4 +87,4 @@ void rotate_image_into(const ObservationImage& image, double theta, float* out) 
   }
 }
 
-}  // namespace seil
+}  // namespace seil::augment

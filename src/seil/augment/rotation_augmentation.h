@@ -10,7 +10,7 @@
 #include "seil/core/enum_names.h"
 #include "seil/core/observation_image.h"
 
-namespace seil {
+namespace seil::augment {
 
 // What to do with a rotated (dx, dy) outside the [-1, 1] box (a diagonal expert move
 // turned by 45 degrees, say).
@@ -45,4 +45,4 @@ void rotate_image_into(const ObservationImage& image, double theta, float* out);
 // theta as a number of quarter turns, or -1 if it is not one (to within 1e-12 rad).
 int quarter_turns(double theta);
 
-}  // namespace seil
+}  // namespace seil::augment

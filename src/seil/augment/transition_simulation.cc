@@ -8,7 +8,7 @@
 #include "seil/core/error.h"
 #include "seil/core/gripper_geometry.h"
 
-namespace seil {
+namespace seil::augment {
 
 TransitionSimulationConfig TransitionSimulationConfig::reference() {
   TransitionSimulationConfig c;
@@ -116,4 +116,4 @@ std::vector<SampleSpec> TransitionSimulator::simulate(const Episode& episode, st
   return out;
 }
 
-}  // namespace seil
+}  // namespace seil::augment

@@ -15,7 +15,7 @@
 #include "seil/core/pose.h"
 #include "seil/core/rng.h"
 
-namespace seil {
+namespace seil::augment {
 
 struct TransitionSimulationConfig {
   int breadth_n = 4;
@@ -77,4 +77,4 @@ class TransitionSimulator {
   Workspace workspace_;
 };
 
-}  // namespace seil
+}  // namespace seil::augment

@@ -10,7 +10,7 @@
 #include "seil/core/error.h"
 #include "seil/data/h5_handles.h"
 
-namespace seil {
+namespace seil::data {
 namespace {
 
 using h5::Dataset;
@@ -722,4 +722,4 @@ std::string read_demo_model_file(const std::string& path, int index) {
   return h5::has_attr(demo.id(), "model_file") ? h5::read_attr_string(demo, "model_file") : std::string();
 }
 
-}  // namespace seil
+}  // namespace seil::data

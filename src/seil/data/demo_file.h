@@ -19,7 +19,7 @@
 #include "seil/core/episode.h"
 #include "seil/core/error.h"  // every failure is a seil::Error
 
-namespace seil {
+namespace seil::data {
 
 // Version 1: each step holds its camera frames. Version 2 adds, per step, a fused cloud
 // (obs/cloud_points, obs/cloud_sizes: what `seil import` writes from real cameras). A writer
@@ -82,4 +82,4 @@ std::vector<Episode> read_demos(const std::string& path);
 // The demo's @model_file MJCF string ("" when it has none).
 std::string read_demo_model_file(const std::string& path, int index);
 
-}  // namespace seil
+}  // namespace seil::data

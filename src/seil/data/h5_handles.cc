@@ -8,7 +8,7 @@
 #include <cstring>
 #include <sstream>
 
-namespace seil::h5 {
+namespace seil::data::h5 {
 namespace {
 
 // A file whose close failed (the disk filled while HDF5 flushed it) stays in HDF5's table of
@@ -440,4 +440,4 @@ void read_attr_raw(hid_t loc, const std::string& file, const std::string& field,
   if (H5Aread(attr.get(), memory_type, out) < 0) throw file_error(file, where, with_detail("cannot read"));
 }
 
-}  // namespace seil::h5
+}  // namespace seil::data::h5

@@ -13,7 +13,7 @@
 
 #include "seil/core/error.h"
 
-namespace seil::h5 {
+namespace seil::data::h5 {
 
 // Silences HDF5's automatic error printing for the calling thread. HDF5 keeps that setting
 // per thread in thread-safe builds (Debian's), so every entry point calls it.
@@ -232,4 +232,4 @@ T read_attr(const Node& node, const std::string& name) {
 // "(12, 4)"
 std::string shape_string(const std::vector<hsize_t>& shape);
 
-}  // namespace seil::h5
+}  // namespace seil::data::h5

@@ -25,7 +25,7 @@
 #include "seil/core/enum_names.h"
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::data {
 namespace json_fields {
 
 template <typename T>
@@ -223,8 +223,8 @@ inline void check_keys(const nlohmann::json& j, const std::string& source, const
   }
 }
 
-}  // namespace seil
+}  // namespace seil::data
 
 // nlohmann's to_json for a struct with fields(): `nlohmann::json j = value;` and write_json work.
 #define SEIL_JSON_FIELDS(Type) \
-  inline void to_json(nlohmann::json& j, const Type& value) { j = ::seil::json_fields::write_value(value); }
+  inline void to_json(nlohmann::json& j, const Type& value) { j = ::seil::data::json_fields::write_value(value); }

@@ -5,7 +5,7 @@
 #include "seil/core/atomic_file.h"
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::data {
 
 void write_text_file(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
 
@@ -21,4 +21,4 @@ nlohmann::json read_json_file(const std::string& path, const std::string& what) 
 
 void write_json(const std::string& path, const nlohmann::json& value) { write_text_file(path, value.dump(2) + "\n"); }
 
-}  // namespace seil
+}  // namespace seil::data

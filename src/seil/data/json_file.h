@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-namespace seil {
+namespace seil::data {
 
 // Throws seil::Error naming the file when it cannot be written or moved into place.
 void write_json(const std::string& path, const nlohmann::json& value);
@@ -14,4 +14,4 @@ void write_text_file(const std::string& path, const std::string& text);
 // Reads a JSON file; throws seil::Error "PATH: cannot read WHAT" or "PATH: not valid JSON (...)".
 nlohmann::json read_json_file(const std::string& path, const std::string& what);
 
-}  // namespace seil
+}  // namespace seil::data

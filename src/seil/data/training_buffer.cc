@@ -4,7 +4,7 @@
 
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::data {
 namespace {
 
 PointCloud rotated_about(const PointCloud& cloud, const Pose& pivot, double theta) {
@@ -26,7 +26,7 @@ TrainingBuffer::TrainingBuffer(const std::vector<Episode>& episodes, const Buffe
   if (config.rotation.enabled && config.rotation.angles_per_sample < 1) {
     throw Error("rotation augmentation: angles_per_sample must be at least 1");
   }
-  const TransitionSimulator simulator(config.ts, limits, workspace);
+  const augment::TransitionSimulator simulator(config.ts, limits, workspace);
   Rng rng(derive_seed(config.seed, 0));
   Rng angle_seeds(derive_seed(config.seed, 1));
   for (std::size_t e = 0; e < episodes.size(); ++e) {
@@ -37,18 +37,18 @@ TrainingBuffer::TrainingBuffer(const std::vector<Episode>& episodes, const Buffe
     for (std::size_t t = 0; t < episode.num_steps(); ++t) {
       try {
         auto cloud = std::make_shared<const PointCloud>(state_cloud(episode.observations[t], config.fusion));
-        std::vector<SampleSpec> specs;
+        std::vector<augment::SampleSpec> specs;
         if (config.transition_simulation && episode.success) {
           specs = simulator.simulate(episode, t, *cloud, rng, &counts_);
         } else {
-          specs.push_back(SampleSpec{static_cast<int>(t), episode.observations[t].robot,
-                                     normalize(clip_action(episode.actions[t], limits), limits),
-                                     SampleOrigin::kExpert});
+          specs.push_back(augment::SampleSpec{static_cast<int>(t), episode.observations[t].robot,
+                                              normalize(clip_action(episode.actions[t], limits), limits),
+                                              augment::SampleOrigin::kExpert});
           ++counts_.expert;
         }
-        for (const SampleSpec& spec : specs) {
+        for (const augment::SampleSpec& spec : specs) {
           TrainingSample sample;
-          sample.image = project(*cloud, spec.robot, config.observation);
+          sample.image = obs::project(*cloud, spec.robot, config.observation);
           sample.action = spec.action;
           sample.origin = spec.origin;
           sample.episode = static_cast<int>(e);
@@ -78,7 +78,7 @@ double TrainingBuffer::angle(std::size_t i, int choice) const {
     if (choice == 0) return 0.0;
     --choice;
   }
-  return sample_angle(samples_.at(i).angle_seed, choice);
+  return augment::sample_angle(samples_.at(i).angle_seed, choice);
 }
 
 TrainingSample TrainingBuffer::augmented(std::size_t i, int choice, bool* out_of_box) const {
@@ -87,12 +87,12 @@ TrainingSample TrainingBuffer::augmented(std::size_t i, int choice, bool* out_of
   if (out_of_box) *out_of_box = false;
   if (theta == 0.0) return base;
   TrainingSample out = base;
-  out.action = rotate_action(base.action, theta, config_.rotation.out_of_box, out_of_box);
+  out.action = augment::rotate_action(base.action, theta, config_.rotation.out_of_box, out_of_box);
   out.robot.pose.yaw += theta;
   if (config_.rotation.reproject) {
-    out.image = project(rotated_about(*clouds_.at(i), base.robot.pose, theta), out.robot, config_.observation);
+    out.image = obs::project(rotated_about(*clouds_.at(i), base.robot.pose, theta), out.robot, config_.observation);
   } else {
-    out.image = rotate_image(base.image, theta);
+    out.image = augment::rotate_image(base.image, theta);
   }
   return out;
 }
@@ -133,11 +133,11 @@ void TrainingBuffer::fill_batch(Batch* b, int batch_size, Rng& rng, int begin, i
       const TrainingSample turned = augmented(i, choice);
       std::copy(turned.image.depth_m.begin(), turned.image.depth_m.end(), image);
     } else {
-      rotate_image_into(base.image, theta, image);
+      augment::rotate_image_into(base.image, theta, image);
     }
     if (theta != 0.0) {
       bool left = false;
-      action = rotate_action(base.action, theta, config_.rotation.out_of_box, &left);
+      action = augment::rotate_action(base.action, theta, config_.rotation.out_of_box, &left);
       b->out_of_box += left;
     }
     std::fill(image + plane, image + 2 * plane, base.image.holding);
@@ -159,4 +159,4 @@ std::size_t TrainingBuffer::memory_bytes() const {
   return bytes;
 }
 
-}  // namespace seil
+}  // namespace seil::data

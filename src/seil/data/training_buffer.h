@@ -17,21 +17,21 @@
 #include "seil/core/rng.h"
 #include "seil/obs/projection.h"
 
-namespace seil {
+namespace seil::data {
 
 struct BufferConfig {
-  ObservationConfig observation;
+  obs::ObservationConfig observation;
   FusionOptions fusion;
   bool transition_simulation = true;
-  TransitionSimulationConfig ts;
-  RotationAugmentationConfig rotation;
+  augment::TransitionSimulationConfig ts;
+  augment::RotationAugmentationConfig rotation;
   std::uint64_t seed = 0;
 };
 
 struct TrainingSample {
   ObservationImage image;
   NormalizedAction action{};
-  SampleOrigin origin = SampleOrigin::kExpert;
+  augment::SampleOrigin origin = augment::SampleOrigin::kExpert;
   int episode = 0;
   int step = 0;
   RobotState robot;              // the (possibly simulated) state the image shows
@@ -55,7 +55,7 @@ class TrainingBuffer {
 
   std::size_t size() const { return samples_.size(); }
   const TrainingSample& sample(std::size_t i) const { return samples_.at(i); }
-  const SimulationCounts& counts() const { return counts_; }
+  const augment::SimulationCounts& counts() const { return counts_; }
   const BufferConfig& config() const { return config_; }
   // Number of augmentation choices per sample: K angles, plus the unrotated one if included.
   int choices() const;
@@ -76,7 +76,7 @@ class TrainingBuffer {
   BufferConfig config_;
   std::vector<TrainingSample> samples_;
   std::vector<std::shared_ptr<const PointCloud>> clouds_;  // per sample, only when re-projecting
-  SimulationCounts counts_;
+  augment::SimulationCounts counts_;
 };
 
-}  // namespace seil
+}  // namespace seil::data

@@ -10,7 +10,7 @@
 #include "seil/core/rng.h"
 #include "seil/tasks/episode_workers.h"
 
-namespace seil {
+namespace seil::eval {
 
 std::vector<std::uint64_t> evaluation_seeds(const EvalOptions& options) {
   std::vector<std::uint64_t> seeds;
@@ -21,7 +21,8 @@ std::vector<std::uint64_t> evaluation_seeds(const EvalOptions& options) {
   return seeds;
 }
 
-EvalResult evaluate(const std::vector<Environment*>& envs, const PolicyFn& policy, const EvalOptions& options) {
+EvalResult evaluate(const std::vector<tasks::Environment*>& envs, const tasks::PolicyFn& policy,
+                    const EvalOptions& options) {
   if (options.on_step && envs.size() > 1) {
     throw std::invalid_argument("evaluate: a step observer needs a single worker");
   }
@@ -32,16 +33,16 @@ EvalResult evaluate(const std::vector<Environment*>& envs, const PolicyFn& polic
   result.seeds = seeds;
   result.success.assign(n, false);
   result.steps.assign(n, 0);
-  RolloutOptions rollout_options;
+  tasks::RolloutOptions rollout_options;
   rollout_options.record_observations = false;
   rollout_options.on_step = options.on_step;
   std::mutex report_mutex;
   const int threads_each = std::max(1, torch::get_num_threads() / static_cast<int>(envs.size()));
   for_each_episode(
       envs, n,
-      [&](Environment& env, int index) {
+      [&](tasks::Environment& env, int index) {
         if (options.on_episode_start) options.on_episode_start(seeds[index]);
-        const Episode e = rollout(env, seeds[index], policy, rollout_options);
+        const Episode e = tasks::rollout(env, seeds[index], policy, rollout_options);
         std::lock_guard<std::mutex> lock(report_mutex);
         result.success[index] = e.success;
         result.steps[index] = static_cast<int>(e.num_steps());
@@ -60,8 +61,8 @@ EvalResult evaluate(const std::vector<Environment*>& envs, const PolicyFn& polic
   return result;
 }
 
-EvalResult evaluate(Environment& env, const PolicyFn& policy, const EvalOptions& options) {
-  return evaluate(std::vector<Environment*>{&env}, policy, options);
+EvalResult evaluate(tasks::Environment& env, const tasks::PolicyFn& policy, const EvalOptions& options) {
+  return evaluate(std::vector<tasks::Environment*>{&env}, policy, options);
 }
 
-}  // namespace seil
+}  // namespace seil::eval

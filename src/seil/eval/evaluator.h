@@ -10,13 +10,13 @@
 
 #include "seil/tasks/rollout.h"
 
-namespace seil {
+namespace seil::eval {
 
 struct EvalOptions {
   int episodes = 50;
   std::uint64_t seed = 1000003;
   std::set<std::uint64_t> excluded_seeds;  // the demonstrations' initial-state seeds
-  StepObserver on_step;                    // e.g. a video frame per step (one worker only)
+  tasks::StepObserver on_step;             // e.g. a video frame per step (one worker only)
   // In the worker's thread before each episode, e.g. to seed a stochastic policy's sampler
   // from the episode's seed.
   std::function<void(std::uint64_t seed)> on_episode_start;
@@ -41,7 +41,8 @@ std::vector<std::uint64_t> evaluation_seeds(const EvalOptions& options);
 // Episodes spread over `envs`, one worker thread each when there are several (each worker's
 // tensor library then runs on its share of the caller's threads). `policy` must be safe to
 // call from several threads at once (PolicyRunner is).
-EvalResult evaluate(const std::vector<Environment*>& envs, const PolicyFn& policy, const EvalOptions& options);
-EvalResult evaluate(Environment& env, const PolicyFn& policy, const EvalOptions& options);
+EvalResult evaluate(const std::vector<tasks::Environment*>& envs, const tasks::PolicyFn& policy,
+                    const EvalOptions& options);
+EvalResult evaluate(tasks::Environment& env, const tasks::PolicyFn& policy, const EvalOptions& options);
 
-}  // namespace seil
+}  // namespace seil::eval

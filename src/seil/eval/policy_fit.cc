@@ -8,7 +8,7 @@
 #include "seil/core/error.h"
 #include "seil/nn/precision.h"
 
-namespace seil {
+namespace seil::eval {
 
 double DimensionFit::explained() const {
   if (!(label_variance > 0)) return std::numeric_limits<double>::quiet_NaN();
@@ -26,7 +26,7 @@ const std::array<const char*, 5>& action_dimension_names() {
   return names;
 }
 
-PolicyFit measure_policy_fit(nn::PolicyImpl& policy, const TrainingBuffer& buffer, const torch::Device& device,
+PolicyFit measure_policy_fit(nn::PolicyImpl& policy, const data::TrainingBuffer& buffer, const torch::Device& device,
                              nn::Precision precision, int batch_size) {
   if (buffer.size() == 0) throw Error("measure_policy_fit: the buffer holds no samples");
   if (batch_size < 1)
@@ -73,4 +73,4 @@ PolicyFit measure_policy_fit(nn::PolicyImpl& policy, const TrainingBuffer& buffe
   return fit;
 }
 
-}  // namespace seil
+}  // namespace seil::eval

@@ -10,7 +10,7 @@
 #include "seil/nn/policy.h"
 #include "seil/nn/precision.h"
 
-namespace seil {
+namespace seil::eval {
 
 struct DimensionFit {
   double mse = 0.0;             // mean squared error of the action, normalised units
@@ -32,7 +32,7 @@ const std::array<const char*, 5>& action_dimension_names();
 // Acts on every sample of `buffer` in batches of `batch_size` at `precision` (nn/precision.h).
 // The action is the one a robot would get (clipped to [-1, 1]); the implicit policy's is a
 // draw of its sampler, so its fit varies from call to call unless nn::seed_sampling is set.
-PolicyFit measure_policy_fit(nn::PolicyImpl& policy, const TrainingBuffer& buffer, const torch::Device& device,
+PolicyFit measure_policy_fit(nn::PolicyImpl& policy, const data::TrainingBuffer& buffer, const torch::Device& device,
                              nn::Precision precision, int batch_size = 256);
 
-}  // namespace seil
+}  // namespace seil::eval

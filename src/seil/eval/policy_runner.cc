@@ -3,10 +3,10 @@
 #include "seil/nn/precision.h"
 #include "seil/nn/sampling.h"
 
-namespace seil {
+namespace seil::eval {
 
-PolicyRunner::PolicyRunner(std::shared_ptr<nn::PolicyImpl> policy, ObservationConfig observation, FusionOptions fusion,
-                           ActionLimits limits, torch::Device device, nn::Precision precision)
+PolicyRunner::PolicyRunner(std::shared_ptr<nn::PolicyImpl> policy, obs::ObservationConfig observation,
+                           FusionOptions fusion, ActionLimits limits, torch::Device device, nn::Precision precision)
     : policy_(std::move(policy)),
       observation_(observation),
       fusion_(fusion),
@@ -25,7 +25,7 @@ torch::Tensor PolicyRunner::input(const ObservationImage& image) const {
 Action PolicyRunner::act(const PointCloud& cloud, const RobotState& robot) const {
   torch::NoGradGuard no_grad;
   const nn::PrecisionScope scope(precision_, device_);
-  const torch::Tensor x = nn::to_input_layout(input(project(cloud, robot, observation_)), precision_);
+  const torch::Tensor x = nn::to_input_layout(input(obs::project(cloud, robot, observation_)), precision_);
   const torch::Tensor a = policy_->act(x).to(torch::kCPU, torch::kFloat32).contiguous();
   NormalizedAction u;
   for (int i = 0; i < 5; ++i) u[i] = a[0][i].item<float>();
@@ -38,4 +38,4 @@ Action PolicyRunner::operator()(const Observation& observation) const {
   return act(state_cloud(observation, fusion_), observation.robot);
 }
 
-}  // namespace seil
+}  // namespace seil::eval

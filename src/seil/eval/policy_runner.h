@@ -12,11 +12,11 @@
 #include "seil/nn/precision.h"
 #include "seil/obs/projection.h"
 
-namespace seil {
+namespace seil::eval {
 
 class PolicyRunner {
  public:
-  PolicyRunner(std::shared_ptr<nn::PolicyImpl> policy, ObservationConfig observation, FusionOptions fusion,
+  PolicyRunner(std::shared_ptr<nn::PolicyImpl> policy, obs::ObservationConfig observation, FusionOptions fusion,
                ActionLimits limits, torch::Device device, nn::Precision precision = nn::Precision::kFp32);
 
   Action operator()(const Observation& observation) const;
@@ -30,11 +30,11 @@ class PolicyRunner {
 
  private:
   std::shared_ptr<nn::PolicyImpl> policy_;
-  ObservationConfig observation_;
+  obs::ObservationConfig observation_;
   FusionOptions fusion_;
   ActionLimits limits_;
   torch::Device device_;
   nn::Precision precision_;
 };
 
-}  // namespace seil
+}  // namespace seil::eval

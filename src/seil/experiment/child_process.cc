@@ -13,7 +13,7 @@
 #include "seil/core/error.h"
 #include "seil/core/interrupt.h"
 
-namespace seil {
+namespace seil::experiment {
 
 std::string self_executable() {
   char buf[PATH_MAX];
@@ -80,4 +80,4 @@ pid_t poll_child(int* exit_code) {
   return pid;
 }
 
-}  // namespace seil
+}  // namespace seil::experiment

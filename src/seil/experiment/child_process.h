@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace seil {
+namespace seil::experiment {
 
 // The path of the running executable (/proc/self/exe).
 std::string self_executable();
@@ -24,4 +24,4 @@ int wait_child(pid_t pid);
 // none has ended yet, -1 when there are no children. Does not block.
 pid_t poll_child(int* exit_code);
 
-}  // namespace seil
+}  // namespace seil::experiment

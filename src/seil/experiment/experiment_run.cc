@@ -27,13 +27,13 @@
 #include "seil/experiment/results.h"
 #include "seil/experiment/slurm_backend.h"
 
-namespace seil {
+namespace seil::experiment {
 namespace {
 
 bool has_demos(const std::string& path, int episodes) {
   if (!std::filesystem::exists(path)) return false;
   try {
-    return read_demo_header(path).num_demos >= episodes;
+    return data::read_demo_header(path).num_demos >= episodes;
   } catch (const Error&) {
     return false;  // damaged: collect again (the writer replaces it atomically)
   }
@@ -63,7 +63,7 @@ ReuseSource read_reuse_source(const std::string& dir) {
 
 // The seeds of the first `count` demonstrations of `path`, in order (its header holds them).
 std::vector<std::uint64_t> demo_seeds(const std::string& path, int count) {
-  std::vector<std::uint64_t> seeds = read_demo_header(path).seeds;
+  std::vector<std::uint64_t> seeds = data::read_demo_header(path).seeds;
   seeds.resize(std::min<std::size_t>(seeds.size(), static_cast<std::size_t>(count)));
   return seeds;
 }
@@ -78,7 +78,7 @@ void copy_run(const std::string& from, const std::string& dir) {
     const std::string source = from + "/" + name;
     if (std::filesystem::exists(source)) std::filesystem::copy_file(source, dir + "/" + name);
   }
-  write_json(dir + "/reused.json", {{"from", from}});
+  data::write_json(dir + "/reused.json", {{"from", from}});
 }
 
 // Demonstrations first: every run of a (task, seed) shares them. `skip`: labels already queued.
@@ -145,9 +145,9 @@ TrainingPlan training_jobs(const Grid& grid, const ExperimentOptions& o, const s
     // A run without a checkpoint starts from step 0 (a fresh clone has none: they are not
     // committed), so an earlier attempt's log lines would describe a run that no longer exists.
     if (!std::filesystem::exists(dir + "/last.ckpt")) std::filesystem::remove(dir + "/train.log");
-    TrainConfig config = run.config;
+    train::TrainConfig config = run.config;
     config.threads = threads;
-    write_json(dir + "/run_config.json", to_json(config));
+    data::write_json(dir + "/run_config.json", to_json(config));
     plan.jobs.push_back(
         {run.dir,
          {exe, "train", "--data", o.out + "/" + run.data, "--method", run.variant.method, "--config",
@@ -218,17 +218,17 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
   if (!o.aggregate_only) {
     // The grid and the invocation beside the results; aggregating alone keeps those of the
     // invocation that ran the grid.
-    write_text_file(o.out + "/grid.json", read_text(o.grid));
+    data::write_text_file(o.out + "/grid.json", read_text(o.grid));
     std::vector<std::string> reuse_dirs;
     for (const ReuseSource& s : sources) reuse_dirs.push_back(s.dir);
-    write_json(o.out + "/config.json", {{"command", "experiment"},
-                                        {"grid", o.grid},
-                                        {"out", o.out},
-                                        {"backend", name_of(o.backend)},
-                                        {"parallel", parallel},
-                                        {"threads_per_run", threads},
-                                        {"limit", o.limit},
-                                        {"reuse", reuse_dirs}});
+    data::write_json(o.out + "/config.json", {{"command", "experiment"},
+                                              {"grid", o.grid},
+                                              {"out", o.out},
+                                              {"backend", name_of(o.backend)},
+                                              {"parallel", parallel},
+                                              {"threads_per_run", threads},
+                                              {"limit", o.limit},
+                                              {"reuse", reuse_dirs}});
   }
 
   std::vector<std::string> failed;
@@ -264,7 +264,7 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
     }
     if (!o.wait) {
       nlohmann::json summary = {{"runs", grid.runs.size()}, {"finished", plan.done}, {"submitted", submitted}};
-      write_json(o.out + "/submission.json", summary);
+      data::write_json(o.out + "/submission.json", summary);
       spdlog::info(
           "experiment: `seil experiment --grid {} --out {} --status` follows the jobs; results.csv, "
           "table.md and the plots appear when the last one ends",
@@ -293,15 +293,15 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
   const std::vector<CellSummary> cells = summarise(results);
   const std::string table = results_table_markdown(grid, cells);
   const std::string paper = paper_table_markdown(grid, cells);
-  write_text_file(o.out + "/results.csv", results_csv(results));
-  write_text_file(o.out + "/table.md",
-                  "Best success rate (%), mean ± standard error over seeds:\n\n" + table +
-                      (paper.empty() ? ""
-                                     : "\nThe paper's Table I for the same cells (paper protocol, mean of four "
-                                       "runs; \"-\": not in the paper):\n\n" +
-                                           paper));
-  write_text_file(o.out + "/cells.csv", cells_csv(cells));
-  write_text_file(o.out + "/curves.csv", curves_csv(convergence_curves(results)));
+  data::write_text_file(o.out + "/results.csv", results_csv(results));
+  data::write_text_file(o.out + "/table.md",
+                        "Best success rate (%), mean ± standard error over seeds:\n\n" + table +
+                            (paper.empty() ? ""
+                                           : "\nThe paper's Table I for the same cells (paper protocol, mean of four "
+                                             "runs; \"-\": not in the paper):\n\n" +
+                                                 paper));
+  data::write_text_file(o.out + "/cells.csv", cells_csv(cells));
+  data::write_text_file(o.out + "/curves.csv", curves_csv(convergence_curves(results)));
   const PlotOutcome plots = draw_experiment_plots(o.out);
   if (!plots.error.empty()) spdlog::warn("experiment: no plots: {}", plots.error);
   int finished = 0;
@@ -309,7 +309,7 @@ nlohmann::json run_experiment(const ExperimentOptions& o) {
   nlohmann::json summary = {{"runs", results.size()},     {"finished", finished},       {"failed", failed},
                             {"interrupted", interrupted}, {"seconds", clock.seconds()}, {"plots", plots.written}};
   if (!plots.error.empty()) summary["plot_error"] = plots.error;
-  write_json(o.out + "/summary.json", summary);
+  data::write_json(o.out + "/summary.json", summary);
   spdlog::info("experiment: {}/{} runs finished; best success rate (%), mean ± standard error over seeds:\n{}",
                finished, results.size(), table);
   if (interrupted) {
@@ -355,4 +355,4 @@ nlohmann::json experiment_status(const ExperimentOptions& o) {
   return {{"runs", runs}, {"counts", counts}};
 }
 
-}  // namespace seil
+}  // namespace seil::experiment

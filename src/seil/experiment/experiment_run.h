@@ -15,7 +15,7 @@
 
 #include "seil/core/enum_names.h"
 
-namespace seil {
+namespace seil::experiment {
 
 enum class Backend { kLocal, kSlurm };
 const std::vector<EnumName<Backend>>& enum_names(Backend);
@@ -38,4 +38,4 @@ nlohmann::json run_experiment(const ExperimentOptions& options);
 // the queue's (PENDING, RUNNING, ...). Prints a line per run; reads, writes nothing.
 nlohmann::json experiment_status(const ExperimentOptions& options);
 
-}  // namespace seil
+}  // namespace seil::experiment

@@ -11,7 +11,7 @@
 #include "seil/data/json_file.h"
 #include "seil/tasks/registry.h"
 
-namespace seil {
+namespace seil::experiment {
 namespace {
 
 const std::set<std::string> kGridKeys = {"protocol", "tasks",  "methods",  "variants",        "demos",
@@ -127,7 +127,7 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
   grid.parallel = get_int("parallel", 1, 1);
   grid.threads_per_run = get_int("threads_per_run", 0, 0);
 
-  std::map<std::string, TrainConfig> seen_configs;
+  std::map<std::string, train::TrainConfig> seen_configs;
   std::map<std::pair<std::string, std::uint64_t>, std::size_t> data_index;
   for (std::size_t g = 0; g < subs.size(); ++g) {
     const nlohmann::json& sub = subs[g];
@@ -149,7 +149,7 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
     }
     const std::vector<GridVariant> variants = variants_of(sub, top, where);
     for (const std::string& task : tasks) {
-      const std::vector<std::string> known = task_names();
+      const std::vector<std::string> known = tasks::task_names();
       if (std::find(known.begin(), known.end(), task) == known.end()) {
         throw Error(where + " field 'tasks': unknown task '" + task + "'");
       }
@@ -167,20 +167,20 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
             run.seed = seed;
             run.overrides = merged(common, variant.config);
             const std::string what = where + " variant '" + variant.name + "' settings";
-            TrainConfig base;
+            train::TrainConfig base;
             try {
-              base = make_train_config(variant.method, protocol);
+              base = train::make_train_config(variant.method, protocol);
             } catch (const Error& e) {
               throw Error(what + ": " + e.what());
             }
-            run.config = train_config_from_json(run.overrides, base, what);
+            run.config = train::train_config_from_json(run.overrides, base, what);
             run.config.seed = seed;
             run.dir =
                 "runs/" + task + "/" + variant.name + "/demos" + std::to_string(n) + "/seed" + std::to_string(seed);
             // Sub-grids may overlap; the same folder must then mean the same run.
             const auto [seen, added] = seen_configs.emplace(run.dir, run.config);
             if (!added) {
-              const std::string field = config_mismatch(seen->second, run.config);
+              const std::string field = train::config_mismatch(seen->second, run.config);
               if (!field.empty() || seen->second.steps != run.config.steps) {
                 throw Error(what + ": " + run.dir + " is defined twice with different settings (" +
                             (field.empty() ? "steps" : field.substr(1)) + ")");
@@ -208,13 +208,13 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
   }
   if (grid.runs.empty()) throw Error(source + ": the grid has no runs");
   // The table's column groups in the registry's order (the paper's: stacking, bowl, drawer, shoe).
-  const std::vector<std::string> order = task_names();
+  const std::vector<std::string> order = tasks::task_names();
   std::stable_sort(grid.tasks.begin(), grid.tasks.end(), [&order](const std::string& a, const std::string& b) {
     return std::find(order.begin(), order.end(), a) < std::find(order.begin(), order.end(), b);
   });
   return grid;
 }
 
-Grid read_grid(const std::string& path) { return parse_grid(read_json_file(path, "the grid file"), path); }
+Grid read_grid(const std::string& path) { return parse_grid(data::read_json_file(path, "the grid file"), path); }
 
-}  // namespace seil
+}  // namespace seil::experiment

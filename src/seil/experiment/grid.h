@@ -10,7 +10,7 @@
 
 #include "seil/train/train_config.h"
 
-namespace seil {
+namespace seil::experiment {
 
 struct GridVariant {
   std::string name;  // the row label of the table and the run folder's name
@@ -24,10 +24,10 @@ struct GridRun {
   std::string protocol;
   int demos = 0;
   std::uint64_t seed = 0;
-  TrainConfig config;        // the full config the run trains with (protocol, method, overrides, seed)
-  nlohmann::json overrides;  // the grid's and the variant's settings, as written in the file
-  std::string dir;           // relative to the experiment folder: runs/TASK/VARIANT/demosN/seedS
-  std::string data;          // relative: data/TASK/seedS/demos.h5
+  train::TrainConfig config;  // the full config the run trains with (protocol, method, overrides, seed)
+  nlohmann::json overrides;   // the grid's and the variant's settings, as written in the file
+  std::string dir;            // relative to the experiment folder: runs/TASK/VARIANT/demosN/seedS
+  std::string data;           // relative: data/TASK/seedS/demos.h5
 };
 
 // The demonstrations one (task, seed) pair needs: enough for the largest count of any run.
@@ -53,4 +53,4 @@ struct Grid {
 Grid parse_grid(const nlohmann::json& j, const std::string& source);
 Grid read_grid(const std::string& path);
 
-}  // namespace seil
+}  // namespace seil::experiment

@@ -12,7 +12,7 @@
 #include "seil/core/stopwatch.h"
 #include "seil/experiment/child_process.h"
 
-namespace seil {
+namespace seil::experiment {
 
 PoolOutcome run_pool(std::deque<Job> jobs, int parallel) {
   PoolOutcome outcome;
@@ -74,4 +74,4 @@ PoolOutcome run_pool(std::deque<Job> jobs, int parallel) {
   return outcome;
 }
 
-}  // namespace seil
+}  // namespace seil::experiment

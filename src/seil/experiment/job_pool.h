@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace seil {
+namespace seil::experiment {
 
 struct Job {
   std::string label;
@@ -24,4 +24,4 @@ struct PoolOutcome {
 // signal on to the running ones (so they checkpoint) and waits for them.
 PoolOutcome run_pool(std::deque<Job> jobs, int parallel);
 
-}  // namespace seil
+}  // namespace seil::experiment

@@ -2,7 +2,7 @@
 
 #include <array>
 
-namespace seil {
+namespace seil::experiment {
 namespace {
 
 struct PaperRow {
@@ -39,4 +39,4 @@ std::optional<double> paper_success_percent(const std::string& task, const std::
   return std::nullopt;
 }
 
-}  // namespace seil
+}  // namespace seil::experiment

@@ -5,10 +5,10 @@
 #include <optional>
 #include <string>
 
-namespace seil {
+namespace seil::experiment {
 
 // The paper's success rate for `method` (seil, equi_bc, cnn_bc_ts, cnn_bc, implicit_bc) on
 // `task` with `demos` demonstrations (1, 5, 10 or 100), in %; nullopt where the paper has none.
 std::optional<double> paper_success_percent(const std::string& task, const std::string& method, int demos);
 
-}  // namespace seil
+}  // namespace seil::experiment

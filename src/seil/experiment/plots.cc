@@ -7,7 +7,7 @@
 #include "seil/core/error.h"
 #include "seil/experiment/child_process.h"
 
-namespace seil {
+namespace seil::experiment {
 
 PlotOutcome draw_experiment_plots(const std::string& dir) {
   namespace fs = std::filesystem;
@@ -45,4 +45,4 @@ PlotOutcome draw_experiment_plots(const std::string& dir) {
   return outcome;
 }
 
-}  // namespace seil
+}  // namespace seil::experiment

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace seil {
+namespace seil::experiment {
 
 struct PlotOutcome {
   std::vector<std::string> written;  // the PNGs under DIR/plots, sorted
@@ -18,4 +18,4 @@ struct PlotOutcome {
 // else the source tree's; it runs under /usr/bin/python3, the Python of Debian's matplotlib.
 PlotOutcome draw_experiment_plots(const std::string& dir);
 
-}  // namespace seil
+}  // namespace seil::experiment

@@ -15,7 +15,7 @@
 #include "seil/experiment/paper_results.h"
 #include "seil/train/methods.h"
 
-namespace seil {
+namespace seil::experiment {
 namespace {
 
 std::string percent(double rate) { return fmt::format("{:.1f}", 100.0 * rate); }
@@ -28,9 +28,9 @@ const std::vector<EnumName<RunStatus>>& enum_names(RunStatus) {
   return names;
 }
 
-EvalPoint RunResult::best_eval() const {
-  EvalPoint best{-1, -1.0};
-  for (const EvalPoint& e : evals) {
+train::EvalPoint RunResult::best_eval() const {
+  train::EvalPoint best{-1, -1.0};
+  for (const train::EvalPoint& e : evals) {
     if (e.success_rate > best.success_rate) best = e;
   }
   return best;
@@ -50,10 +50,10 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
     const std::string dir = experiment_dir + "/" + run.dir;
     try {
       if (std::filesystem::exists(dir + "/config.json")) {
-        const RunConfig c = read_run_config(dir + "/config.json");
+        const train::RunConfig c = train::read_run_config(dir + "/config.json");
         if (!c.train.empty()) {
-          r.mismatch =
-              config_mismatch(saved_train_config_from_json(c.train, run.config, dir + "/config.json"), run.config);
+          r.mismatch = train::config_mismatch(
+              train::saved_train_config_from_json(c.train, run.config, dir + "/config.json"), run.config);
         }
       }
     } catch (const std::exception& e) {
@@ -61,7 +61,7 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
     }
     try {
       if (std::filesystem::exists(dir + "/summary.json")) {
-        const TrainSummary s = read_train_summary(dir + "/summary.json");
+        const train::TrainSummary s = train::read_train_summary(dir + "/summary.json");
         r.steps_done = s.steps;
         r.evals = s.evals;
         r.train_seconds = s.train_seconds;
@@ -69,7 +69,8 @@ std::vector<RunResult> read_results(const Grid& grid, const std::string& experim
         r.status = r.steps_done >= r.steps ? RunStatus::kDone : RunStatus::kPartial;
         r.demo_seeds = s.demo_seeds;
       } else {
-        for (const EvalRecord& e : read_metrics_evals(dir + "/metrics.jsonl")) r.evals.push_back(e.point());
+        for (const train::EvalRecord& e : train::read_metrics_evals(dir + "/metrics.jsonl"))
+          r.evals.push_back(e.point());
         if (!r.evals.empty()) {
           r.status = RunStatus::kPartial;
           r.steps_done = r.evals.back().step;
@@ -93,7 +94,7 @@ int find_reusable_run(const GridRun& run, const std::vector<std::uint64_t>& demo
     // which demonstrations it used: without that, sameness cannot be checked.
     if (r.status != RunStatus::kDone || !r.mismatch.empty() || r.demo_seeds.empty()) continue;
     if (s.task != run.task || s.demos != run.demos || s.config.steps != run.config.steps) continue;
-    if (!config_mismatch(s.config, run.config).empty() || r.demo_seeds != demo_seeds) continue;
+    if (!train::config_mismatch(s.config, run.config).empty() || r.demo_seeds != demo_seeds) continue;
     return static_cast<int>(i);
   }
   return -1;
@@ -201,7 +202,7 @@ std::string paper_table_markdown(const Grid& grid, const std::vector<CellSummary
     const auto run =
         std::find_if(grid.runs.begin(), grid.runs.end(), [&](const GridRun& r) { return r.variant.name == variant; });
     if (run == grid.runs.end() || !run->variant.config.empty()) continue;
-    const std::string name = method_named(run->variant.method).paper_name;
+    const std::string name = train::method_named(run->variant.method).paper_name;
     method_of[variant] = run->variant.method;
     rows.emplace_back(variant, variant == run->variant.method ? variant : variant + " (" + name + ")");
   }
@@ -217,7 +218,7 @@ std::string results_csv(const std::vector<RunResult>& results) {
   csv << "task,variant,method,demos,seed,status,steps_done,steps,best_success_rate,best_step,last_success_rate,"
          "evaluations,train_seconds,eval_seconds\n";
   for (const RunResult& r : results) {
-    const EvalPoint best = r.best_eval();
+    const train::EvalPoint best = r.best_eval();
     const std::string tail =
         fmt::format("{},{},{},{},{:.1f},{:.1f}", r.evals.empty() ? "" : std::to_string(best.success_rate), best.step,
                     r.evals.empty() ? "" : std::to_string(r.evals.back().success_rate), r.evals.size(), r.train_seconds,
@@ -239,10 +240,10 @@ std::vector<Curve> convergence_curves(const std::vector<RunResult>& results) {
     }
     Curve curve{cell.task, cell.variant, cell.demos, {}, {}};
     if (!runs.empty()) {
-      for (const EvalPoint& p : runs.front()->evals) {
+      for (const train::EvalPoint& p : runs.front()->evals) {
         std::vector<double> at_step;
         for (const RunResult* r : runs) {
-          for (const EvalPoint& q : r->evals) {
+          for (const train::EvalPoint& q : r->evals) {
             if (q.step == p.step) at_step.push_back(q.success_rate);
           }
         }
@@ -281,4 +282,4 @@ std::string curves_csv(const std::vector<Curve>& curves) {
   return csv.str();
 }
 
-}  // namespace seil
+}  // namespace seil::experiment

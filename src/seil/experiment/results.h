@@ -12,7 +12,7 @@
 #include "seil/experiment/grid.h"
 #include "seil/train/run_files.h"  // EvalPoint
 
-namespace seil {
+namespace seil::experiment {
 
 // A run folder's state: finished, with evaluations but unfinished, or nothing to show yet.
 enum class RunStatus { kPending, kPartial, kDone };
@@ -25,13 +25,13 @@ struct RunResult {
   std::uint64_t seed = 0;
   RunStatus status = RunStatus::kPending;
   int steps_done = 0, steps = 0;
-  std::vector<EvalPoint> evals;  // in step order
+  std::vector<train::EvalPoint> evals;  // in step order
   double train_seconds = 0.0, eval_seconds = 0.0;
   std::string mismatch;  // the first setting in which the folder's run differs from the grid's ("" if none)
   std::vector<std::uint64_t> demo_seeds;  // of the demonstrations it trained on (a finished run's summary)
 
   // The first evaluation with the highest success rate ({-1, -1} when it has none).
-  EvalPoint best_eval() const;
+  train::EvalPoint best_eval() const;
   double best_success_rate() const { return best_eval().success_rate; }
 };
 
@@ -82,7 +82,7 @@ std::string results_csv(const std::vector<RunResult>& results);
 struct Curve {
   std::string task, variant;
   int demos = 0;
-  std::vector<EvalPoint> points;
+  std::vector<train::EvalPoint> points;
   std::vector<double> se;  // per point
 };
 std::vector<Curve> convergence_curves(const std::vector<RunResult>& results);
@@ -93,4 +93,4 @@ std::vector<Curve> convergence_curves(const std::vector<RunResult>& results);
 std::string cells_csv(const std::vector<CellSummary>& cells);
 std::string curves_csv(const std::vector<Curve>& curves);
 
-}  // namespace seil
+}  // namespace seil::experiment

@@ -9,7 +9,7 @@
 #include "seil/core/error.h"
 #include "seil/data/json_file.h"
 
-namespace seil {
+namespace seil::experiment {
 namespace {
 
 namespace fs = std::filesystem;
@@ -104,12 +104,12 @@ std::string submit_array(const std::string& folder, const std::string& kind, con
   std::string lines;
   for (const Job& j : jobs) lines += shell_command(j.argv, j.log) + "\n";
   const std::string tasks = folder + "/" + kind + ".tasks";
-  write_text_file(tasks, lines);
+  data::write_text_file(tasks, lines);
   flags.push_back("--array=0-" + std::to_string(jobs.size() - 1));
   flags.push_back("--output=" + folder + "/" + kind + "_%a.out");
   flags.push_back("--open-mode=append");
   const std::string script = folder + "/" + kind + ".sbatch";
-  write_text_file(script, array_script(kind, tasks, flags));
+  data::write_text_file(script, array_script(kind, tasks, flags));
   return sbatch(script, flags, extra);
 }
 
@@ -141,11 +141,11 @@ SlurmSubmission submit_to_slurm(const std::vector<Job>& collect, const std::vect
     s.aggregate_job = submit_array(s.folder, "aggregate", {aggregate},
                                    {name, "--cpus-per-task=1", "--dependency=afterany:" + last, cancel}, extra);
   }
-  write_json(s.folder + "/submitted.json", {{"collect_job", s.collect_job},
-                                            {"collect", labels_of(collect)},
-                                            {"train_job", s.train_job},
-                                            {"train", labels_of(train)},
-                                            {"aggregate_job", s.aggregate_job}});
+  data::write_json(s.folder + "/submitted.json", {{"collect_job", s.collect_job},
+                                                  {"collect", labels_of(collect)},
+                                                  {"train_job", s.train_job},
+                                                  {"train", labels_of(train)},
+                                                  {"aggregate_job", s.aggregate_job}});
   return s;
 }
 
@@ -157,7 +157,7 @@ std::map<std::string, std::string> active_slurm_jobs(const std::string& experime
     for (const auto& entry : fs::directory_iterator(slurm_dir)) {
       const std::string file = entry.path().string() + "/submitted.json";
       if (!fs::exists(file)) continue;
-      const nlohmann::json s = read_json_file(file, "a Slurm submission record");
+      const nlohmann::json s = data::read_json_file(file, "a Slurm submission record");
       for (const char* kind : {"collect", "train"}) {
         const std::string id = s.value(std::string(kind) + "_job", std::string());
         if (!id.empty()) labels[id] = s.at(kind).get<std::vector<std::string>>();
@@ -188,4 +188,4 @@ std::map<std::string, std::string> active_slurm_jobs(const std::string& experime
   return active;
 }
 
-}  // namespace seil
+}  // namespace seil::experiment

@@ -18,7 +18,7 @@
 
 #include "seil/experiment/job_pool.h"
 
-namespace seil {
+namespace seil::experiment {
 
 struct SlurmOptions {
   std::string experiment_dir;
@@ -51,4 +51,4 @@ std::map<std::string, std::string> active_slurm_jobs(const std::string& experime
 // The command line that runs `argv` with its output appended to `log`, quoted for sh.
 std::string shell_command(const std::vector<std::string>& argv, const std::string& log);
 
-}  // namespace seil
+}  // namespace seil::experiment

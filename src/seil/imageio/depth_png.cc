@@ -11,7 +11,7 @@
 #include "seil/core/atomic_file.h"
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::imageio {
 namespace {
 
 // libpng reports errors by longjmp: the message is kept here and thrown once control is back in
@@ -122,4 +122,4 @@ DepthImage read_depth_png(const std::string& path) {
   return image;
 }
 
-}  // namespace seil
+}  // namespace seil::imageio

@@ -6,7 +6,7 @@
 
 #include "seil/core/depth_image.h"
 
-namespace seil {
+namespace seil::imageio {
 
 // Writes `image` to `path` atomically. Throws seil::Error naming the file.
 void write_depth_png(const std::string& path, const DepthImage& image);
@@ -15,4 +15,4 @@ void write_depth_png(const std::string& path, const DepthImage& image);
 // seil::Error naming the file and what it holds instead.
 DepthImage read_depth_png(const std::string& path);
 
-}  // namespace seil
+}  // namespace seil::imageio

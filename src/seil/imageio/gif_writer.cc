@@ -8,7 +8,7 @@
 
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::imageio {
 namespace {
 
 constexpr int kRedLevels = 6;
@@ -165,4 +165,4 @@ void GifWriter::finish() {
   finished_ = true;
 }
 
-}  // namespace seil
+}  // namespace seil::imageio

@@ -14,7 +14,7 @@
 // giflib's handle; declared here so that the header does not pull in gif_lib.h.
 struct GifFileType;
 
-namespace seil {
+namespace seil::imageio {
 
 class GifWriter {
  public:
@@ -50,4 +50,4 @@ class GifWriter {
   GifFileType* gif_ = nullptr;
 };
 
-}  // namespace seil
+}  // namespace seil::imageio

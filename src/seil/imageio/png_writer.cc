@@ -8,7 +8,7 @@
 #include "seil/core/atomic_file.h"
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::imageio {
 namespace {
 
 // libpng's simplified API reports failures in a fixed-size message buffer instead of longjmp,
@@ -68,4 +68,4 @@ RgbImage read_png(const std::string& path) {
   return image;
 }
 
-}  // namespace seil
+}  // namespace seil::imageio

@@ -4,7 +4,7 @@
 
 #include "seil/core/rgb_image.h"
 
-namespace seil {
+namespace seil::imageio {
 
 // Writes `image` to `path`, replacing any file there. Throws seil::Error naming the file.
 void write_png(const std::string& path, const RgbImage& image);
@@ -13,4 +13,4 @@ void write_png(const std::string& path, const RgbImage& image);
 // expanded). Throws seil::Error naming the file.
 RgbImage read_png(const std::string& path);
 
-}  // namespace seil
+}  // namespace seil::imageio

@@ -19,7 +19,7 @@
 #include "seil/perf/pipeline_bench.h"
 #include "seil/train/run_files.h"
 
-namespace seil {
+namespace seil::jobs {
 namespace {
 
 // The public reference implementation's costs on the development machine
@@ -71,18 +71,18 @@ double training_peak_rss_mb(const BenchOptions& o, const std::string& demos, con
   nlohmann::json config = {{"protocol", protocol}, {"steps", o.quick ? 2 : 10}, {"eval_episodes", 0}, {"log_every", 1}};
   if (protocol == "paper") config["precision"] = o.precision;
   if (o.quick) config["batch_size"] = 8;
-  write_json(dir + "/bench_config.json", config);
+  data::write_json(dir + "/bench_config.json", config);
   const std::string log = dir + "/train.log";
-  const pid_t pid =
-      start_process({self_executable(), "train", "--data", demos, "--method", "seil", "--protocol", protocol,
-                     "--config", dir + "/bench_config.json", "--out", dir + "/run", "--device", o.device},
-                    log);
-  const int code = wait_child(pid);
+  const pid_t pid = experiment::start_process(
+      {experiment::self_executable(), "train", "--data", demos, "--method", "seil", "--protocol", protocol, "--config",
+       dir + "/bench_config.json", "--out", dir + "/run", "--device", o.device},
+      log);
+  const int code = experiment::wait_child(pid);
   if (code != 0)
     throw Error("bench: the " + protocol + "-protocol training run failed (exit " + std::to_string(code) + "); see " +
                 log);
   // The run's own figure: a forked child's ru_maxrss would include this (larger) process.
-  return read_train_summary(dir + "/run/summary.json").peak_rss_mb;
+  return train::read_train_summary(dir + "/run/summary.json").peak_rss_mb;
 }
 
 }  // namespace
@@ -93,14 +93,14 @@ nlohmann::json run_bench(const BenchOptions& o) {
   if (o.device == "cuda" && !torch::cuda::is_available()) throw Error("bench: --device cuda but no CUDA device here");
   parse_enum<nn::Precision>(o.precision, "precision");
   const OutDirLock lock = lock_out_dir(o.out, "seil bench");
-  write_json(o.out + "/config.json", {{"command", "bench"},
-                                      {"out", o.out},
-                                      {"device", o.device},
-                                      {"threads", o.threads},
-                                      {"precision", o.precision},
-                                      {"quick", o.quick}});
+  data::write_json(o.out + "/config.json", {{"command", "bench"},
+                                            {"out", o.out},
+                                            {"device", o.device},
+                                            {"threads", o.threads},
+                                            {"precision", o.precision},
+                                            {"quick", o.quick}});
   Stopwatch clock;
-  PipelineBenchOptions p;
+  perf::PipelineBenchOptions p;
   p.quick = o.quick;
   p.threads = o.threads;
   p.device = o.device;
@@ -110,7 +110,7 @@ nlohmann::json run_bench(const BenchOptions& o) {
     spdlog::info("bench: {}", line);
     throw_if_interrupted();
   };
-  nlohmann::json summary = measure_pipeline(p);
+  nlohmann::json summary = perf::measure_pipeline(p);
 
   CollectOptions collect;
   collect.task = "block_stacking";
@@ -124,15 +124,15 @@ nlohmann::json run_bench(const BenchOptions& o) {
     summary["peak_rss_mb"][protocol] = mb;
     spdlog::info("bench: peak_rss_mb/{:<22} {:10.1f} MB", protocol, mb);  // aligned with the timings
   }
-  const std::vector<std::string> inconsistent = inconsistent_figures(summary);
+  const std::vector<std::string> inconsistent = perf::inconsistent_figures(summary);
   for (const std::string& line : inconsistent) spdlog::warn("bench: figures out of order (a busy machine?): {}", line);
   if (inconsistent.empty()) spdlog::info("bench: the figures order as their work does (a batch above one sample, ...)");
   summary["seconds"] = clock.seconds();
-  write_json(o.out + "/summary.json", summary);
-  write_text_file(o.out + "/comparison.md", comparison_markdown(summary));
+  data::write_json(o.out + "/summary.json", summary);
+  data::write_text_file(o.out + "/comparison.md", comparison_markdown(summary));
   spdlog::info("bench: {} figures in {:.0f} s -> {}/summary.json, comparison.md, benchmark.json", summary.size(),
                clock.seconds(), o.out);
   return summary;
 }
 
-}  // namespace seil
+}  // namespace seil::jobs

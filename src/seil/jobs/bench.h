@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-namespace seil {
+namespace seil::jobs {
 
 struct BenchOptions {
   std::string out;
@@ -19,4 +19,4 @@ struct BenchOptions {
 
 nlohmann::json run_bench(const BenchOptions& options);
 
-}  // namespace seil
+}  // namespace seil::jobs

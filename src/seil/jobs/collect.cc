@@ -19,10 +19,10 @@
 #include "seil/tasks/rollout.h"
 #include "seil/viz/episode_video.h"
 
-namespace seil {
+namespace seil::jobs {
 namespace {
 
-nlohmann::json options_json(const CollectOptions& o, const SimulationConfig& sim, int max_attempts) {
+nlohmann::json options_json(const CollectOptions& o, const sim::SimulationConfig& sim, int max_attempts) {
   return {{"command", "collect"},
           {"task", o.task},
           {"episodes", o.episodes},
@@ -34,7 +34,7 @@ nlohmann::json options_json(const CollectOptions& o, const SimulationConfig& sim
           {"workers", o.workers},
           {"record", o.record},
           {"sensor_model", o.sensor_model},
-          {"simulation", simulation_config_json(sim)}};
+          {"simulation", sim::simulation_config_json(sim)}};
 }
 
 }  // namespace
@@ -47,41 +47,42 @@ CollectSummary run_collect(const CollectOptions& options) {
   if (options.camera_resolution < 16 || options.camera_resolution > 2048) {
     throw Error("--camera-resolution must be in [16, 2048], got " + std::to_string(options.camera_resolution));
   }
-  std::unique_ptr<Task> task = make_task(options.task);  // validates the name before any output
-  const SensorModel sensor_model =
-      options.sensor_model.empty() ? SensorModel{} : read_sensor_model_file(options.sensor_model);
+  std::unique_ptr<tasks::Task> task = tasks::make_task(options.task);  // validates the name before any output
+  const sensors::SensorModel sensor_model =
+      options.sensor_model.empty() ? sensors::SensorModel{} : sensors::read_sensor_model_file(options.sensor_model);
   const int max_attempts = options.max_attempts > 0
                                ? options.max_attempts
                                : static_cast<int>(std::min<long long>(INT_MAX, 2LL * options.episodes + 10));
   const OutDirLock lock = lock_out_dir(options.out, "seil collect");
 
-  SimulationConfig sim_config;
-  sim_config.rig = CameraRigConfig::reference(options.camera_resolution);
+  sim::SimulationConfig sim_config;
+  sim_config.rig = sim::CameraRigConfig::reference(options.camera_resolution);
   // config.json is written with the file it describes: a failed collection into a folder
   // that holds an earlier one must leave that one's description standing.
   const nlohmann::json config = options_json(options, sim_config, max_attempts);
 
-  Environment env(std::move(task), sim_config);
+  tasks::Environment env(std::move(task), sim_config);
   nlohmann::json env_kwargs = {{"task", options.task},
                                {"seed", options.seed},
                                {"max_steps", env.max_steps()},
-                               {"simulation", simulation_config_json(sim_config)}};
+                               {"simulation", sim::simulation_config_json(sim_config)}};
   const std::string path = options.out + "/demos.h5";
-  DemoWriter writer(path, {{"env_name", options.task}, {"env_kwargs", env_kwargs}}, sim_config.limits, env.sim().xml());
+  data::DemoWriter writer(path, {{"env_name", options.task}, {"env_kwargs", env_kwargs}}, sim_config.limits,
+                          env.sim().xml());
 
-  std::unique_ptr<SimulatedRecording> recording;
+  std::unique_ptr<sensors::SimulatedRecording> recording;
   if (!options.record.empty())
-    recording = std::make_unique<SimulatedRecording>(options.record, options.task, sensor_model);
+    recording = std::make_unique<sensors::SimulatedRecording>(options.record, options.task, sensor_model);
 
-  std::unique_ptr<EpisodeVideo> video;
-  if (options.video) video = std::make_unique<EpisodeVideo>(env.sim(), options.out + "/videos");
-  RolloutOptions rollout_options;
-  if (video) rollout_options.on_step = [&video](const Simulation& sim) { video->add_frame(sim); };
+  std::unique_ptr<viz::EpisodeVideo> video;
+  if (options.video) video = std::make_unique<viz::EpisodeVideo>(env.sim(), options.out + "/videos");
+  tasks::RolloutOptions rollout_options;
+  if (video) rollout_options.on_step = [&video](const sim::Simulation& sim) { video->add_frame(sim); };
 
   // Attempts run in waves of one per worker and are kept in attempt order, so the file is
   // the same for any number of workers (a wave may run a few episodes that are not needed).
-  const int workers = video ? 1 : worker_count(options.workers, max_attempts);
-  const EnvironmentPool envs(env, workers);
+  const int workers = video ? 1 : tasks::worker_count(options.workers, max_attempts);
+  const tasks::EnvironmentPool envs(env, workers);
   Stopwatch clock;
   int attempts = 0, successes = 0;
   long stored_steps = 0, all_steps = 0;
@@ -89,9 +90,9 @@ CollectSummary run_collect(const CollectOptions& options) {
     throw_if_interrupted();
     const int wave = std::min(workers, max_attempts - attempts);
     std::vector<Episode> episodes(wave);
-    for_each_episode(envs.envs(), wave, [&](Environment& worker_env, int i) {
+    for_each_episode(envs.envs(), wave, [&](tasks::Environment& worker_env, int i) {
       const std::uint64_t episode_seed = derive_seed(options.seed, static_cast<std::uint64_t>(attempts + i));
-      episodes[i] = expert_episode(worker_env, episode_seed, rollout_options);
+      episodes[i] = tasks::expert_episode(worker_env, episode_seed, rollout_options);
     });
     for (Episode& episode : episodes) {
       if (successes == options.episodes) break;
@@ -118,7 +119,7 @@ CollectSummary run_collect(const CollectOptions& options) {
   }
   writer.finish();
   if (recording) recording->finish();
-  write_json(options.out + "/config.json", config);
+  data::write_json(options.out + "/config.json", config);
 
   const CollectSummary summary{options.task,
                                successes,
@@ -131,10 +132,10 @@ CollectSummary run_collect(const CollectOptions& options) {
                                clock.seconds(),
                                path,
                                static_cast<std::uint64_t>(std::filesystem::file_size(path))};
-  write_json(options.out + "/summary.json", summary);
+  data::write_json(options.out + "/summary.json", summary);
   spdlog::info("collect {}: {} demonstrations ({} attempts) in {:.1f} s -> {}", options.task, successes, attempts,
                clock.seconds(), path);
   return summary;
 }
 
-}  // namespace seil
+}  // namespace seil::jobs

@@ -6,7 +6,7 @@
 
 #include "seil/data/json_fields.h"
 
-namespace seil {
+namespace seil::jobs {
 
 struct CollectOptions {
   std::string task = "block_stacking";
@@ -53,4 +53,4 @@ SEIL_JSON_FIELDS(CollectSummary)
 // Runs a collect and returns its summary (also written to OUT/summary.json).
 CollectSummary run_collect(const CollectOptions& options);
 
-}  // namespace seil
+}  // namespace seil::jobs

@@ -26,7 +26,7 @@
 #include "seil/train/checkpoint.h"
 #include "seil/viz/episode_video.h"
 
-namespace seil {
+namespace seil::jobs {
 namespace {
 
 // One connection per evaluation worker thread (a client is one request at a time).
@@ -84,10 +84,10 @@ EvalSummary run_eval(const EvalRunOptions& o) {
   if (o.workers < 0)
     throw Error("--workers must be 0 (one per hardware thread) or positive, got " + std::to_string(o.workers));
 
-  std::optional<LoadedCheckpoint> checkpoint;
+  std::optional<train::LoadedCheckpoint> checkpoint;
   std::string task = o.task;
-  SimulationConfig sim_config;
-  EvalOptions options;
+  sim::SimulationConfig sim_config;
+  eval::EvalOptions options;
   options.episodes = o.episodes;
   options.seed = o.seed;
   std::unique_ptr<ServerPolicy> server;
@@ -101,23 +101,24 @@ EvalSummary run_eval(const EvalRunOptions& o) {
                   "--cameras and --workspace); the simulator needs a server without them");
     task = m.at("task").get<std::string>();
     if (!m.at("simulation").is_null() && !m.at("simulation").empty())
-      sim_config = simulation_config_from_json(m.at("simulation"), o.server);
+      sim_config = sim::simulation_config_from_json(m.at("simulation"), o.server);
     for (const auto& seed : m.at("demo_seeds")) options.excluded_seeds.insert(seed.get<std::uint64_t>());
     server_fusion.drop_gripper = m.at("fusion").at("drop_gripper").get<bool>();
     server_fusion.max_height_m = m.at("fusion").at("max_height_m").get<double>();
   } else if (!random) {
     torch::set_num_threads(2);
-    checkpoint = load_checkpoint(o.checkpoint, nn::usable_device(o.device, "eval --device"));
+    checkpoint = train::load_checkpoint(o.checkpoint, nn::usable_device(o.device, "eval --device"));
     task = checkpoint->meta.task;
     if (!checkpoint->meta.simulation.empty()) {
-      sim_config = simulation_config_from_json(checkpoint->meta.simulation, o.checkpoint);
+      sim_config = sim::simulation_config_from_json(checkpoint->meta.simulation, o.checkpoint);
     }
     // Never evaluate on a demonstrated initial state.
     const std::vector<std::uint64_t>& seeds = checkpoint->meta.demo_seeds;
     if (!seeds.empty()) {
       options.excluded_seeds.insert(seeds.begin(), seeds.end());
     } else if (!checkpoint->meta.data.empty() && std::filesystem::exists(checkpoint->meta.data)) {
-      const std::vector<std::uint64_t> in_file = read_demo_header(checkpoint->meta.data).seeds;  // an older checkpoint
+      const std::vector<std::uint64_t> in_file =
+          data::read_demo_header(checkpoint->meta.data).seeds;  // an older checkpoint
       options.excluded_seeds.insert(in_file.begin(), in_file.end());
     } else {
       spdlog::warn(
@@ -126,26 +127,26 @@ EvalSummary run_eval(const EvalRunOptions& o) {
           o.checkpoint, checkpoint->meta.data.empty() ? "not recorded" : checkpoint->meta.data);
     }
   }
-  Environment env(make_task(task), sim_config);
+  tasks::Environment env(tasks::make_task(task), sim_config);
   const OutDirLock lock = lock_out_dir(o.out, "seil eval");
-  write_json(o.out + "/config.json", {{"command", "eval"},
-                                      {"checkpoint", o.checkpoint},
-                                      {"policy", random   ? "random"
-                                                 : served ? "server"
-                                                          : "checkpoint"},
-                                      {"server", o.server},
-                                      {"task", task},
-                                      {"episodes", o.episodes},
-                                      {"seed", o.seed},
-                                      {"video", o.video},
-                                      {"device", o.device},
-                                      {"workers", o.workers},
-                                      {"simulation", simulation_config_json(sim_config)}});
+  data::write_json(o.out + "/config.json", {{"command", "eval"},
+                                            {"checkpoint", o.checkpoint},
+                                            {"policy", random   ? "random"
+                                                       : served ? "server"
+                                                                : "checkpoint"},
+                                            {"server", o.server},
+                                            {"task", task},
+                                            {"episodes", o.episodes},
+                                            {"seed", o.seed},
+                                            {"video", o.video},
+                                            {"device", o.device},
+                                            {"workers", o.workers},
+                                            {"simulation", sim::simulation_config_json(sim_config)}});
 
-  PolicyFn policy;
-  std::unique_ptr<PolicyRunner> runner;
+  tasks::PolicyFn policy;
+  std::unique_ptr<eval::PolicyRunner> runner;
   if (random) {
-    policy = random_policy(o.seed, sim_config.limits);
+    policy = tasks::random_policy(o.seed, sim_config.limits);
   } else if (served) {
     // What a robot has: the cloud its cameras fuse to, its pose, opening and holding flag.
     policy = [&server, server_fusion](const Observation& obs) {
@@ -157,20 +158,20 @@ EvalSummary run_eval(const EvalRunOptions& o) {
     options.on_episode_start = [&server](std::uint64_t seed) { server->client()->episode_start(seed); };
   } else {
     checkpoint->policy->eval();
-    const TrainConfig& c = checkpoint->meta.config;
-    runner = std::make_unique<PolicyRunner>(checkpoint->policy, c.buffer.observation, c.buffer.fusion,
-                                            checkpoint->meta.limits, torch::Device(o.device), c.precision);
+    const train::TrainConfig& c = checkpoint->meta.config;
+    runner = std::make_unique<eval::PolicyRunner>(checkpoint->policy, c.buffer.observation, c.buffer.fusion,
+                                                  checkpoint->meta.limits, torch::Device(o.device), c.precision);
     policy = [&runner](const Observation& obs) { return (*runner)(obs); };
     options.on_episode_start = [&runner](std::uint64_t seed) { runner->begin_episode(seed); };
   }
   // The random floor draws from one stream across episodes and a video follows one
   // simulation: both need a single worker.
-  const int workers = random || o.video ? 1 : worker_count(o.workers, o.episodes);
-  const EnvironmentPool envs(env, workers);
-  std::unique_ptr<EpisodeVideo> video;
+  const int workers = random || o.video ? 1 : tasks::worker_count(o.workers, o.episodes);
+  const tasks::EnvironmentPool envs(env, workers);
+  std::unique_ptr<viz::EpisodeVideo> video;
   if (o.video) {
-    video = std::make_unique<EpisodeVideo>(env.sim(), o.out + "/videos");
-    options.on_step = [&video](const Simulation& sim) { video->add_frame(sim); };
+    video = std::make_unique<viz::EpisodeVideo>(env.sim(), o.out + "/videos");
+    options.on_step = [&video](const sim::Simulation& sim) { video->add_frame(sim); };
   }
   Stopwatch clock;
   int finished = 0;
@@ -181,14 +182,14 @@ EvalSummary run_eval(const EvalRunOptions& o) {
                  e.success ? "succeeded" : "failed", e.num_steps(), clock.seconds());
     throw_if_interrupted();
   };
-  const EvalResult r = evaluate(envs.envs(), policy, options);
+  const eval::EvalResult r = eval::evaluate(envs.envs(), policy, options);
   EvalSummary summary{task, r.episodes, r.successes, r.success_rate, r.mean_steps, r.seconds, {}};
   for (int i = 0; i < r.episodes; ++i)
     summary.per_episode.push_back({r.seeds[i], static_cast<bool>(r.success[i]), r.steps[i]});
-  write_json(o.out + "/summary.json", summary);
+  data::write_json(o.out + "/summary.json", summary);
   if (server) spdlog::info("eval {} through {}: {}", task, o.server, server->traffic());
   spdlog::info("eval {}: {}/{} successes ({:.0f} %)", task, r.successes, r.episodes, 100 * r.success_rate);
   return summary;
 }
 
-}  // namespace seil
+}  // namespace seil::jobs

@@ -10,7 +10,7 @@
 
 #include "seil/data/json_fields.h"
 
-namespace seil {
+namespace seil::jobs {
 
 struct EvalRunOptions {
   std::string checkpoint;
@@ -58,4 +58,4 @@ SEIL_JSON_FIELDS(EvalSummary)
 
 EvalSummary run_eval(const EvalRunOptions& options);
 
-}  // namespace seil
+}  // namespace seil::jobs

@@ -15,19 +15,19 @@
 #include "seil/sensors/recording.h"
 #include "seil/sensors/sensor_fusion.h"
 
-namespace seil {
+namespace seil::jobs {
 namespace {
 
 // Observation t's depth images, one per camera, each checked against its calibration.
-std::vector<DepthImage> read_step_images(const std::string& episode_dir, std::size_t t, const CameraSet& cameras,
-                                         const std::string& cameras_file) {
+std::vector<DepthImage> read_step_images(const std::string& episode_dir, std::size_t t,
+                                         const sensors::CameraSet& cameras, const std::string& cameras_file) {
   std::vector<DepthImage> images;
-  for (const CameraCalibration& camera : cameras.cameras) {
-    const std::string path = depth_png_path(episode_dir, camera.name, t);
+  for (const sensors::CameraCalibration& camera : cameras.cameras) {
+    const std::string path = sensors::depth_png_path(episode_dir, camera.name, t);
     if (!std::filesystem::exists(path)) {
       throw Error(path + ": missing: step " + std::to_string(t) + " has no depth image from camera " + camera.name);
     }
-    DepthImage image = read_depth_png(path);
+    DepthImage image = imageio::read_depth_png(path);
     if (image.width != camera.width || image.height != camera.height) {
       throw Error(path + ": step " + std::to_string(t) + ": a " + std::to_string(image.width) + "x" +
                   std::to_string(image.height) + " image, but " + cameras_file + " gives camera " + camera.name + " " +
@@ -43,11 +43,11 @@ std::vector<DepthImage> read_step_images(const std::string& episode_dir, std::si
 ImportSummary run_import(const ImportOptions& options) {
   Stopwatch clock;
   // Every input is read and checked before the output folder is touched.
-  const CameraSet cameras = read_cameras_file(options.cameras);
-  const WorkspaceCalibration workspace = read_workspace_file(options.workspace);
-  const RecordingInfo info = read_recording_info(options.recording);
-  const std::vector<std::string> episode_dirs = recording_episodes(options.recording);
-  const SensorFusion fusion(cameras, workspace);
+  const sensors::CameraSet cameras = sensors::read_cameras_file(options.cameras);
+  const sensors::WorkspaceCalibration workspace = sensors::read_workspace_file(options.workspace);
+  const sensors::RecordingInfo info = sensors::read_recording_info(options.recording);
+  const std::vector<std::string> episode_dirs = sensors::recording_episodes(options.recording);
+  const sensors::SensorFusion fusion(cameras, workspace);
   const OutDirLock lock = lock_out_dir(options.out, "seil import");
 
   const nlohmann::json config = {{"command", "import"},
@@ -64,7 +64,7 @@ ImportSummary run_import(const ImportOptions& options) {
                                      {"cameras", cameras},
                                      {"workspace", workspace}};
   const std::string path = options.out + "/demos.h5";
-  DemoWriter writer(path, {{"env_name", info.task}, {"env_kwargs", env_kwargs}}, ActionLimits{});
+  data::DemoWriter writer(path, {{"env_name", info.task}, {"env_kwargs", env_kwargs}}, ActionLimits{});
 
   ImportSummary summary;
   summary.task = info.task;
@@ -73,7 +73,7 @@ ImportSummary run_import(const ImportOptions& options) {
   for (std::size_t e = 0; e < episode_dirs.size(); ++e) {
     throw_if_interrupted();
     const std::string& dir = episode_dirs[e];
-    const RecordedEpisode recorded = read_recorded_episode(dir);
+    const sensors::RecordedEpisode recorded = sensors::read_recorded_episode(dir);
     ++summary.recorded;
     if (!recorded.success) {
       ++summary.failures;
@@ -107,17 +107,17 @@ ImportSummary run_import(const ImportOptions& options) {
                 " episodes succeeded; no demos.h5 written");
   }
   writer.finish();
-  write_json(options.out + "/config.json", config);
+  data::write_json(options.out + "/config.json", config);
   summary.points_per_cloud = points / static_cast<double>(observations);
   summary.fusion_ms_per_step = fusion_ms / static_cast<double>(observations);
   summary.seconds = clock.seconds();
   summary.file = path;
   summary.file_bytes = static_cast<std::uint64_t>(std::filesystem::file_size(path));
-  write_json(options.out + "/summary.json", summary);
+  data::write_json(options.out + "/summary.json", summary);
   spdlog::info("import {}: {} demonstrations ({} recorded, {} steps, {:.0f} points per cloud) in {:.1f} s -> {}",
                info.task, summary.episodes, summary.recorded, summary.steps, summary.points_per_cloud, summary.seconds,
                path);
   return summary;
 }
 
-}  // namespace seil
+}  // namespace seil::jobs

@@ -8,7 +8,7 @@
 
 #include "seil/data/json_fields.h"
 
-namespace seil {
+namespace seil::jobs {
 
 struct ImportOptions {
   std::string recording;  // the recording's folder
@@ -47,4 +47,4 @@ SEIL_JSON_FIELDS(ImportSummary)
 // seil::Error naming the file, the step and the field; nothing is published then.
 ImportSummary run_import(const ImportOptions& options);
 
-}  // namespace seil
+}  // namespace seil::jobs

@@ -20,10 +20,10 @@
 #include "seil/train/run_files.h"
 #include "seil/viz/observation_picture.h"
 
-namespace seil {
+namespace seil::jobs {
 
 std::string describe_demo_file(const std::string& path) {
-  const DemoFileHeader header = read_demo_header(path);
+  const data::DemoFileHeader header = data::read_demo_header(path);
   std::string text = fmt::format("{}: {} bytes, format version {}\n", path, std::filesystem::file_size(path),
                                  header.env_args.value("format_version", 0));
   text += fmt::format("task {}, {} demonstrations, {} samples (steps)\n",
@@ -41,7 +41,7 @@ std::string describe_demo_file(const std::string& path) {
       throw Error(path + ": field 'env_args/env_kwargs/simulation/cameras' is damaged (" + e.what() + ")");
     }
   }
-  const std::vector<Episode> demos = read_demos(path);
+  const std::vector<Episode> demos = data::read_demos(path);
   for (std::size_t i = 0; i < demos.size(); ++i) {
     const Episode& e = demos[i];
     const Pose& p0 = e.observations.front().robot.pose;
@@ -51,12 +51,12 @@ std::string describe_demo_file(const std::string& path) {
   }
   // Every step's observation, built as training builds it: a file that `seil train` would
   // refuse (a pose far from the scene, say) is refused here with the same message.
-  BufferConfig observations;
+  data::BufferConfig observations;
   observations.transition_simulation = false;
   observations.rotation.enabled = false;
   try {
-    const TrainingBuffer buffer(demos, observations, header.limits,
-                                simulation_config_of_env_args(header.env_args, path).workspace);
+    const data::TrainingBuffer buffer(demos, observations, header.limits,
+                                      sim::simulation_config_of_env_args(header.env_args, path).workspace);
   } catch (const Error& e) {
     throw Error(path + ": " + e.what());
   }
@@ -75,34 +75,34 @@ nlohmann::json pose_json(const Pose& p) { return {p.x, p.y, p.z, p.yaw}; }
 }  // namespace
 
 nlohmann::json inspect_step(const InspectStepOptions& o) {
-  const DemoFileHeader header = read_demo_header(o.data);
+  const data::DemoFileHeader header = data::read_demo_header(o.data);
   if (o.episode < 0 || o.episode >= header.num_demos) {
     throw Error(o.data + ": --episode " + std::to_string(o.episode) + " is out of range: the file has " +
                 std::to_string(header.num_demos) + " demos");
   }
   ActionLimits limits;
-  const Episode episode = read_demo(o.data, o.episode, &limits);
+  const Episode episode = data::read_demo(o.data, o.episode, &limits);
   if (o.step < 0 || o.step >= static_cast<int>(episode.num_steps())) {
     throw Error(o.data + ": --step " + std::to_string(o.step) + " is out of range: demo " + std::to_string(o.episode) +
                 " has " + std::to_string(episode.num_steps()) + " steps");
   }
   const OutDirLock lock = lock_out_dir(o.out, "seil inspect");
-  BufferConfig config;
+  data::BufferConfig config;
   config.seed = o.seed;
-  write_json(o.out + "/config.json",
-             {{"command", "inspect"},
-              {"data", o.data},
-              {"episode", o.episode},
-              {"step", o.step},
-              {"seed", o.seed},
-              {"rotations", o.rotations},
-              {"observation_size_px", config.observation.size_px},
-              {"observation_extent_m", config.observation.extent_m},
-              {"ts", {{"n", config.ts.breadth_n}, {"m", config.ts.depth_m}, {"sigma", config.ts.sigma}}},
-              {"angles_per_sample", config.rotation.angles_per_sample}});
+  data::write_json(o.out + "/config.json",
+                   {{"command", "inspect"},
+                    {"data", o.data},
+                    {"episode", o.episode},
+                    {"step", o.step},
+                    {"seed", o.seed},
+                    {"rotations", o.rotations},
+                    {"observation_size_px", config.observation.size_px},
+                    {"observation_extent_m", config.observation.extent_m},
+                    {"ts", {{"n", config.ts.breadth_n}, {"m", config.ts.depth_m}, {"sigma", config.ts.sigma}}},
+                    {"angles_per_sample", config.rotation.angles_per_sample}});
   // The workspace the file was recorded in, as the trainer builds its buffer (TS stays inside it).
-  const TrainingBuffer buffer({episode}, config, limits,
-                              simulation_config_of_env_args(header.env_args, o.data).workspace);
+  const data::TrainingBuffer buffer({episode}, config, limits,
+                                    sim::simulation_config_of_env_args(header.env_args, o.data).workspace);
 
   const int scale = 3;
   const float max_depth = static_cast<float>(episode.observations[o.step].robot.pose.z + 0.02);
@@ -110,36 +110,37 @@ nlohmann::json inspect_step(const InspectStepOptions& o) {
   std::vector<RgbImage> samples_row, rotations_row;
   int k = 0;
   for (std::size_t i = 0; i < buffer.size(); ++i) {
-    const TrainingSample& s = buffer.sample(i);
+    const data::TrainingSample& s = buffer.sample(i);
     if (s.step != o.step) continue;
-    RgbImage picture = observation_picture(s.image, scale, max_depth);
-    draw_action(&picture, s.action, s.image.holding > 0.5f);
-    std::string name = s.origin == SampleOrigin::kExpert ? "observation.png"
-                                                         : fmt::format("ts_{:02d}_{}.png", k++, origin_name(s.origin));
-    write_png(o.out + "/" + name, picture);
+    RgbImage picture = viz::observation_picture(s.image, scale, max_depth);
+    viz::draw_action(&picture, s.action, s.image.holding > 0.5f);
+    std::string name = s.origin == augment::SampleOrigin::kExpert
+                           ? "observation.png"
+                           : fmt::format("ts_{:02d}_{}.png", k++, augment::origin_name(s.origin));
+    imageio::write_png(o.out + "/" + name, picture);
     samples_row.push_back(picture);
     index.push_back({{"file", name},
-                     {"origin", origin_name(s.origin)},
+                     {"origin", augment::origin_name(s.origin)},
                      {"pose", pose_json(s.robot.pose)},
                      {"action", action_json(s.action, limits)}});
-    if (s.origin != SampleOrigin::kExpert) continue;
+    if (s.origin != augment::SampleOrigin::kExpert) continue;
     // Rotated copies of the expert sample: a quarter turn (exact), then the sample's own angles.
     for (int r = 0; r < o.rotations; ++r) {
-      TrainingSample turned;
+      data::TrainingSample turned;
       double theta = M_PI / 2;
       if (r == 0) {
         turned = s;
-        turned.image = rotate_image(s.image, theta);
-        turned.action = rotate_action(s.action, theta, config.rotation.out_of_box);
+        turned.image = augment::rotate_image(s.image, theta);
+        turned.action = augment::rotate_action(s.action, theta, config.rotation.out_of_box);
       } else {
         const int choice = std::min(r, buffer.choices() - 1);
         theta = buffer.angle(i, choice);
         turned = buffer.augmented(i, choice);
       }
-      RgbImage rotated = observation_picture(turned.image, scale, max_depth);
-      draw_action(&rotated, turned.action, turned.image.holding > 0.5f);
+      RgbImage rotated = viz::observation_picture(turned.image, scale, max_depth);
+      viz::draw_action(&rotated, turned.action, turned.image.holding > 0.5f);
       name = fmt::format("rotated_{:02d}.png", r);
-      write_png(o.out + "/" + name, rotated);
+      imageio::write_png(o.out + "/" + name, rotated);
       rotations_row.push_back(rotated);
       index.push_back({{"file", name},
                        {"origin", "rotated expert"},
@@ -147,37 +148,37 @@ nlohmann::json inspect_step(const InspectStepOptions& o) {
                        {"action", action_json(turned.action, limits)}});
     }
   }
-  const RgbImage top = picture_row(samples_row), bottom = picture_row(rotations_row);
+  const RgbImage top = viz::picture_row(samples_row), bottom = viz::picture_row(rotations_row);
   RgbImage sheet = RgbImage::blank(std::max(top.width, bottom.width), top.height + bottom.height);
   std::fill(sheet.rgb.begin(), sheet.rgb.end(), 255);
   for (int r = 0; r < top.height; ++r) std::copy(top.pixel(r, 0), top.pixel(r, 0) + 3 * top.width, sheet.pixel(r, 0));
   for (int r = 0; r < bottom.height; ++r) {
     std::copy(bottom.pixel(r, 0), bottom.pixel(r, 0) + 3 * bottom.width, sheet.pixel(top.height + r, 0));
   }
-  write_png(o.out + "/sheet.png", sheet);
-  write_json(o.out + "/index.json", index);
+  imageio::write_png(o.out + "/sheet.png", sheet);
+  data::write_json(o.out + "/index.json", index);
   const nlohmann::json summary = {{"data", o.data},
                                   {"episode", o.episode},
                                   {"step", o.step},
                                   {"pictures", index.size() + 1},
                                   {"samples_of_step", samples_row.size()}};
-  write_json(o.out + "/summary.json", summary);
+  data::write_json(o.out + "/summary.json", summary);
   return summary;
 }
 
 nlohmann::json inspect_fit(const InspectFitOptions& o) {
   if (o.demos < 0) throw Error("--demos must be 0 (all) or positive, got " + std::to_string(o.demos));
   torch::set_num_threads(2);
-  const LoadedCheckpoint checkpoint = load_checkpoint(o.checkpoint, torch::kCPU);
+  const train::LoadedCheckpoint checkpoint = train::load_checkpoint(o.checkpoint, torch::kCPU);
   const std::string data = o.data.empty() ? checkpoint.meta.data : o.data;
   if (data.empty()) throw Error(o.checkpoint + ": records no demonstration file; name one with --data FILE");
-  std::vector<Episode> demos = read_demos(data);
+  std::vector<Episode> demos = data::read_demos(data);
   // A run's folder records how many of the file's demonstrations it trained on.
   int count = o.demos;
   std::string source = "--demos";
   const std::string run_config = (std::filesystem::path(o.checkpoint).parent_path() / "config.json").string();
   if (count == 0 && std::filesystem::exists(run_config)) {
-    count = read_run_config(run_config).max_demos;
+    count = train::read_run_config(run_config).max_demos;
     source = run_config + "'s max_demos";
   }
   if (count < 0 || count > static_cast<int>(demos.size())) {
@@ -185,18 +186,19 @@ nlohmann::json inspect_fit(const InspectFitOptions& o) {
                 std::to_string(demos.size()) + " demonstrations");
   }
   if (count > 0) demos.resize(count);
-  const ActionLimits limits = read_demo_header(data).limits;
+  const ActionLimits limits = data::read_demo_header(data).limits;
   // The demonstrations' own steps, projected as the run saw them, without TS.
-  BufferConfig buffer_config = checkpoint.meta.config.buffer;
+  data::BufferConfig buffer_config = checkpoint.meta.config.buffer;
   buffer_config.transition_simulation = false;
-  const TrainingBuffer buffer(demos, buffer_config, limits);
+  const data::TrainingBuffer buffer(demos, buffer_config, limits);
   if (buffer.size() == 0) throw Error(data + ": the demonstrations have no steps");
-  const PolicyFit fit = measure_policy_fit(*checkpoint.policy, buffer, torch::kCPU, checkpoint.meta.config.precision);
+  const eval::PolicyFit fit =
+      eval::measure_policy_fit(*checkpoint.policy, buffer, torch::kCPU, checkpoint.meta.config.precision);
   nlohmann::json dims = nlohmann::json::array();
   for (int d = 0; d < 5; ++d) {
-    const DimensionFit& f = fit.dims[d];
+    const eval::DimensionFit& f = fit.dims[d];
     dims.push_back(
-        {{"name", action_dimension_names()[d]},
+        {{"name", eval::action_dimension_names()[d]},
          {"mse", f.mse},
          {"label_variance", f.label_variance},
          {"explained", std::isnan(f.explained()) ? nlohmann::json(nullptr) : nlohmann::json(f.explained())}});
@@ -227,4 +229,4 @@ std::string describe_fit(const nlohmann::json& fit) {
   return text;
 }
 
-}  // namespace seil
+}  // namespace seil::jobs

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-namespace seil {
+namespace seil::jobs {
 
 struct InspectStepOptions {
   std::string data;
@@ -37,4 +37,4 @@ nlohmann::json inspect_fit(const InspectFitOptions& options);
 // That result as a table for a person.
 std::string describe_fit(const nlohmann::json& fit);
 
-}  // namespace seil
+}  // namespace seil::jobs

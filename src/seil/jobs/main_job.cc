@@ -15,7 +15,7 @@
 #include "seil/jobs/train.h"
 #include "seil/tasks/registry.h"
 
-namespace seil {
+namespace seil::jobs {
 
 MainJobSummary run_main_job(const RunOptions& o) {
   TrainOptions train;
@@ -25,11 +25,11 @@ MainJobSummary run_main_job(const RunOptions& o) {
   train.seed = o.seed;
   train.steps = o.steps;
   train_setup_of(train);  // a bad method or protocol fails now, not after the collection
-  make_task(o.task);
+  tasks::make_task(o.task);
   const std::string demos = o.out + "/collect/demos.h5";
   if (std::filesystem::exists(demos)) {
     // A resumed run keeps its demonstrations, which must be the ones this run asks for.
-    const DemoFileHeader header = read_demo_header(demos);
+    const data::DemoFileHeader header = data::read_demo_header(demos);
     const nlohmann::json& kwargs = header.env_args.at("env_kwargs");
     const std::string task = header.env_args.value("env_name", std::string("?"));
     if (!kwargs.contains("seed") || !kwargs["seed"].is_number_unsigned()) {
@@ -44,15 +44,15 @@ MainJobSummary run_main_job(const RunOptions& o) {
     }
   }
   const OutDirLock lock = lock_out_dir(o.out, "seil run");
-  write_json(o.out + "/config.json", {{"command", "run"},
-                                      {"task", o.task},
-                                      {"method", o.method},
-                                      {"protocol", o.protocol},
-                                      {"demos", o.demos},
-                                      {"eval_episodes", o.eval_episodes},
-                                      {"seed", o.seed},
-                                      {"steps", o.steps},
-                                      {"out", o.out}});
+  data::write_json(o.out + "/config.json", {{"command", "run"},
+                                            {"task", o.task},
+                                            {"method", o.method},
+                                            {"protocol", o.protocol},
+                                            {"demos", o.demos},
+                                            {"eval_episodes", o.eval_episodes},
+                                            {"seed", o.seed},
+                                            {"steps", o.steps},
+                                            {"out", o.out}});
   Stopwatch clock;
   MainJobSummary summary;
   summary.task = o.task;
@@ -81,10 +81,10 @@ MainJobSummary run_main_job(const RunOptions& o) {
   summary.eval = run_eval(eval);
   summary.success_rate = summary.eval.success_rate;
   summary.seconds = clock.seconds();
-  write_json(o.out + "/summary.json", summary);
+  data::write_json(o.out + "/summary.json", summary);
   spdlog::info("run: {} on {} from {} demonstrations: success rate {:.0f} % over {} episodes ({:.0f} s in all)",
                o.method, o.task, o.demos, 100 * summary.success_rate, o.eval_episodes, clock.seconds());
   return summary;
 }
 
-}  // namespace seil
+}  // namespace seil::jobs

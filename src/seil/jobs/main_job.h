@@ -10,7 +10,7 @@
 #include "seil/jobs/eval.h"
 #include "seil/train/run_files.h"
 
-namespace seil {
+namespace seil::jobs {
 
 struct RunOptions {
   std::string task = "block_in_bowl";
@@ -27,7 +27,7 @@ struct RunOptions {
 struct MainJobSummary {
   std::string task, method, protocol;
   std::optional<CollectSummary> collect;  // absent when a resumed run reused its demonstrations
-  TrainSummary train;
+  train::TrainSummary train;
   EvalSummary eval;
   double success_rate = 0.0;  // the final evaluation's
   double seconds = 0.0;
@@ -47,4 +47,4 @@ SEIL_JSON_FIELDS(MainJobSummary)
 
 MainJobSummary run_main_job(const RunOptions& options);
 
-}  // namespace seil
+}  // namespace seil::jobs

@@ -13,16 +13,17 @@
 #include "seil/serve/policy_service.h"
 #include "seil/train/checkpoint.h"
 
-namespace seil {
+namespace seil::jobs {
 
 void run_serve(const ServeOptions& o) {
   if (o.cameras.empty() != o.workspace.empty())
     throw Error("serve: --cameras and --workspace go together (the calibration of the robot's cameras)");
-  std::optional<SensorFusion> fusion;
-  if (!o.cameras.empty()) fusion.emplace(read_cameras_file(o.cameras), read_workspace_file(o.workspace));
+  std::optional<sensors::SensorFusion> fusion;
+  if (!o.cameras.empty())
+    fusion.emplace(sensors::read_cameras_file(o.cameras), sensors::read_workspace_file(o.workspace));
   torch::set_num_threads(2);
   const torch::Device device = nn::usable_device(o.device, "serve --device");
-  const serve::PolicyService service(load_checkpoint(o.checkpoint, device), std::move(fusion), device);
+  const serve::PolicyService service(train::load_checkpoint(o.checkpoint, device), std::move(fusion), device);
   serve::ServerOptions server_options;
   server_options.host = o.host;
   server_options.port = o.port;
@@ -43,4 +44,4 @@ void run_serve(const ServeOptions& o) {
       s.requests, s.errors, s.refused, s.dropped_pending, s.dropped_unread);
 }
 
-}  // namespace seil
+}  // namespace seil::jobs

@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <string>
 
-namespace seil {
+namespace seil::jobs {
 
 struct ServeOptions {
   std::string checkpoint;
@@ -21,4 +21,4 @@ struct ServeOptions {
 
 void run_serve(const ServeOptions& options);
 
-}  // namespace seil
+}  // namespace seil::jobs

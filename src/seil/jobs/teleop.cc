@@ -21,10 +21,10 @@
 #include "seil/teleop/recorder.h"
 #include "seil/teleop/window.h"
 
-namespace seil {
+namespace seil::jobs {
 namespace {
 
-nlohmann::json options_json(const TeleopOptions& o, const SimulationConfig& sim, const teleop::RecorderConfig& r) {
+nlohmann::json options_json(const TeleopOptions& o, const sim::SimulationConfig& sim, const teleop::RecorderConfig& r) {
   return {{"command", "teleop"},
           {"task", o.task},
           {"out", o.out},
@@ -40,7 +40,7 @@ nlohmann::json options_json(const TeleopOptions& o, const SimulationConfig& sim,
            {{"speed_m_per_s", r.speed_m_per_s},
             {"yaw_speed_rad_per_s", r.yaw_speed_rad_per_s},
             {"tick_s", teleop::kTick_s}}},
-          {"simulation", simulation_config_json(sim)}};
+          {"simulation", sim::simulation_config_json(sim)}};
 }
 
 }  // namespace
@@ -52,7 +52,7 @@ TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::I
   if (options.camera_resolution < 16 || options.camera_resolution > 2048) {
     throw Error("--camera-resolution must be in [16, 2048], got " + std::to_string(options.camera_resolution));
   }
-  std::unique_ptr<Task> task = make_task(options.task);
+  std::unique_ptr<tasks::Task> task = tasks::make_task(options.task);
   const bool live = !source && (options.input == "keyboard" || options.input == "gamepad");
   const char* display = std::getenv("DISPLAY");
   const bool has_display = display != nullptr && *display != '\0';
@@ -73,12 +73,12 @@ TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::I
     throw Error("--screenshot needs the live window: DISPLAY is not set or --no-window was given");
   }
 
-  SimulationConfig sim_config;
-  sim_config.rig = CameraRigConfig::reference(options.camera_resolution);
+  sim::SimulationConfig sim_config;
+  sim_config.rig = sim::CameraRigConfig::reference(options.camera_resolution);
   const teleop::RecorderConfig recorder_config;
   const nlohmann::json config = options_json(options, sim_config, recorder_config);
 
-  Environment env(std::move(task), sim_config);
+  tasks::Environment env(std::move(task), sim_config);
   // A display that cannot be opened is bad input too: found before the folder is touched.
   std::unique_ptr<teleop::Window> window;
   if (options.window && has_display) window = std::make_unique<teleop::Window>(env.sim());
@@ -88,9 +88,10 @@ TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::I
                                      {"seed", options.seed},
                                      {"max_steps", env.max_steps()},
                                      {"source", "teleop"},
-                                     {"simulation", simulation_config_json(sim_config)}};
+                                     {"simulation", sim::simulation_config_json(sim_config)}};
   const std::string path = options.out + "/demos.h5";
-  DemoWriter writer(path, {{"env_name", options.task}, {"env_kwargs", env_kwargs}}, sim_config.limits, env.sim().xml());
+  data::DemoWriter writer(path, {{"env_name", options.task}, {"env_kwargs", env_kwargs}}, sim_config.limits,
+                          env.sim().xml());
 
   std::unique_ptr<teleop::InputLog> log;
   if (!options.record_input.empty()) log = std::make_unique<teleop::InputLog>(options.record_input);
@@ -155,7 +156,7 @@ TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::I
     }
   }
   if (window && !options.screenshot.empty()) {
-    write_png(options.screenshot, window->screenshot(recorder));
+    imageio::write_png(options.screenshot, window->screenshot(recorder));
   }
 
   summary.episodes = recorder.kept();
@@ -166,8 +167,8 @@ TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::I
     writer.finish();
     summary.file = path;
   }
-  write_json(options.out + "/config.json", config);
-  write_json(options.out + "/summary.json", summary);
+  data::write_json(options.out + "/config.json", config);
+  data::write_json(options.out + "/summary.json", summary);
   const std::string kept_text = std::to_string(summary.episodes) + " episodes kept" +
                                 (summary.file.empty() ? " (no demos.h5 written)" : " in " + path);
   if (lost) {
@@ -178,4 +179,4 @@ TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::I
   return summary;
 }
 
-}  // namespace seil
+}  // namespace seil::jobs

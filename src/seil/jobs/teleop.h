@@ -10,7 +10,7 @@
 #include "seil/data/json_fields.h"
 #include "seil/teleop/input_event.h"
 
-namespace seil {
+namespace seil::jobs {
 
 struct TeleopOptions {
   std::string task = "block_in_bowl";
@@ -54,4 +54,4 @@ SEIL_JSON_FIELDS(TeleopSummary)
 // names (a program driving the recorder itself); it runs on the replay clock.
 TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::InputSource> source = nullptr);
 
-}  // namespace seil
+}  // namespace seil::jobs

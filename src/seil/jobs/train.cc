@@ -28,7 +28,7 @@
 #include "seil/train/run_files.h"
 #include "seil/train/trainer.h"
 
-namespace seil {
+namespace seil::jobs {
 
 namespace {
 
@@ -41,13 +41,13 @@ struct ConfigFile {
 
 ConfigFile read_config_file(const std::string& path) {
   ConfigFile file;
-  nlohmann::json j = read_json_file(path, "the --config file");
+  nlohmann::json j = data::read_json_file(path, "the --config file");
   file.saved_run = j.is_object() && j.contains("train");
   if (!file.saved_run) {
     file.train = std::move(j);
     return file;
   }
-  RunConfig run = run_config_of(j, path);
+  train::RunConfig run = train::run_config_of(j, path);
   if (j.contains("max_demos")) file.max_demos = run.max_demos;
   file.train = std::move(run.train);
   return file;
@@ -55,19 +55,19 @@ ConfigFile read_config_file(const std::string& path) {
 
 // The defaults a file's settings override: its own method and protocol, if it names them (so that
 // an ablation file can switch a method's own settings off), else the flags'.
-TrainConfig base_of(const nlohmann::json& train, const TrainOptions& o) {
+train::TrainConfig base_of(const nlohmann::json& train, const TrainOptions& o) {
   auto named = [&train](const char* key, const std::string& otherwise) {
     return train.is_object() && train.contains(key) && train[key].is_string() ? train[key].get<std::string>()
                                                                               : otherwise;
   };
-  TrainConfig base;
+  train::TrainConfig base;
   try {
-    apply_method(named("method", o.method), &base);
+    train::apply_method(named("method", o.method), &base);
   } catch (const Error& e) {
     throw Error(o.config_file + ": field 'method': " + e.what());
   }
   try {
-    apply_protocol(named("protocol", o.protocol), &base);
+    train::apply_protocol(named("protocol", o.protocol), &base);
   } catch (const Error& e) {
     throw Error(o.config_file + ": field 'protocol': " + e.what());
   }
@@ -77,17 +77,17 @@ TrainConfig base_of(const nlohmann::json& train, const TrainOptions& o) {
 }  // namespace
 
 TrainSetup train_setup_of(const TrainOptions& o) {
-  TrainSetup setup{make_train_config(o.method, o.protocol), o.demos};
+  TrainSetup setup{train::make_train_config(o.method, o.protocol), o.demos};
   ConfigFile file;
   if (!o.config_file.empty()) {
     file = read_config_file(o.config_file);
-    const TrainConfig base = base_of(file.train, o);
+    const train::TrainConfig base = base_of(file.train, o);
     // A run's own config.json works as it is, and means what that run did: fields it predates
     // take the values the program had then, not today's defaults.
-    setup.config = file.saved_run ? saved_train_config_from_json(file.train, base, o.config_file)
-                                  : train_config_from_json(file.train, base, o.config_file);
+    setup.config = file.saved_run ? train::saved_train_config_from_json(file.train, base, o.config_file)
+                                  : train::train_config_from_json(file.train, base, o.config_file);
   }
-  TrainConfig& config = setup.config;
+  train::TrainConfig& config = setup.config;
   if (o.steps > 0) config.steps = o.steps;
   if (o.seed) config.seed = *o.seed;
   if (o.eval_episodes >= 0) config.eval_episodes = o.eval_episodes;
@@ -97,7 +97,7 @@ TrainSetup train_setup_of(const TrainOptions& o) {
   // Under Slurm the allocation decides how many threads a run may use (threads do not change
   // what a run learns, so a resumed or requeued run may get another count).
   if (const std::optional<int> cpus = environment_int("SLURM_CPUS_PER_TASK", 1, 1024)) config.threads = *cpus;
-  check_train_config(config, o.config_file.empty() ? "seil train" : o.config_file + " with the flags");
+  train::check_train_config(config, o.config_file.empty() ? "seil train" : o.config_file + " with the flags");
   // A run's own config.json trains on as many demonstrations as that run did, unless --demos
   // says otherwise.
   if (o.demos <= 0 && file.max_demos) {
@@ -117,7 +117,7 @@ std::vector<std::string> command_line_without_nproc() {
   std::ifstream in("/proc/self/cmdline", std::ios::binary);
   std::vector<std::string> args;
   for (std::string a; std::getline(in, a, '\0');) args.push_back(a);
-  std::vector<std::string> kept = {self_executable()};
+  std::vector<std::string> kept = {experiment::self_executable()};
   for (std::size_t i = 1; i < args.size(); ++i) {
     if (args[i] == "--nproc") {
       ++i;
@@ -147,25 +147,25 @@ int free_port() {
 // `seil train --nproc N`: N processes of this command on this machine, in torchrun's
 // convention; rank 0 prints and writes, rank K > 0 logs to OUT/rank_K.log. The first rank to
 // fail stops the others.
-TrainSummary launch_ranks(const TrainOptions& o) {
-  read_demo_header(o.data);  // a missing or damaged file fails here, once
+train::TrainSummary launch_ranks(const TrainOptions& o) {
+  data::read_demo_header(o.data);  // a missing or damaged file fails here, once
   prepare_out_dir(o.out);
   const std::vector<std::string> argv = command_line_without_nproc();
   const std::string port = std::to_string(free_port());
   std::map<pid_t, int> ranks;
   for (int r = 0; r < o.nproc; ++r) {
     const std::string rank = std::to_string(r);
-    const pid_t pid =
-        start_process(argv, r == 0 ? "" : o.out + "/rank_" + rank + ".log",
-                      {"RANK=" + rank, "LOCAL_RANK=" + rank, "WORLD_SIZE=" + std::to_string(o.nproc),
-                       "LOCAL_WORLD_SIZE=" + std::to_string(o.nproc), "MASTER_ADDR=127.0.0.1", "MASTER_PORT=" + port});
+    const pid_t pid = experiment::start_process(
+        argv, r == 0 ? "" : o.out + "/rank_" + rank + ".log",
+        {"RANK=" + rank, "LOCAL_RANK=" + rank, "WORLD_SIZE=" + std::to_string(o.nproc),
+         "LOCAL_WORLD_SIZE=" + std::to_string(o.nproc), "MASTER_ADDR=127.0.0.1", "MASTER_PORT=" + port});
     ranks[pid] = r;
   }
   bool forwarded = false;
   std::string failure;
   while (!ranks.empty()) {
     int code = 0;
-    const pid_t done = poll_child(&code);
+    const pid_t done = experiment::poll_child(&code);
     if (done > 0 && ranks.count(done) > 0) {
       const int r = ranks[done];
       ranks.erase(done);
@@ -183,12 +183,12 @@ TrainSummary launch_ranks(const TrainOptions& o) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   if (!failure.empty()) throw Error("train --nproc " + std::to_string(o.nproc) + ": " + failure);
-  return read_train_summary(o.out + "/summary.json");
+  return train::read_train_summary(o.out + "/summary.json");
 }
 
 }  // namespace
 
-TrainSummary run_train(const TrainOptions& o) {
+train::TrainSummary run_train(const TrainOptions& o) {
   if (o.data.empty()) throw Error("train needs --data FILE");
   if (o.nproc < 1) throw Error("--nproc must be at least 1, got " + std::to_string(o.nproc));
   if (o.nproc > 1) {
@@ -198,14 +198,14 @@ TrainSummary run_train(const TrainOptions& o) {
     return launch_ranks(o);
   }
   TrainSetup setup = train_setup_of(o);
-  TrainRequest request;
+  train::TrainRequest request;
   request.config = std::move(setup.config);
   request.data = o.data;
   request.out = o.out;
   request.max_demos = setup.max_demos;
   request.diagnose_every = o.diagnose_every;
   request.should_stop = interrupt_requested;
-  request.process_group = process_group_from_environment();
+  request.process_group = train::process_group_from_environment();
   const bool main_rank = !request.process_group || request.process_group->rank == 0;
   const std::string who = request.process_group ? " rank " + std::to_string(request.process_group->rank) : "";
   request.log = [&o, who](const std::string& line) { spdlog::info("train {}{}: {}", o.method, who, line); };
@@ -215,7 +215,7 @@ TrainSummary run_train(const TrainOptions& o) {
     request.config.threads = std::max(1, request.config.threads / here);
   }
   // A missing or damaged file, or one with too few demonstrations, fails before OUT is made.
-  const int held = read_demo_header(o.data).num_demos;
+  const int held = data::read_demo_header(o.data).num_demos;
   if (request.max_demos > held) {
     throw Error(o.data + ": --demos " + std::to_string(request.max_demos) + " but the file holds " +
                 std::to_string(held) + " demonstrations");
@@ -223,7 +223,7 @@ TrainSummary run_train(const TrainOptions& o) {
   // Rank 0 writes the folder and holds it; the other ranks only read its checkpoint.
   const OutDirLock lock = main_rank ? lock_out_dir(o.out, "seil train") : OutDirLock();
   if (!main_rank) prepare_out_dir(o.out);
-  const TrainSummary summary = train(request);
+  const train::TrainSummary summary = train::train(request);
   spdlog::info("train {}: best success rate {:.2f} at step {}, last {}, {:.0f} s training + {:.0f} s evaluation",
                o.method, summary.best_success_rate, summary.best_step,
                summary.last_success_rate ? std::to_string(*summary.last_success_rate).substr(0, 4) : "none",
@@ -231,4 +231,4 @@ TrainSummary run_train(const TrainOptions& o) {
   return summary;
 }
 
-}  // namespace seil
+}  // namespace seil::jobs

@@ -8,7 +8,7 @@
 #include "seil/train/run_files.h"
 #include "seil/train/train_config.h"
 
-namespace seil {
+namespace seil::jobs {
 
 struct TrainOptions {
   std::string data;
@@ -29,10 +29,10 @@ struct TrainOptions {
 
 // What these options describe, from one read of the --config file.
 struct TrainSetup {
-  TrainConfig config;  // method, protocol, file and flags
-  int max_demos = 0;   // demonstrations to train on (0: all): --demos, else a run's own config.json's
+  train::TrainConfig config;  // method, protocol, file and flags
+  int max_demos = 0;          // demonstrations to train on (0: all): --demos, else a run's own config.json's
 };
 TrainSetup train_setup_of(const TrainOptions& options);
-TrainSummary run_train(const TrainOptions& options);
+train::TrainSummary run_train(const TrainOptions& options);
 
-}  // namespace seil
+}  // namespace seil::jobs

@@ -7,7 +7,7 @@
 #include "seil/core/error.h"
 #include "seil/core/gripper_geometry.h"
 
-namespace seil {
+namespace seil::obs {
 
 namespace {
 
@@ -154,4 +154,4 @@ void draw_fingers(ObservationImage* image, const ObservationConfig& config, doub
   }
 }
 
-}  // namespace seil
+}  // namespace seil::obs

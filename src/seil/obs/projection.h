@@ -8,7 +8,7 @@
 #include "seil/core/observation_image.h"
 #include "seil/core/point_cloud.h"
 
-namespace seil {
+namespace seil::obs {
 
 struct ObservationConfig {
   int size_px = 128;
@@ -38,4 +38,4 @@ void fill_holes(std::vector<float>* image, std::vector<unsigned char>* empty, in
 // yaw (radians, in image axes).
 void draw_fingers(ObservationImage* image, const ObservationConfig& config, double open_ratio, double yaw);
 
-}  // namespace seil
+}  // namespace seil::obs

@@ -34,7 +34,7 @@
 #include "seil/tasks/rollout.h"
 #include "seil/train/train_config.h"
 
-namespace seil {
+namespace seil::perf {
 namespace {
 
 // A figure's repetitions, each calling for at least `min_seconds` after untimed warm-up calls
@@ -114,8 +114,8 @@ class Figures : public benchmark::BenchmarkReporter {
 // cube (the scene of the observation benchmarks in bench/buffer_bench.cc).
 const Episode& demonstration() {
   static const Episode episode = [] {
-    Environment env(make_task("block_stacking"));
-    return expert_episode(env, 5);
+    tasks::Environment env(tasks::make_task("block_stacking"));
+    return tasks::expert_episode(env, 5);
   }();
   return episode;
 }
@@ -124,14 +124,14 @@ constexpr std::size_t kStep = 8;
 // One environment step on one thread: expert action, physics, both cameras, fusion; the
 // resets at episode ends untimed. Each repetition starts an episode of the next seed.
 void add_env_steps(Figures* figures, const PipelineBenchOptions& o) {
-  auto env = std::make_shared<Environment>(make_task("block_stacking"));
+  auto env = std::make_shared<tasks::Environment>(tasks::make_task("block_stacking"));
   auto seed = std::make_shared<std::uint64_t>(0);
   figures->add("env_step_ms", {timing(o, false).repetitions, 0.0, o.quick ? 10 : 400},
                [env, seed](benchmark::State& st) {
                  env->reset((*seed)++);
-                 std::unique_ptr<Expert> expert = env->task().make_expert();
+                 std::unique_ptr<tasks::Expert> expert = env->task().make_expert();
                  for (auto _ : st) {
-                   const StepOutcome outcome = env->step(expert->act(env->sim()));
+                   const tasks::StepOutcome outcome = env->step(expert->act(env->sim()));
                    if (fuse_frames(env->sim().capture()).size() == 0)
                      throw std::runtime_error("bench: the cameras saw nothing");
                    if (outcome.done) {
@@ -152,14 +152,14 @@ void add_real_observation(Figures* figures, const PipelineBenchOptions& o) {
   auto rig = std::make_shared<RealRig>(real_rig(0.002));
   const Timing fast = timing(o, false);
   figures->add_calls("real_observation_ms", fast,
-                     [rig] { (void)project(rig->fusion->fuse(rig->images, rig->robot_W), rig->robot_W); });
-  const WorkspaceCalibration& w = rig->fusion->workspace();
+                     [rig] { (void)obs::project(rig->fusion->fuse(rig->images, rig->robot_W), rig->robot_W); });
+  const sensors::WorkspaceCalibration& w = rig->fusion->workspace();
   auto deprojected = std::make_shared<std::vector<Eigen::Vector3f>>();
   auto deproject = [rig, deprojected] {
     deprojected->clear();
     const Eigen::Vector3d lo_W = rig->fusion->X_WB() * rig->fusion->workspace().crop_lo_B();
     const Eigen::Vector3d hi_W = rig->fusion->X_WB() * rig->fusion->workspace().crop_hi_B();
-    const RobotMask robot(rig->fusion->workspace().robot_removal, rig->robot_W);
+    const sensors::RobotMask robot(rig->fusion->workspace().robot_removal, rig->robot_W);
     const auto keep = [&](const Eigen::Vector3f& p) {
       return (p.cast<double>().array() >= lo_W.array()).all() && (p.cast<double>().array() <= hi_W.array()).all() &&
              !robot.removes(p);
@@ -171,23 +171,24 @@ void add_real_observation(Figures* figures, const PipelineBenchOptions& o) {
   figures->add_calls("real_observation_stage_ms/deproject_crop", fast, [rig, deproject] { deproject(); });
   figures->add_calls("real_observation_stage_ms/voxels", fast, [w, deprojected] {
     std::vector<Eigen::Vector3f> points = *deprojected;
-    voxel_downsample(&points, w.voxel_m);
+    sensors::voxel_downsample(&points, w.voxel_m);
   });
   auto voxels = std::make_shared<std::vector<Eigen::Vector3f>>(*deprojected);
-  voxel_downsample(voxels.get(), w.voxel_m);
+  sensors::voxel_downsample(voxels.get(), w.voxel_m);
   figures->add_calls("real_observation_stage_ms/outliers", fast, [w, voxels] {
     std::vector<Eigen::Vector3f> points = *voxels;
-    (void)remove_statistical_outliers(&points, w.outliers.neighbours, w.outliers.std_ratio);
+    (void)sensors::remove_statistical_outliers(&points, w.outliers.neighbours, w.outliers.std_ratio);
   });
   // The same neighbours from a k-d tree (nanoflann), as before the grid search.
-  figures->add_calls("real_observation_stage_ms/outliers_by_tree", timing(o, true),
-                     [w, voxels] { (void)mean_neighbour_distances_by_tree(*voxels, w.outliers.neighbours, 2); });
+  figures->add_calls("real_observation_stage_ms/outliers_by_tree", timing(o, true), [w, voxels] {
+    (void)sensors::mean_neighbour_distances_by_tree(*voxels, w.outliers.neighbours, 2);
+  });
   auto cloud = std::make_shared<PointCloud>(rig->fusion->fuse(rig->images, rig->robot_W));
   figures->add_calls("real_observation_stage_ms/projection", fast,
-                     [rig, cloud] { (void)project(*cloud, rig->robot_W); });
+                     [rig, cloud] { (void)obs::project(*cloud, rig->robot_W); });
   auto unvoxelled = std::make_shared<RealRig>(real_rig(0.0));
   figures->add_calls("real_observation_ms_unvoxelled", timing(o, true), [unvoxelled] {
-    (void)project(unvoxelled->fusion->fuse(unvoxelled->images, unvoxelled->robot_W), unvoxelled->robot_W);
+    (void)obs::project(unvoxelled->fusion->fuse(unvoxelled->images, unvoxelled->robot_W), unvoxelled->robot_W);
   });
 }
 
@@ -203,8 +204,8 @@ void synchronize(const torch::Device& device) {
   if (device.is_cuda()) torch::cuda::synchronize();
 }
 
-TrainConfig config_of(const Shape& s, const PipelineBenchOptions& o) {
-  TrainConfig c = make_train_config(s.method, s.protocol);
+train::TrainConfig config_of(const Shape& s, const PipelineBenchOptions& o) {
+  train::TrainConfig c = train::make_train_config(s.method, s.protocol);
   if (s.batch > 0) c.batch_size = s.batch;
   if (o.quick) c.batch_size = 4;
   if (!s.precision.empty()) c.precision = parse_enum<nn::Precision>(s.precision, "precision");
@@ -212,7 +213,7 @@ TrainConfig config_of(const Shape& s, const PipelineBenchOptions& o) {
 }
 
 // The policy of `c`, freshly initialised from seed 0, on `device`.
-std::shared_ptr<nn::PolicyImpl> fresh_policy(const TrainConfig& c, const torch::Device& device) {
+std::shared_ptr<nn::PolicyImpl> fresh_policy(const train::TrainConfig& c, const torch::Device& device) {
   torch::manual_seed(0);
   auto policy = nn::make_policy(c.policy);
   policy->to(device);
@@ -222,7 +223,7 @@ std::shared_ptr<nn::PolicyImpl> fresh_policy(const TrainConfig& c, const torch::
 // One training step of `s`: forward, loss, backward, Adam.
 std::function<void()> train_step(const Shape& s, const PipelineBenchOptions& o) {
   const torch::Device device = device_of(o);
-  const TrainConfig c = config_of(s, o);
+  const train::TrainConfig c = config_of(s, o);
   auto policy = fresh_policy(c, device);
   policy->train();
   auto adam = std::make_shared<torch::optim::Adam>(policy->parameters(),
@@ -239,7 +240,7 @@ std::function<void()> train_step(const Shape& s, const PipelineBenchOptions& o) 
 // Batch-1 action in eval mode (cached filters), as the evaluator's PolicyRunner runs it.
 std::function<void()> inference(const Shape& s, const PipelineBenchOptions& o) {
   const torch::Device device = device_of(o);
-  const TrainConfig c = config_of(s, o);
+  const train::TrainConfig c = config_of(s, o);
   auto policy = fresh_policy(c, device);
   policy->eval();
   const int n = c.policy.input_size;
@@ -262,12 +263,12 @@ double percentile(std::vector<double> v, double q) {
 // until the action is back; percentiles over single requests, with the server's own account of
 // its fusion and policy time.
 nlohmann::json serve_roundtrip(const Shape& s, const PipelineBenchOptions& o, const RealRig& rig) {
-  LoadedCheckpoint checkpoint;
+  train::LoadedCheckpoint checkpoint;
   checkpoint.meta.config = config_of(s, o);
   checkpoint.meta.task = "block_stacking";
   checkpoint.policy = fresh_policy(checkpoint.meta.config, device_of(o));
-  const serve::PolicyService service(std::move(checkpoint),
-                                     SensorFusion(rig.fusion->cameras(), rig.fusion->workspace()), device_of(o));
+  const serve::PolicyService service(
+      std::move(checkpoint), sensors::SensorFusion(rig.fusion->cameras(), rig.fusion->workspace()), device_of(o));
   serve::ServerOptions server_options;
   server_options.port = 0;
   serve::PolicyServer server(service, server_options);
@@ -317,39 +318,39 @@ nlohmann::json measure_pipeline(const PipelineBenchOptions& o) {
 
   const Episode& e = demonstration();
   const Observation& obs = e.observations[kStep];
-  Environment camera_env(make_task("block_stacking"));
+  tasks::Environment camera_env(tasks::make_task("block_stacking"));
   camera_env.reset(5);
   figures.add_calls("capture_ms", fast, [&] { (void)camera_env.sim().capture(); });
-  figures.add_calls("observation_ms", fast, [&] { (void)project(fuse_frames(obs.frames), obs.robot); });
+  figures.add_calls("observation_ms", fast, [&] { (void)obs::project(fuse_frames(obs.frames), obs.robot); });
   const PointCloud cloud = fuse_frames(obs.frames);
-  figures.add_calls("projection_ms", fast, [&] { (void)project(cloud, obs.robot); });
+  figures.add_calls("projection_ms", fast, [&] { (void)obs::project(cloud, obs.robot); });
   add_real_observation(&figures, o);
 
   // TS from the cached cloud: poses, validity checks, and the projection of every sample.
   auto ts_call = [&](int breadth) {
-    TransitionSimulationConfig tc;
+    augment::TransitionSimulationConfig tc;
     tc.breadth_n = breadth;
-    auto ts = std::make_shared<const TransitionSimulator>(tc, ActionLimits{}, Workspace{});
+    auto ts = std::make_shared<const augment::TransitionSimulator>(tc, ActionLimits{}, Workspace{});
     auto rng = std::make_shared<Rng>(1);
     return [&, ts, rng] {
-      SimulationCounts counts;
-      for (const SampleSpec& spec : ts->simulate(e, kStep, cloud, *rng, &counts)) {
-        if (spec.origin != SampleOrigin::kExpert) (void)project(cloud, spec.robot);
+      augment::SimulationCounts counts;
+      for (const augment::SampleSpec& spec : ts->simulate(e, kStep, cloud, *rng, &counts)) {
+        if (spec.origin != augment::SampleOrigin::kExpert) (void)obs::project(cloud, spec.robot);
       }
     };
   };
   figures.add_calls("simulated_observation_ms", fast, ts_call(1));
   figures.add_calls("ts_transition_ms", fast, ts_call(4));
 
-  const ObservationImage image = project(cloud, obs.robot);
+  const ObservationImage image = obs::project(cloud, obs.robot);
   std::vector<float> rotated(image.depth_m.size());
   figures.add_calls("augment_ms", fast, [&] {
-    rotate_image_into(image, 0.7, rotated.data());
-    (void)rotate_action(NormalizedAction{1.0f, 0.5f, -0.25f, 0.1f, 0.0f}, 0.7, OutOfBoxRule::kScale);
+    augment::rotate_image_into(image, 0.7, rotated.data());
+    (void)augment::rotate_action(NormalizedAction{1.0f, 0.5f, -0.25f, 0.1f, 0.0f}, 0.7, augment::OutOfBoxRule::kScale);
   });
-  const TrainingBuffer buffer({e}, BufferConfig{}, ActionLimits{});
+  const data::TrainingBuffer buffer({e}, data::BufferConfig{}, ActionLimits{});
   Rng batch_rng(2);
-  Batch batch;
+  data::Batch batch;
   figures.add_calls("batch_ms", fast, [&] { buffer.fill_batch(&batch, 128, batch_rng); });
 
   const std::vector<Shape> steps = {
@@ -440,4 +441,4 @@ std::vector<std::string> inconsistent_figures(const nlohmann::json& s) {
   return out;
 }
 
-}  // namespace seil
+}  // namespace seil::perf

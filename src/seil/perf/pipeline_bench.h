@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace seil {
+namespace seil::perf {
 
 struct PipelineBenchOptions {
   bool quick = false;  // a seconds-long subset at reduced sizes (checks that it works)
@@ -28,4 +28,4 @@ nlohmann::json measure_pipeline(const PipelineBenchOptions& options);
 // sentence for each that does not hold.
 std::vector<std::string> inconsistent_figures(const nlohmann::json& summary);
 
-}  // namespace seil
+}  // namespace seil::perf

@@ -2,23 +2,23 @@
 
 #include "seil/sensors/synthetic_scene.h"
 
-namespace seil {
+namespace seil::perf {
 
 RealRig real_rig(double voxel_m) {
-  WorkspaceCalibration w;
+  sensors::WorkspaceCalibration w;
   w.crop = {{-0.727, -0.327}, {-0.205, 0.195}, {-0.095, 0.225}};
   w.table_height = -0.075;
   w.voxel_m = voxel_m;
-  CameraSet cameras;
+  sensors::CameraSet cameras;
   const Eigen::Vector3d target_B(-0.527, -0.005, -0.075);
   const Eigen::Vector3d eyes_B[3] = {{-0.527, 0.55, 0.55}, {-0.527, -0.56, 0.55}, {-1.15, -0.005, 0.6}};
   for (int c = 0; c < 3; ++c) {
-    cameras.cameras.push_back(look_at_camera("cam" + std::to_string(c), 640, 480, 58.0, eyes_B[c], target_B));
+    cameras.cameras.push_back(sensors::look_at_camera("cam" + std::to_string(c), 640, 480, 58.0, eyes_B[c], target_B));
   }
   RealRig rig;
-  rig.fusion = std::make_unique<SensorFusion>(cameras, w);
+  rig.fusion = std::make_unique<sensors::SensorFusion>(cameras, w);
   rig.robot_W = RobotState{Pose{0.47, 0.02, 0.06, 0.3}, 0.8, false};
-  SyntheticScene scene;
+  sensors::SyntheticScene scene;
   scene.noise_std_m = 0.001;
   scene.flying_pixels = 0.001;
   const auto box = [](double x, double y, double half, double height) {
@@ -29,9 +29,9 @@ RealRig real_rig(double voxel_m) {
   scene.boxes.emplace_back(Eigen::Vector3d(g.x - 0.06, g.y - 0.02, g.z), Eigen::Vector3d(g.x + 0.06, g.y + 0.02, 0.6));
   for (int c = 0; c < 3; ++c) {
     scene.seed = c;
-    rig.images.push_back(render_depth(scene, rig.fusion->deprojector(c)));
+    rig.images.push_back(sensors::render_depth(scene, rig.fusion->deprojector(c)));
   }
   return rig;
 }
 
-}  // namespace seil
+}  // namespace seil::perf

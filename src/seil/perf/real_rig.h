@@ -11,10 +11,10 @@
 #include "seil/core/episode.h"
 #include "seil/sensors/sensor_fusion.h"
 
-namespace seil {
+namespace seil::perf {
 
 struct RealRig {
-  std::unique_ptr<SensorFusion> fusion;
+  std::unique_ptr<sensors::SensorFusion> fusion;
   std::vector<DepthImage> images;
   RobotState robot_W;
 };
@@ -22,4 +22,4 @@ struct RealRig {
 // voxel_m: the workspace's voxel filter (0: none).
 RealRig real_rig(double voxel_m);
 
-}  // namespace seil
+}  // namespace seil::perf

@@ -16,7 +16,7 @@
 
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::render {
 namespace {
 
 constexpr int kOsmesaBufferSide = 16;  // MuJoCo renders into its own framebuffer object
@@ -393,4 +393,4 @@ void GlContext::make_current() {
   }
 }
 
-}  // namespace seil
+}  // namespace seil::render

@@ -10,7 +10,7 @@
 // must stay invisible to MuJoCo's lookup.
 #include <vector>
 
-namespace seil {
+namespace seil::render {
 
 enum class GlBackend { kEgl, kOsmesa };
 
@@ -41,4 +41,4 @@ class GlContext {
   std::vector<unsigned char> osmesa_buffer_;  // OSMesa's default framebuffer (MuJoCo draws to its own)
 };
 
-}  // namespace seil
+}  // namespace seil::render

@@ -6,7 +6,7 @@
 #include "seil/core/error.h"
 #include "seil/render/gl_context.h"
 
-namespace seil {
+namespace seil::render {
 namespace {
 
 constexpr int kMaxGeoms = 2000;  // visual geoms per frame: the scenes have tens
@@ -86,4 +86,4 @@ RgbImage SceneRenderer::render(const mjData* data, const ViewPoint& view) {
   return image;
 }
 
-}  // namespace seil
+}  // namespace seil::render

@@ -9,7 +9,7 @@
 
 #include "seil/core/rgb_image.h"
 
-namespace seil {
+namespace seil::render {
 
 class GlContext;
 
@@ -55,4 +55,4 @@ class SceneRenderer {
   std::vector<unsigned char> readback_;  // bottom-up rows, as OpenGL returns them
 };
 
-}  // namespace seil
+}  // namespace seil::render

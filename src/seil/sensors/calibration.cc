@@ -8,7 +8,7 @@
 #include "seil/core/pose.h"
 #include "seil/data/json_file.h"
 
-namespace seil {
+namespace seil::sensors {
 namespace {
 
 void check_range(const std::vector<double>& range, const std::string& source, const std::string& field) {
@@ -47,18 +47,18 @@ Eigen::Isometry3d WorkspaceCalibration::X_WB() const {
 }
 
 CameraSet parse_cameras(const nlohmann::json& j, const std::string& source) {
-  check_keys(j, source, "", field_names<CameraSet>(), {"cameras"});
+  data::check_keys(j, source, "", data::field_names<CameraSet>(), {"cameras"});
   const auto& list = j["cameras"];
   if (!list.is_array() || list.empty()) {
     throw file_error(source, "cameras", "expected a non-empty array of cameras, got " + list.dump());
   }
-  const std::vector<std::string> known = field_names<CameraCalibration>();
+  const std::vector<std::string> known = data::field_names<CameraCalibration>();
   std::vector<std::string> required = known;
   required.erase(std::find(required.begin(), required.end(), "depth_range_m"));
   for (std::size_t i = 0; i < list.size(); ++i) {
-    check_keys(list[i], source, "cameras/" + std::to_string(i) + "/", known, required);
+    data::check_keys(list[i], source, "cameras/" + std::to_string(i) + "/", known, required);
   }
-  CameraSet set = parse_fields<CameraSet>(j, source);
+  CameraSet set = data::parse_fields<CameraSet>(j, source);
   std::set<std::string> names;
   for (std::size_t i = 0; i < set.cameras.size(); ++i) {
     const CameraCalibration& c = set.cameras[i];
@@ -91,18 +91,19 @@ CameraSet parse_cameras(const nlohmann::json& j, const std::string& source) {
 }
 
 CameraSet read_cameras_file(const std::string& path) {
-  return parse_cameras(read_json_file(path, "the camera calibration"), path);
+  return parse_cameras(data::read_json_file(path, "the camera calibration"), path);
 }
 
 WorkspaceCalibration parse_workspace(const nlohmann::json& j, const std::string& source) {
-  check_keys(j, source, "", field_names<WorkspaceCalibration>(), {"crop", "table_height"});
-  check_keys(j["crop"], source, "crop/", {"x", "y", "z"}, {"x", "y", "z"});
-  if (j.contains("floor")) check_keys(j["floor"], source, "floor/", field_names<FloorFill>(), {});
+  data::check_keys(j, source, "", data::field_names<WorkspaceCalibration>(), {"crop", "table_height"});
+  data::check_keys(j["crop"], source, "crop/", {"x", "y", "z"}, {"x", "y", "z"});
+  if (j.contains("floor")) data::check_keys(j["floor"], source, "floor/", data::field_names<FloorFill>(), {});
   if (j.contains("robot_removal")) {
-    check_keys(j["robot_removal"], source, "robot_removal/", field_names<RobotRemovalSettings>(), {});
+    data::check_keys(j["robot_removal"], source, "robot_removal/", data::field_names<RobotRemovalSettings>(), {});
   }
-  if (j.contains("outliers")) check_keys(j["outliers"], source, "outliers/", field_names<OutlierSettings>(), {});
-  const WorkspaceCalibration w = parse_fields<WorkspaceCalibration>(j, source);
+  if (j.contains("outliers"))
+    data::check_keys(j["outliers"], source, "outliers/", data::field_names<OutlierSettings>(), {});
+  const WorkspaceCalibration w = data::parse_fields<WorkspaceCalibration>(j, source);
   check_range(w.crop.x, source, "crop/x");
   check_range(w.crop.y, source, "crop/y");
   check_range(w.crop.z, source, "crop/z");
@@ -125,7 +126,7 @@ WorkspaceCalibration parse_workspace(const nlohmann::json& j, const std::string&
 }
 
 WorkspaceCalibration read_workspace_file(const std::string& path) {
-  return parse_workspace(read_json_file(path, "the workspace"), path);
+  return parse_workspace(data::read_json_file(path, "the workspace"), path);
 }
 
-}  // namespace seil
+}  // namespace seil::sensors

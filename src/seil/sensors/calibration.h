@@ -18,7 +18,7 @@
 #include "seil/core/camera_frame.h"
 #include "seil/data/json_fields.h"
 
-namespace seil {
+namespace seil::sensors {
 
 struct CameraCalibration {
   std::string name;
@@ -140,4 +140,4 @@ CameraSet read_cameras_file(const std::string& path);
 WorkspaceCalibration parse_workspace(const nlohmann::json& j, const std::string& source);
 WorkspaceCalibration read_workspace_file(const std::string& path);
 
-}  // namespace seil
+}  // namespace seil::sensors

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace seil {
+namespace seil::sensors {
 
 Deprojector::Deprojector(const CameraCalibration& camera, const Eigen::Isometry3d& X_WB)
     : camera_(camera), X_WC_(X_WB * camera.pose_BC()), scale_(static_cast<float>(camera.depth_scale_m)) {
@@ -25,4 +25,4 @@ Eigen::Vector3d Deprojector::p_W(int row, int col, std::uint16_t units) const {
   return X_WC_ * frame.p_C(row, col, z);
 }
 
-}  // namespace seil
+}  // namespace seil::sensors

@@ -8,7 +8,7 @@
 #include "seil/core/depth_image.h"
 #include "seil/sensors/calibration.h"
 
-namespace seil {
+namespace seil::sensors {
 
 class Deprojector {
  public:
@@ -49,4 +49,4 @@ class Deprojector {
   std::uint16_t min_units_, max_units_;  // the range, in depth units; min_units_ >= 1
 };
 
-}  // namespace seil
+}  // namespace seil::sensors

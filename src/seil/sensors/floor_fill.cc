@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace seil {
+namespace seil::sensors {
 
 std::vector<Eigen::Vector3f> floor_points(const FloorFill& floor, const Eigen::Vector2d& lo_W,
                                           const Eigen::Vector2d& hi_W) {
@@ -28,4 +28,4 @@ std::vector<Eigen::Vector3f> floor_points(const FloorFill& floor, const Eigen::V
   return points;
 }
 
-}  // namespace seil
+}  // namespace seil::sensors

@@ -5,11 +5,11 @@
 
 #include "seil/sensors/calibration.h"
 
-namespace seil {
+namespace seil::sensors {
 
 // Grid points at z = -below_table_m over the crop box's xy rectangle (in W) grown by margin_m,
 // outside the rectangle itself. Empty when the fill is disabled.
 std::vector<Eigen::Vector3f> floor_points(const FloorFill& floor, const Eigen::Vector2d& lo_W,
                                           const Eigen::Vector2d& hi_W);
 
-}  // namespace seil
+}  // namespace seil::sensors

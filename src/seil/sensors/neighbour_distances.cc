@@ -9,7 +9,7 @@
 
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::sensors {
 namespace {
 
 struct TreeCloud {
@@ -338,4 +338,4 @@ std::vector<float> mean_neighbour_distances(const std::vector<Eigen::Vector3f>& 
   return mean;
 }
 
-}  // namespace seil
+}  // namespace seil::sensors

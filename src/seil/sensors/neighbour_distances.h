@@ -10,7 +10,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace seil {
+namespace seil::sensors {
 
 struct NeighbourSearchStats {
   std::size_t from_block = 0;  // points answered from their cell's 3 x 3 x 3 block
@@ -25,4 +25,4 @@ std::vector<float> mean_neighbour_distances(const std::vector<Eigen::Vector3f>& 
 // The same from a k-d tree (nanoflann): the reference answer the grid is tested against.
 std::vector<float> mean_neighbour_distances_by_tree(const std::vector<Eigen::Vector3f>& points, int k, int threads);
 
-}  // namespace seil
+}  // namespace seil::sensors

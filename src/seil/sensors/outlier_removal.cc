@@ -5,7 +5,7 @@
 
 #include "seil/sensors/neighbour_distances.h"
 
-namespace seil {
+namespace seil::sensors {
 
 OutlierRemovalStats remove_statistical_outliers(std::vector<Eigen::Vector3f>* points, int k, double std_ratio,
                                                 int threads) {
@@ -32,4 +32,4 @@ OutlierRemovalStats remove_statistical_outliers(std::vector<Eigen::Vector3f>* po
   return stats;
 }
 
-}  // namespace seil
+}  // namespace seil::sensors

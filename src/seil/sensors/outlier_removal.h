@@ -7,7 +7,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-namespace seil {
+namespace seil::sensors {
 
 struct OutlierRemovalStats {
   double mean_m = 0.0, std_m = 0.0;  // of the per-point mean neighbour distances
@@ -20,4 +20,4 @@ struct OutlierRemovalStats {
 OutlierRemovalStats remove_statistical_outliers(std::vector<Eigen::Vector3f>* points, int k, double std_ratio,
                                                 int threads = 2);
 
-}  // namespace seil
+}  // namespace seil::sensors

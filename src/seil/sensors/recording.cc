@@ -10,7 +10,7 @@
 #include "seil/data/json_file.h"
 #include "seil/imageio/depth_png.h"
 
-namespace seil {
+namespace seil::sensors {
 namespace {
 
 namespace fs = std::filesystem;
@@ -27,7 +27,7 @@ RobotState read_step(const std::string& line, const std::string& path, std::size
     throw Error(where + ": not valid JSON" +
                 (nan ? " (NaN and Infinity are not JSON numbers: a pose must be finite)" : "") + " (" + e.what() + ")");
   }
-  const RecordedStep s = parse_fields<RecordedStep>(j, where);
+  const RecordedStep s = data::parse_fields<RecordedStep>(j, where);
   if (s.step != static_cast<long>(t)) {
     throw Error(where + ": field 'step': expected " + std::to_string(t) + " (steps are numbered in order), got " +
                 std::to_string(s.step));
@@ -55,14 +55,14 @@ RobotState read_step(const std::string& line, const std::string& path, std::size
 
 RecordingInfo read_recording_info(const std::string& recording) {
   const std::string path = recording + "/recording.json";
-  const nlohmann::json j = read_json_file(path, "the recording's description");
+  const nlohmann::json j = data::read_json_file(path, "the recording's description");
   if (!j.is_object() || !j.contains("task")) throw file_error(path, "task", "missing");
-  return parse_fields<RecordingInfo>(j, path);
+  return data::parse_fields<RecordingInfo>(j, path);
 }
 
 void write_recording_info(const std::string& recording, const RecordingInfo& info) {
   fs::create_directories(recording);
-  write_json(recording + "/recording.json", info);
+  data::write_json(recording + "/recording.json", info);
 }
 
 std::vector<std::string> recording_episodes(const std::string& recording) {
@@ -85,7 +85,7 @@ std::string depth_png_path(const std::string& episode_dir, const std::string& ca
 RecordedEpisode read_recorded_episode(const std::string& episode_dir) {
   RecordedEpisode episode;
   const std::string info_path = episode_dir + "/episode.json";
-  const nlohmann::json info = read_json_file(info_path, "the episode's outcome");
+  const nlohmann::json info = data::read_json_file(info_path, "the episode's outcome");
   if (!info.is_object() || !info.contains("success")) throw file_error(info_path, "success", "missing");
   if (!info["success"].is_boolean()) {
     throw file_error(info_path, "success", "expected true or false, got " + info["success"].dump());
@@ -126,7 +126,7 @@ void write_recorded_episode(const std::string& episode_dir, const RecordedEpisod
                             const std::vector<std::string>& cameras,
                             const std::vector<std::vector<DepthImage>>& depth) {
   for (const std::string& camera : cameras) fs::create_directories(episode_dir + "/" + camera);
-  write_json(episode_dir + "/episode.json", nlohmann::json{{"success", episode.success}});
+  data::write_json(episode_dir + "/episode.json", nlohmann::json{{"success", episode.success}});
   std::string lines;
   for (std::size_t t = 0; t < episode.states_B.size(); ++t) {
     const RobotState& s = episode.states_B[t];
@@ -139,9 +139,9 @@ void write_recorded_episode(const std::string& episode_dir, const RecordedEpisod
     if (!step.action) j.erase("action");  // the final observation
     lines += j.dump() + "\n";
     for (std::size_t c = 0; c < cameras.size(); ++c)
-      write_depth_png(depth_png_path(episode_dir, cameras[c], t), depth[t][c]);
+      imageio::write_depth_png(depth_png_path(episode_dir, cameras[c], t), depth[t][c]);
   }
-  write_text_file(episode_dir + "/steps.jsonl", lines);
+  data::write_text_file(episode_dir + "/steps.jsonl", lines);
 }
 
-}  // namespace seil
+}  // namespace seil::sensors

@@ -22,7 +22,7 @@
 #include "seil/core/episode.h"
 #include "seil/data/json_fields.h"
 
-namespace seil {
+namespace seil::sensors {
 
 struct RecordingInfo {
   std::string task;  // a seil task name lets `seil train` evaluate the policy in simulation
@@ -74,4 +74,4 @@ RecordedEpisode read_recorded_episode(const std::string& episode_dir);
 void write_recorded_episode(const std::string& episode_dir, const RecordedEpisode& episode,
                             const std::vector<std::string>& cameras, const std::vector<std::vector<DepthImage>>& depth);
 
-}  // namespace seil
+}  // namespace seil::sensors

@@ -4,7 +4,7 @@
 
 #include "seil/core/gripper_geometry.h"
 
-namespace seil {
+namespace seil::sensors {
 
 RobotMask::RobotMask(const RobotRemovalSettings& settings, const RobotState& robot) {
   const Pose& pose = robot.pose;
@@ -36,4 +36,4 @@ bool RobotMask::in_gripper(const Eigen::Vector3f& p_W) const {
   return false;
 }
 
-}  // namespace seil
+}  // namespace seil::sensors

@@ -8,7 +8,7 @@
 #include "seil/core/episode.h"
 #include "seil/sensors/calibration.h"
 
-namespace seil {
+namespace seil::sensors {
 
 class RobotMask {
  public:
@@ -34,4 +34,4 @@ class RobotMask {
   Eigen::Vector3f lo_G_[3], hi_G_[3];  // the two pads and the palm, in G
 };
 
-}  // namespace seil
+}  // namespace seil::sensors

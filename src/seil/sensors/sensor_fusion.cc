@@ -8,7 +8,7 @@
 #include "seil/sensors/robot_removal.h"
 #include "seil/sensors/voxel_filter.h"
 
-namespace seil {
+namespace seil::sensors {
 
 SensorFusion::SensorFusion(const CameraSet& cameras, const WorkspaceCalibration& workspace)
     : cameras_(cameras), workspace_(workspace), X_WB_(workspace.X_WB()) {
@@ -78,4 +78,4 @@ PointCloud SensorFusion::fuse(const std::vector<DepthImage>& images, const Robot
   return cloud;
 }
 
-}  // namespace seil
+}  // namespace seil::sensors

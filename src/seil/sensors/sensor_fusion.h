@@ -14,7 +14,7 @@
 #include "seil/sensors/calibration.h"
 #include "seil/sensors/deprojection.h"
 
-namespace seil {
+namespace seil::sensors {
 
 // Where one fusion's time went, in milliseconds.
 struct FusionTimings {
@@ -54,4 +54,4 @@ class SensorFusion {
   std::vector<Eigen::Vector3f> floor_;  // the same every step: built once
 };
 
-}  // namespace seil
+}  // namespace seil::sensors

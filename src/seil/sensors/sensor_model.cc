@@ -6,7 +6,7 @@
 #include "seil/core/rng.h"
 #include "seil/data/json_file.h"
 
-namespace seil {
+namespace seil::sensors {
 
 SensorModel SensorModel::off() {
   SensorModel m;
@@ -16,12 +16,12 @@ SensorModel SensorModel::off() {
 }
 
 SensorModel parse_sensor_model(const nlohmann::json& j, const std::string& source) {
-  check_keys(j, source, "", field_names<SensorModel>(), {});
-  return parse_fields<SensorModel>(j, source);
+  data::check_keys(j, source, "", data::field_names<SensorModel>(), {});
+  return data::parse_fields<SensorModel>(j, source);
 }
 
 SensorModel read_sensor_model_file(const std::string& path) {
-  return parse_sensor_model(read_json_file(path, "the sensor model"), path);
+  return parse_sensor_model(data::read_json_file(path, "the sensor model"), path);
 }
 
 DepthImage sense_depth(const CameraFrame& frame, const SensorModel& model, std::uint64_t seed) {
@@ -76,4 +76,4 @@ CameraCalibration calibration_of(const CameraFrame& frame, double depth_scale_m)
   return c;
 }
 
-}  // namespace seil
+}  // namespace seil::sensors

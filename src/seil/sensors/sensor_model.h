@@ -16,7 +16,7 @@
 #include "seil/data/json_fields.h"
 #include "seil/sensors/calibration.h"
 
-namespace seil {
+namespace seil::sensors {
 
 struct SensorModel {
   double noise_at_1m_m = 0.001;    // standard deviation of the depth error at 1 m; sigma(z) = this * z^2
@@ -46,4 +46,4 @@ DepthImage sense_depth(const CameraFrame& frame, const SensorModel& model, std::
 // A simulated camera as cameras.json describes it, with the robot's base frame B = W.
 CameraCalibration calibration_of(const CameraFrame& frame, double depth_scale_m);
 
-}  // namespace seil
+}  // namespace seil::sensors

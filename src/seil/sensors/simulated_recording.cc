@@ -9,7 +9,7 @@
 #include "seil/data/json_file.h"
 #include "seil/sensors/recording.h"
 
-namespace seil {
+namespace seil::sensors {
 namespace fs = std::filesystem;
 
 WorkspaceCalibration simulated_workspace() {
@@ -27,8 +27,8 @@ SimulatedRecording::SimulatedRecording(std::string dir, std::string task, Sensor
   fs::create_directories(partial_, ec);
   if (ec) throw Error(partial_ + ": cannot create the recording's folder: " + ec.message());
   write_recording_info(partial_, RecordingInfo{task_});
-  write_json(partial_ + "/sensor_model.json", model_);
-  write_json(partial_ + "/workspace.json", simulated_workspace());
+  data::write_json(partial_ + "/sensor_model.json", model_);
+  data::write_json(partial_ + "/workspace.json", simulated_workspace());
 }
 
 SimulatedRecording::~SimulatedRecording() {
@@ -45,7 +45,7 @@ void SimulatedRecording::add(const Episode& episode) {
   if (episodes_ == 0) {
     CameraSet cameras;
     for (const CameraFrame& f : first) cameras.cameras.push_back(calibration_of(f, model_.depth_scale_m));
-    write_json(partial_ + "/cameras.json", cameras);
+    data::write_json(partial_ + "/cameras.json", cameras);
   }
   RecordedEpisode recorded;
   recorded.success = episode.success;
@@ -78,4 +78,4 @@ void SimulatedRecording::finish() {
   fs::remove_all(earlier, ec);
 }
 
-}  // namespace seil
+}  // namespace seil::sensors

@@ -17,7 +17,7 @@
 #include "seil/sensors/calibration.h"
 #include "seil/sensors/sensor_model.h"
 
-namespace seil {
+namespace seil::sensors {
 
 // The workspace of a simulated recording: the crop box around the simulated scene (table top at
 // z = 0, centred at (0.45, 0), 1 m square, up to the simulator's 0.25 m cut), no synthetic floor
@@ -42,4 +42,4 @@ class SimulatedRecording {
   bool finished_ = false;
 };
 
-}  // namespace seil
+}  // namespace seil::sensors

@@ -4,7 +4,7 @@
 #include <limits>
 #include <random>
 
-namespace seil {
+namespace seil::sensors {
 namespace {
 
 // The ray's entry distance into the box (slab method), or infinity.
@@ -80,4 +80,4 @@ DepthImage render_depth(const SyntheticScene& scene, const Deprojector& camera) 
   return image;
 }
 
-}  // namespace seil
+}  // namespace seil::sensors

@@ -10,7 +10,7 @@
 #include "seil/sensors/calibration.h"
 #include "seil/sensors/deprojection.h"
 
-namespace seil {
+namespace seil::sensors {
 
 struct SyntheticScene {
   double table_z_W = 0.0;                  // the table plane, world frame
@@ -30,4 +30,4 @@ CameraCalibration look_at_camera(const std::string& name, int width, int height,
 // to the camera's depth scale; 0 where the ray hits nothing within the camera's range.
 DepthImage render_depth(const SyntheticScene& scene, const Deprojector& camera);
 
-}  // namespace seil
+}  // namespace seil::sensors

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstdint>
 
-namespace seil {
+namespace seil::sensors {
 namespace {
 
 constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
@@ -48,4 +48,4 @@ void voxel_downsample(std::vector<Eigen::Vector3f>* points, double voxel_m) {
   points->resize(kept);
 }
 
-}  // namespace seil
+}  // namespace seil::sensors

@@ -6,10 +6,10 @@
 #include <Eigen/Core>
 #include <vector>
 
-namespace seil {
+namespace seil::sensors {
 
 // Keeps the first point (in order) of every cubic voxel of side voxel_m (> 0); the order of the
 // kept points is preserved, so the result depends only on the input.
 void voxel_downsample(std::vector<Eigen::Vector3f>* points, double voxel_m);
 
-}  // namespace seil
+}  // namespace seil::sensors

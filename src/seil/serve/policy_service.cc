@@ -5,16 +5,17 @@
 
 namespace seil::serve {
 
-PolicyService::PolicyService(LoadedCheckpoint checkpoint, std::optional<SensorFusion> fusion, torch::Device device)
+PolicyService::PolicyService(train::LoadedCheckpoint checkpoint, std::optional<sensors::SensorFusion> fusion,
+                             torch::Device device)
     : checkpoint_(std::move(checkpoint)), fusion_(std::move(fusion)) {
   checkpoint_.policy->eval();
-  const TrainConfig& c = checkpoint_.meta.config;
-  runner_ = std::make_unique<PolicyRunner>(checkpoint_.policy, c.buffer.observation, c.buffer.fusion,
-                                           checkpoint_.meta.limits, device, c.precision);
-  const ObservationConfig& obs = c.buffer.observation;
+  const train::TrainConfig& c = checkpoint_.meta.config;
+  runner_ = std::make_unique<eval::PolicyRunner>(checkpoint_.policy, c.buffer.observation, c.buffer.fusion,
+                                                 checkpoint_.meta.limits, device, c.precision);
+  const obs::ObservationConfig& obs = c.buffer.observation;
   nlohmann::json cameras = nlohmann::json::array();
   if (fusion_) {
-    for (const CameraCalibration& k : fusion_->cameras().cameras)
+    for (const sensors::CameraCalibration& k : fusion_->cameras().cameras)
       cameras.push_back({{"name", k.name},
                          {"width", k.width},
                          {"height", k.height},
@@ -52,10 +53,10 @@ Reply PolicyService::act(Request request) const {
   if (!request.depth.empty()) {
     if (!fusion_)
       throw MessageError("field 'depth': this server has no cameras (start it with --cameras and --workspace)");
-    const std::vector<CameraCalibration>& cameras = fusion_->cameras().cameras;
+    const std::vector<sensors::CameraCalibration>& cameras = fusion_->cameras().cameras;
     std::vector<DepthImage> images;
     images.reserve(cameras.size());
-    for (const CameraCalibration& k : cameras) {
+    for (const sensors::CameraCalibration& k : cameras) {
       DepthImage* found = nullptr;
       for (auto& [name, image] : request.depth)
         if (name == k.name) found = &image;
@@ -69,7 +70,7 @@ Reply PolicyService::act(Request request) const {
     }
     for (const auto& entry : request.depth) {
       bool known = false;
-      for (const CameraCalibration& k : cameras) known = known || k.name == entry.first;
+      for (const sensors::CameraCalibration& k : cameras) known = known || k.name == entry.first;
       if (!known) throw MessageError("field 'depth/" + entry.first + "': no such camera in cameras.json");
     }
     const Stopwatch fusion_clock;

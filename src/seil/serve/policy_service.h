@@ -17,7 +17,7 @@ namespace seil::serve {
 class PolicyService {
  public:
   // `fusion`: the robot's calibration; without one, requests must carry a cloud in the world frame.
-  PolicyService(LoadedCheckpoint checkpoint, std::optional<SensorFusion> fusion, torch::Device device);
+  PolicyService(train::LoadedCheckpoint checkpoint, std::optional<sensors::SensorFusion> fusion, torch::Device device);
 
   // The map sent to every client on connect (docs/robot.md, "Serving").
   const nlohmann::json& metadata() const { return metadata_; }
@@ -27,9 +27,9 @@ class PolicyService {
   void control(const Control& control) const;
 
  private:
-  LoadedCheckpoint checkpoint_;
-  std::optional<SensorFusion> fusion_;
-  std::unique_ptr<PolicyRunner> runner_;
+  train::LoadedCheckpoint checkpoint_;
+  std::optional<sensors::SensorFusion> fusion_;
+  std::unique_ptr<eval::PolicyRunner> runner_;
   nlohmann::json metadata_;
 };
 

@@ -1,6 +1,6 @@
 #include "seil/sim/camera_rig.h"
 
-namespace seil {
+namespace seil::sim {
 
 CameraRigConfig CameraRigConfig::reference(int resolution) {
   CameraRigConfig rig;
@@ -15,4 +15,4 @@ CameraRigConfig CameraRigConfig::reference(int resolution) {
   return rig;
 }
 
-}  // namespace seil
+}  // namespace seil::sim

@@ -5,7 +5,7 @@
 
 #include "seil/sim/depth_camera.h"
 
-namespace seil {
+namespace seil::sim {
 
 struct CameraRigConfig {
   std::vector<DepthCameraConfig> cameras;
@@ -15,4 +15,4 @@ struct CameraRigConfig {
   static CameraRigConfig reference(int resolution = 256);
 };
 
-}  // namespace seil
+}  // namespace seil::sim

@@ -2,7 +2,7 @@
 
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::sim {
 namespace {
 
 nlohmann::json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -91,4 +91,4 @@ SimulationConfig simulation_config_of_env_args(const nlohmann::json& env_args, c
                                                        : SimulationConfig{};
 }
 
-}  // namespace seil
+}  // namespace seil::sim

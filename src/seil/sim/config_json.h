@@ -6,7 +6,7 @@
 
 #include "seil/sim/simulation.h"
 
-namespace seil {
+namespace seil::sim {
 
 nlohmann::json simulation_config_json(const SimulationConfig& config);
 // Missing keys keep the defaults; a mistyped one is a seil::Error naming `source`.
@@ -15,4 +15,4 @@ SimulationConfig simulation_config_from_json(const nlohmann::json& j, const std:
 // the defaults for a file that records none.
 SimulationConfig simulation_config_of_env_args(const nlohmann::json& env_args, const std::string& source);
 
-}  // namespace seil
+}  // namespace seil::sim

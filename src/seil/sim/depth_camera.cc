@@ -6,7 +6,7 @@
 
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::sim {
 
 DepthCamera::DepthCamera(const DepthCameraConfig& config) : config_(config) {
   if (config.resolution <= 0 || config.fovy_deg <= 0 || config.fovy_deg >= 180) {
@@ -112,4 +112,4 @@ CameraFrame DepthCamera::render(const mjModel* model, const mjData* data,
   return frame;
 }
 
-}  // namespace seil
+}  // namespace seil::sim

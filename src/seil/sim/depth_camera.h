@@ -11,7 +11,7 @@
 
 #include "seil/core/camera_frame.h"
 
-namespace seil {
+namespace seil::sim {
 
 struct DepthCameraConfig {
   std::string name = "camera";
@@ -43,4 +43,4 @@ class DepthCamera {
   std::vector<Eigen::Vector3d> ray_W_;  // per pixel, world direction scaled to unit z-depth
 };
 
-}  // namespace seil
+}  // namespace seil::sim

@@ -5,7 +5,7 @@
 #include "seil/core/error.h"
 #include "seil/sim/mjcf_scene.h"
 
-namespace seil {
+namespace seil::sim {
 namespace {
 
 void yaw_quat(double yaw, mjtNum quat[4]) {
@@ -206,4 +206,4 @@ int Gripper::drive_fingers(const mjModel* model, mjData* data) const {
   return steps;
 }
 
-}  // namespace seil
+}  // namespace seil::sim

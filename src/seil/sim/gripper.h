@@ -11,7 +11,7 @@
 #include "seil/core/gripper_geometry.h"
 #include "seil/core/pose.h"
 
-namespace seil {
+namespace seil::sim {
 
 // The gripper's MJCF file (a scene includes it as gripper.xml): its body tree at pose `at`, its
 // weld and its actuators. Generated, since the sizes are GripperGeometry's, which the gripper's
@@ -69,4 +69,4 @@ class Gripper {
   const mjModel* model_;
 };
 
-}  // namespace seil
+}  // namespace seil::sim

@@ -5,7 +5,7 @@
 
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::sim {
 namespace {
 
 constexpr auto npos = std::string::npos;
@@ -107,4 +107,4 @@ std::string expand_mjcf_includes(const std::string& file, const MjcfFiles& files
   return expand(file, it->second, files, stack);
 }
 
-}  // namespace seil
+}  // namespace seil::sim

@@ -7,7 +7,7 @@
 #include <map>
 #include <string>
 
-namespace seil {
+namespace seil::sim {
 
 // MJCF files by the name an include gives them.
 using MjcfFiles = std::map<std::string, std::string>;
@@ -20,4 +20,4 @@ void add_mjcf_files(MjcfFiles& files, const MjcfFiles& more);
 // a malformed include, an included file without a <mujoco> root, or an include cycle.
 std::string expand_mjcf_includes(const std::string& file, const MjcfFiles& files);
 
-}  // namespace seil
+}  // namespace seil::sim

@@ -5,7 +5,7 @@
 #include "seil/core/error.h"
 #include "seil/sim/gripper.h"
 
-namespace seil {
+namespace seil::sim {
 
 std::string mjcf_numbers(std::initializer_list<double> values) {
   std::string out;
@@ -47,4 +47,4 @@ ModelPtr compile_mjcf(const std::string& xml) {
   return ModelPtr(model);
 }
 
-}  // namespace seil
+}  // namespace seil::sim

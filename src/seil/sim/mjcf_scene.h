@@ -11,7 +11,7 @@
 
 #include "seil/sim/mjcf_include.h"
 
-namespace seil {
+namespace seil::sim {
 
 // `file`, the top-level file, and the files it may include beside table_scene.xml and
 // gripper.xml.
@@ -43,4 +43,4 @@ std::string mjcf_numbers(std::initializer_list<double> values);
 // A file for <include> that adds `bodies` (MJCF <body> elements) to the world body.
 std::string mjcf_worldbody_file(const std::string& bodies);
 
-}  // namespace seil
+}  // namespace seil::sim

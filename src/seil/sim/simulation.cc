@@ -5,7 +5,7 @@
 #include "seil/core/error.h"
 #include "seil/core/segment.h"
 
-namespace seil {
+namespace seil::sim {
 namespace {
 
 ModelPtr compile_scene(const SceneMjcf& scene, std::string* xml) {
@@ -217,4 +217,4 @@ void Simulation::set_state(const std::vector<double>& s) {
   std::copy(s.end() - m->nv, s.end(), d->qacc_warmstart);
 }
 
-}  // namespace seil
+}  // namespace seil::sim

@@ -15,7 +15,7 @@
 #include "seil/sim/gripper.h"
 #include "seil/sim/mjcf_scene.h"
 
-namespace seil {
+namespace seil::sim {
 
 struct SimulationConfig {
   CameraRigConfig rig = CameraRigConfig::reference();
@@ -94,4 +94,4 @@ class Simulation {
   int table_geom_ = -1;
 };
 
-}  // namespace seil
+}  // namespace seil::sim

@@ -1,8 +1,8 @@
 #include "seil/tasks/environment.h"
 
-namespace seil {
+namespace seil::tasks {
 
-Environment::Environment(std::unique_ptr<Task> task, SimulationConfig config)
+Environment::Environment(std::unique_ptr<Task> task, sim::SimulationConfig config)
     : task_(std::move(task)), sim_(task_->scene(), task_->object_bodies(), std::move(config)) {}
 
 void Environment::reset(std::uint64_t seed) {
@@ -25,4 +25,4 @@ StepOutcome Environment::step(const Action& action) {
   return outcome;
 }
 
-}  // namespace seil
+}  // namespace seil::tasks

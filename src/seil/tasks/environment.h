@@ -7,7 +7,7 @@
 
 #include "seil/tasks/task.h"
 
-namespace seil {
+namespace seil::tasks {
 
 struct StepOutcome {
   bool done = false;
@@ -17,15 +17,15 @@ struct StepOutcome {
 
 class Environment {
  public:
-  Environment(std::unique_ptr<Task> task, SimulationConfig config = {});
+  Environment(std::unique_ptr<Task> task, sim::SimulationConfig config = {});
 
   // Draws the initial state from `seed` (deterministic) and returns the step count to 0.
   void reset(std::uint64_t seed);
   StepOutcome step(const Action& action);
 
   const Task& task() const { return *task_; }
-  const Simulation& sim() const { return sim_; }
-  Simulation& mutable_sim() { return sim_; }
+  const sim::Simulation& sim() const { return sim_; }
+  sim::Simulation& mutable_sim() { return sim_; }
   int steps() const { return steps_; }
   int max_steps() const { return task_->max_steps(); }
 
@@ -34,8 +34,8 @@ class Environment {
 
  private:
   std::unique_ptr<Task> task_;
-  Simulation sim_;
+  sim::Simulation sim_;
   int steps_ = 0;
 };
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -8,7 +8,7 @@
 
 #include "seil/tasks/registry.h"
 
-namespace seil {
+namespace seil::tasks {
 
 void for_each_episode(const std::vector<Environment*>& envs, int count,
                       const std::function<void(Environment& env, int index)>& body,
@@ -53,4 +53,4 @@ int worker_count(int requested, int episodes) {
   return std::max(1, std::min(wanted, episodes));
 }
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -9,7 +9,7 @@
 
 #include "seil/tasks/environment.h"
 
-namespace seil {
+namespace seil::tasks {
 
 // Runs body(env, index) for index = 0 .. count-1, worker w using envs[w]. With one
 // environment everything runs in the calling thread (and worker_init is not called);
@@ -36,4 +36,4 @@ class EnvironmentPool {
 // never more than `episodes`.
 int worker_count(int requested, int episodes);
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -6,14 +6,14 @@
 #include "seil/core/error.h"
 #include "seil/sim/mjcf_scene.h"
 
-namespace seil {
+namespace seil::tasks {
 namespace {
 
-std::string rgba_attr(const Rgba& c) { return mjcf_numbers({c.r, c.g, c.b, c.a}); }
+std::string rgba_attr(const Rgba& c) { return sim::mjcf_numbers({c.r, c.g, c.b, c.a}); }
 
-std::string quat_attr(const Eigen::Quaterniond& q) { return mjcf_numbers({q.w(), q.x(), q.y(), q.z()}); }
+std::string quat_attr(const Eigen::Quaterniond& q) { return sim::mjcf_numbers({q.w(), q.x(), q.y(), q.z()}); }
 
-std::string vec_attr(const Eigen::Vector3d& v) { return mjcf_numbers({v.x(), v.y(), v.z()}); }
+std::string vec_attr(const Eigen::Vector3d& v) { return sim::mjcf_numbers({v.x(), v.y(), v.z()}); }
 
 // `extra` carries further attributes (mass, contact bits), each with a leading space.
 std::string box_geom(const Eigen::Vector3d& half, const Eigen::Vector3d& centre, const std::string& rgba,
@@ -24,11 +24,11 @@ std::string box_geom(const Eigen::Vector3d& half, const Eigen::Vector3d& centre,
 
 std::string cylinder_geom(double radius, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                           const std::string& rgba, const std::string& extra = "") {
-  return "      <geom type=\"cylinder\" size=\"" + mjcf_numbers({radius}) + "\" fromto=\"" + vec_attr(from) + " " +
+  return "      <geom type=\"cylinder\" size=\"" + sim::mjcf_numbers({radius}) + "\" fromto=\"" + vec_attr(from) + " " +
          vec_attr(to) + "\" rgba=\"" + rgba + "\"" + extra + "/>\n";
 }
 
-std::string mass_attr(double kg) { return " mass=\"" + mjcf_numbers({kg}) + "\""; }
+std::string mass_attr(double kg) { return " mass=\"" + sim::mjcf_numbers({kg}) + "\""; }
 
 // Contacts with a fixture (a body nothing can push away) stiffen with depth: soft as MuJoCo's
 // default at rest (solimp 0.9), near rigid 5 mm in (0.999). With default contacts the gripper's
@@ -41,7 +41,7 @@ const char* const kFixtureContact = " solref=\"0.02 1\" solimp=\"0.9 0.999 0.005
 
 }  // namespace
 
-double cube_half_side(const Simulation& sim, int i) {
+double cube_half_side(const sim::Simulation& sim, int i) {
   const mjModel* m = sim.model();
   const int body = sim.object_body(i);
   const int geom = m->body_geomadr[body];
@@ -59,8 +59,8 @@ std::string bowl_mjcf(const std::string& name, const BowlGeometry& bowl, const R
   std::string xml = "    <body name=\"" + name + "\">\n      <freejoint/>\n";
   for (int k = 0; k < 2; ++k) {
     const Eigen::Quaterniond q(Eigen::AngleAxisd(k * M_PI / 4, Eigen::Vector3d::UnitZ()));
-    xml += "      <geom type=\"box\" size=\"" + mjcf_numbers({base_half, base_half, t / 2}) + "\" pos=\"0 0 " +
-           mjcf_numbers({t / 2}) + "\" quat=\"" + quat_attr(q) + "\" mass=\"0.08\" rgba=\"" + rgba + "\"/>\n";
+    xml += "      <geom type=\"box\" size=\"" + sim::mjcf_numbers({base_half, base_half, t / 2}) + "\" pos=\"0 0 " +
+           sim::mjcf_numbers({t / 2}) + "\" quat=\"" + quat_attr(q) + "\" mass=\"0.08\" rgba=\"" + rgba + "\"/>\n";
   }
   // Wall mid-surface from the base's top to the rim, leaning out by wall_tilt_rad.
   const double half_thick = bowl.wall_thickness_m / 2;
@@ -76,9 +76,9 @@ std::string bowl_mjcf(const std::string& name, const BowlGeometry& bowl, const R
     const double phi = 2 * M_PI * k / bowl.wall_segments;
     const Eigen::Quaterniond q = Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitZ()) *
                                  Eigen::AngleAxisd(bowl.wall_tilt_rad, Eigen::Vector3d::UnitY());
-    xml += "      <geom type=\"box\" size=\"" + mjcf_numbers({half_thick, half_width, half_length}) + "\" pos=\"" +
-           mjcf_numbers({r_centre * std::cos(phi), r_centre * std::sin(phi), z_centre}) + "\" quat=\"" + quat_attr(q) +
-           "\" mass=\"0.01\" rgba=\"" + rgba + "\"/>\n";
+    xml += "      <geom type=\"box\" size=\"" + sim::mjcf_numbers({half_thick, half_width, half_length}) + "\" pos=\"" +
+           sim::mjcf_numbers({r_centre * std::cos(phi), r_centre * std::sin(phi), z_centre}) + "\" quat=\"" +
+           quat_attr(q) + "\" mass=\"0.01\" rgba=\"" + rgba + "\"/>\n";
   }
   xml += "    </body>\n";
   return xml;
@@ -117,8 +117,8 @@ std::string cabinet_mjcf(const std::string& name, const CabinetGeometry& c, cons
   const std::string m = mass_attr(c.drawer_mass_kg / 8) + bits;  // eight geoms share the mass
   xml += "      <body name=\"" + name + "_drawer\">\n";
   xml += "        <joint name=\"" + cabinet_slide_joint(name) + "\" type=\"slide\" axis=\"1 0 0\" range=\"" +
-         mjcf_numbers({0, c.max_opening_m}) + "\" damping=\"" + mjcf_numbers({c.damping_Ns_per_m}) +
-         "\" frictionloss=\"" + mjcf_numbers({c.frictionloss_N}) + "\" armature=\"0.01\"/>\n";
+         sim::mjcf_numbers({0, c.max_opening_m}) + "\" damping=\"" + sim::mjcf_numbers({c.damping_Ns_per_m}) +
+         "\" frictionloss=\"" + sim::mjcf_numbers({c.frictionloss_N}) + "\" armature=\"0.01\"/>\n";
   xml += box_geom(V(hd, hw, t / 2), V(0, 0, zc - hh + t / 2), drawer, m);
   for (double side : {-1.0, 1.0}) xml += box_geom(V(hd, t / 2, hh), V(0, side * (hw - t / 2), zc), drawer, m);
   xml += box_geom(V(t / 2, hw - t, hh), V(-c.face_x(), 0, zc), drawer, m);
@@ -172,4 +172,4 @@ std::string bin_mjcf(const std::string& name, const BinGeometry& bin, const Rgba
   return xml;
 }
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -10,7 +10,7 @@
 
 #include "seil/sim/simulation.h"
 
-namespace seil {
+namespace seil::tasks {
 
 struct Rgba {
   double r, g, b, a = 1.0;
@@ -18,7 +18,7 @@ struct Rgba {
 
 // Half the side of object `i`, a cube (a root body whose one geom is a cubic box), as the
 // scene's MJCF gives it; throws seil::Error for another shape.
-double cube_half_side(const Simulation& sim, int i);
+double cube_half_side(const sim::Simulation& sim, int i);
 
 struct BowlGeometry {
   double outer_radius_m = 0.078;  // at the rim
@@ -101,4 +101,4 @@ struct BinGeometry {
 
 std::string bin_mjcf(const std::string& name, const BinGeometry& bin, const Rgba& colour);
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -2,7 +2,7 @@
 
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::tasks {
 
 std::vector<Eigen::Vector2d> sample_positions(Rng& rng, const Workspace& workspace, const std::vector<double>& paddings,
                                               double min_distance) {
@@ -26,4 +26,4 @@ std::vector<Eigen::Vector2d> sample_positions(Rng& rng, const Workspace& workspa
   throw Error("placement: no initial state found with the requested paddings and distances");
 }
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -8,7 +8,7 @@
 #include "seil/core/pose.h"
 #include "seil/core/rng.h"
 
-namespace seil {
+namespace seil::tasks {
 
 // One xy position per padding; throws seil::Error if no placement is found in many tries.
 std::vector<Eigen::Vector2d> sample_positions(Rng& rng, const Workspace& workspace, const std::vector<double>& paddings,
@@ -17,4 +17,4 @@ std::vector<Eigen::Vector2d> sample_positions(Rng& rng, const Workspace& workspa
 std::vector<Eigen::Vector2d> sample_positions(Rng& rng, const Workspace& workspace, const std::vector<double>& paddings,
                                               const std::function<double(int i, int j)>& min_distance);
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -10,7 +10,7 @@
 #include "seil/tasks/shoe_packing/shoe_packing.h"
 #include "seil/tasks/trash_tidying/trash_tidying.h"
 
-namespace seil {
+namespace seil::tasks {
 namespace {
 
 const std::vector<std::pair<std::string, std::function<std::unique_ptr<Task>()>>>& registry() {
@@ -41,4 +41,4 @@ std::unique_ptr<Task> make_task(const std::string& name) {
   throw Error("unknown task '" + name + "' (known: " + known + ")");
 }
 
-}  // namespace seil
+}  // namespace seil::tasks

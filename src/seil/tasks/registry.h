@@ -6,10 +6,10 @@
 
 #include "seil/tasks/task.h"
 
-namespace seil {
+namespace seil::tasks {
 
 std::vector<std::string> task_names();
 // Throws seil::Error naming the unknown task and the known ones.
 std::unique_ptr<Task> make_task(const std::string& name);
 
-}  // namespace seil
+}  // namespace seil::tasks

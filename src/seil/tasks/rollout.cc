@@ -2,11 +2,11 @@
 
 #include <memory>
 
-namespace seil {
+namespace seil::tasks {
 
 namespace {
 
-Observation observe(const Simulation& sim, bool capture) {
+Observation observe(const sim::Simulation& sim, bool capture) {
   return capture ? sim.observe() : Observation{sim.robot_state(), {}, sim.state()};
 }
 
@@ -37,7 +37,7 @@ Episode rollout(Environment& env, std::uint64_t seed, const PolicyFn& policy, co
 
 Episode expert_episode(Environment& env, std::uint64_t seed, const RolloutOptions& options) {
   std::shared_ptr<Expert> expert = env.task().make_expert();
-  const Simulation& sim = env.sim();
+  const sim::Simulation& sim = env.sim();
   return rollout(
       env, seed, [expert, &sim](const Observation&) { return expert->act(sim); }, options);
 }
@@ -51,4 +51,4 @@ PolicyFn random_policy(std::uint64_t seed, const ActionLimits& limits) {
   };
 }
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -7,12 +7,12 @@
 #include "seil/core/episode.h"
 #include "seil/tasks/environment.h"
 
-namespace seil {
+namespace seil::tasks {
 
 // A policy maps the observation (robot state + camera frames) to a metric action.
 using PolicyFn = std::function<Action(const Observation&)>;
 // Called after reset and after every step, e.g. to render a video frame.
-using StepObserver = std::function<void(const Simulation&)>;
+using StepObserver = std::function<void(const sim::Simulation&)>;
 
 struct RolloutOptions {
   bool record_observations = true;  // keep every observation in the episode
@@ -29,4 +29,4 @@ Episode expert_episode(Environment& env, std::uint64_t seed, const RolloutOption
 // A policy of uniformly random normalised actions (a sanity floor), seeded.
 PolicyFn random_policy(std::uint64_t seed, const ActionLimits& limits);
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -1,11 +1,11 @@
 #include "seil/tasks/task_scene.h"
 
-namespace seil {
+namespace seil::tasks {
 
-SceneMjcf task_scene(const std::string& file, const MjcfFiles& generated) {
-  SceneMjcf scene{file, task_mjcf_files()};
-  add_mjcf_files(scene.files, generated);
+sim::SceneMjcf task_scene(const std::string& file, const sim::MjcfFiles& generated) {
+  sim::SceneMjcf scene{file, task_mjcf_files()};
+  sim::add_mjcf_files(scene.files, generated);
   return scene;
 }
 
-}  // namespace seil
+}  // namespace seil::tasks

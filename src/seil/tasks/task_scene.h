@@ -9,13 +9,13 @@
 
 #include "seil/sim/mjcf_scene.h"
 
-namespace seil {
+namespace seil::tasks {
 
 // The task folders' MJCF files, by file name.
-const MjcfFiles& task_mjcf_files();
+const sim::MjcfFiles& task_mjcf_files();
 
 // The scene whose top-level file is the task folders' `file`, with the `generated` files beside
 // the task folders' ones.
-SceneMjcf task_scene(const std::string& file, const MjcfFiles& generated = {});
+sim::SceneMjcf task_scene(const std::string& file, const sim::MjcfFiles& generated = {});
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -2,14 +2,14 @@
 
 #include <cmath>
 
-namespace seil {
+namespace seil::tasks {
 
 double nearest_symmetric_yaw(double target, double reference, double period) {
   const double offset = target - reference;
   return reference + offset - period * std::round(offset / period);
 }
 
-Action WaypointExpert::act(const Simulation& sim) {
+Action WaypointExpert::act(const sim::Simulation& sim) {
   const ActionLimits& limits = sim.config().limits;
   const RobotState robot = sim.robot_state();
   if (!stage_started_) {
@@ -31,4 +31,4 @@ Action WaypointExpert::act(const Simulation& sim) {
   return clip_action(delta, limits);
 }
 
-}  // namespace seil
+}  // namespace seil::tasks

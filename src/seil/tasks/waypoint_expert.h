@@ -7,7 +7,7 @@
 
 #include "seil/tasks/task.h"
 
-namespace seil {
+namespace seil::tasks {
 
 struct Waypoint {
   Pose goal;
@@ -17,13 +17,13 @@ struct Waypoint {
 
 class WaypointExpert : public Expert {
  public:
-  Action act(const Simulation& sim) final;
+  Action act(const sim::Simulation& sim) final;
   int stage() const { return stage_; }
 
  protected:
   // The waypoint of `stage` given the gripper's pose when the stage began; nullopt when
   // the plan is finished (the expert then holds still).
-  virtual std::optional<Waypoint> waypoint(int stage, const Simulation& sim, const Pose& stage_start) const = 0;
+  virtual std::optional<Waypoint> waypoint(int stage, const sim::Simulation& sim, const Pose& stage_start) const = 0;
 
  private:
   int stage_ = 0;
@@ -34,4 +34,4 @@ class WaypointExpert : public Expert {
 // Yaw `target` moved by multiples of `period` to lie within period/2 of `reference`.
 double nearest_symmetric_yaw(double target, double reference, double period);
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -7,7 +7,7 @@
 
 namespace seil::teleop {
 
-Recorder::Recorder(Environment& env, std::uint64_t seed, RecorderConfig config)
+Recorder::Recorder(tasks::Environment& env, std::uint64_t seed, RecorderConfig config)
     : env_(env), seed_(seed), config_(config) {
   start_episode();
 }
@@ -64,7 +64,7 @@ RecorderSignal Recorder::apply(const InputEvent& event) {
     case EventKind::kRecord: {
       if (env_.steps() >= env_.max_steps()) return RecorderSignal::kStepRefused;
       const Action action = pending_action();
-      const StepOutcome outcome = env_.step(action);
+      const tasks::StepOutcome outcome = env_.step(action);
       episode_.actions.push_back(action);
       episode_.observations.push_back(env_.sim().observe());
       task_success_ = outcome.success;

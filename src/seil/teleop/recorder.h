@@ -37,7 +37,7 @@ enum class RecorderSignal { kNone, kRecorded, kStepRefused, kKept, kAbandoned, k
 class Recorder {
  public:
   // Episode k (0, 1, ...) starts from seed derive_seed(seed, k), abandoned ones counted.
-  Recorder(Environment& env, std::uint64_t seed, RecorderConfig config = {});
+  Recorder(tasks::Environment& env, std::uint64_t seed, RecorderConfig config = {});
 
   // Applies one event at its time; kept episodes are handed to `on_kept`.
   RecorderSignal apply(const InputEvent& event);
@@ -55,7 +55,7 @@ class Recorder {
   int abandoned() const { return abandoned_; }
   // True when the environment's own success check has held after the last recorded step.
   bool task_success() const { return task_success_; }
-  const Environment& env() const { return env_; }
+  const tasks::Environment& env() const { return env_; }
 
   std::function<void(const Episode&)> on_kept;
 
@@ -63,7 +63,7 @@ class Recorder {
   void start_episode();
   void clip_target();
 
-  Environment& env_;
+  tasks::Environment& env_;
   std::uint64_t seed_;
   RecorderConfig config_;
   Episode episode_;

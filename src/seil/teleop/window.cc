@@ -79,7 +79,7 @@ struct Window::Impl {
   }
 };
 
-Window::Window(const Simulation& sim, int width, int height) : impl_(std::make_unique<Impl>()) {
+Window::Window(const sim::Simulation& sim, int width, int height) : impl_(std::make_unique<Impl>()) {
   const char* display = std::getenv("DISPLAY");
   if (display == nullptr || *display == '\0') {
     throw Error(
@@ -150,7 +150,7 @@ RgbImage Window::screenshot(const Recorder& recorder) {
 void Window::Impl::render(const Recorder& recorder, RgbImage* readback_to) {
   Impl& w = *this;
   glfwMakeContextCurrent(w.window);
-  const Simulation& sim = recorder.env().sim();
+  const sim::Simulation& sim = recorder.env().sim();
   const RobotState robot = sim.robot_state();
   const Pose& target = recorder.target();
   const Pose& start = recorder.step_start();
@@ -186,13 +186,13 @@ void Window::Impl::render(const Recorder& recorder, RgbImage* readback_to) {
   const Episode& episode = recorder.episode();
   if (w.drawn_obs_steps != static_cast<int>(episode.num_steps()) || w.drawn_obs_episode != recorder.episode_index()) {
     const Observation& now = episode.observations.back();
-    w.observation = project(state_cloud(now, FusionOptions{}), now.robot);
+    w.observation = obs::project(state_cloud(now, FusionOptions{}), now.robot);
     w.drawn_obs_steps = static_cast<int>(episode.num_steps());
     w.drawn_obs_episode = recorder.episode_index();
   }
   const int scale = std::max(1, side / w.observation.size);
-  RgbImage picture = observation_picture(w.observation, scale, 0.25f);
-  draw_action(&picture, normalize(recorder.pending_action(), limits), robot.holding);
+  RgbImage picture = viz::observation_picture(w.observation, scale, 0.25f);
+  viz::draw_action(&picture, normalize(recorder.pending_action(), limits), robot.holding);
   // OpenGL's rows run bottom-up.
   std::vector<unsigned char> flipped(picture.rgb.size());
   const std::size_t row_bytes = static_cast<std::size_t>(picture.width) * 3;

@@ -16,7 +16,7 @@ namespace seil::teleop {
 class Window {
  public:
   // Throws seil::Error naming DISPLAY when there is no X display to open the window on.
-  explicit Window(const Simulation& sim, int width = 1200, int height = 600);
+  explicit Window(const sim::Simulation& sim, int width = 1200, int height = 600);
   ~Window();
   Window(const Window&) = delete;
   Window& operator=(const Window&) = delete;

@@ -6,7 +6,7 @@
 #include "seil/core/atomic_file.h"
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::train {
 
 nlohmann::json checkpoint_meta_json(const CheckpointMeta& m) {
   const nn::PolicyConfig& p = m.config.policy;
@@ -99,7 +99,7 @@ LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) 
     m.simulation = j.value("simulation", nlohmann::json::object());
     m.step = j.at("step").get<int>();
     m.demo_seeds = j.value("demo_seeds", std::vector<std::uint64_t>());
-    m.evals = parse_fields<std::vector<EvalRecord>>(j.at("evals"), path + ": meta/evals");
+    m.evals = data::parse_fields<std::vector<EvalRecord>>(j.at("evals"), path + ": meta/evals");
     m.best_success_rate = j.at("best_success_rate").get<double>();
     m.best_step = j.at("best_step").get<int>();
     m.batch_rng_state = j.value("batch_rng_state", std::string());
@@ -134,4 +134,4 @@ LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) 
   return out;
 }
 
-}  // namespace seil
+}  // namespace seil::train

@@ -14,7 +14,7 @@
 #include "seil/train/run_files.h"
 #include "seil/train/train_config.h"
 
-namespace seil {
+namespace seil::train {
 
 inline constexpr int kCheckpointFormatVersion = 1;
 
@@ -54,4 +54,4 @@ nlohmann::json checkpoint_meta_json(const CheckpointMeta& meta);
 torch::Tensor torch_rng_state();
 void set_torch_rng_state(const torch::Tensor& state);
 
-}  // namespace seil
+}  // namespace seil::train

@@ -7,7 +7,7 @@
 #include "seil/core/environment.h"
 #include "seil/core/error.h"
 
-namespace seil {
+namespace seil::train {
 namespace {
 
 constexpr std::size_t kBucketBytes = 4 << 20;
@@ -152,4 +152,4 @@ void DataParallel::barrier() {
   }
 }
 
-}  // namespace seil
+}  // namespace seil::train

@@ -19,7 +19,7 @@ namespace c10d {
 class ProcessGroupGloo;
 }
 
-namespace seil {
+namespace seil::train {
 
 struct ProcessGroupSpec {
   int rank = 0;
@@ -65,4 +65,4 @@ class DataParallel {
   c10::intrusive_ptr<c10d::ProcessGroupGloo> group_;
 };
 
-}  // namespace seil
+}  // namespace seil::train

@@ -3,7 +3,7 @@
 #include "seil/core/error.h"
 #include "seil/train/train_config.h"
 
-namespace seil {
+namespace seil::train {
 namespace {
 
 void implicit_defaults(TrainConfig* c) {
@@ -42,4 +42,4 @@ const Method& method_named(const std::string& name) {
   throw Error("unknown method '" + name + "' (known: " + name_list(method_names()) + ")");
 }
 
-}  // namespace seil
+}  // namespace seil::train

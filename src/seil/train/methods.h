@@ -7,7 +7,7 @@
 
 #include "seil/nn/policy.h"
 
-namespace seil {
+namespace seil::train {
 
 struct TrainConfig;
 
@@ -25,4 +25,4 @@ const std::vector<Method>& methods();
 const Method& method_named(const std::string& name);
 const std::vector<std::string>& method_names();
 
-}  // namespace seil
+}  // namespace seil::train

@@ -7,15 +7,15 @@
 #include "seil/core/error.h"
 #include "seil/data/json_file.h"
 
-namespace seil {
+namespace seil::train {
 
 TrainSummary read_train_summary(const std::string& path) {
-  return parse_fields<TrainSummary>(read_json_file(path, "the run's summary"), path);
+  return data::parse_fields<TrainSummary>(data::read_json_file(path, "the run's summary"), path);
 }
 
 RunConfig run_config_of(const nlohmann::json& j, const std::string& source) {
   if (j.is_object()) {
-    const std::vector<std::string> keys = field_names<RunConfig>();
+    const std::vector<std::string> keys = data::field_names<RunConfig>();
     for (auto it = j.begin(); it != j.end(); ++it) {
       if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
         throw Error(source + ": field '" + it.key() +
@@ -23,11 +23,11 @@ RunConfig run_config_of(const nlohmann::json& j, const std::string& source) {
       }
     }
   }
-  return parse_fields<RunConfig>(j, source);
+  return data::parse_fields<RunConfig>(j, source);
 }
 
 RunConfig read_run_config(const std::string& path) {
-  return run_config_of(read_json_file(path, "the run's config.json"), path);
+  return run_config_of(data::read_json_file(path, "the run's config.json"), path);
 }
 
 std::vector<EvalRecord> read_metrics_evals(const std::string& path) {
@@ -40,7 +40,7 @@ std::vector<EvalRecord> read_metrics_evals(const std::string& path) {
     const nlohmann::json& e = j["eval"];
     if (!e.is_object() || !e.contains("step") || !e.contains("success_rate")) continue;
     try {
-      const EvalRecord record = parse_fields<EvalRecord>(e, path);
+      const EvalRecord record = data::parse_fields<EvalRecord>(e, path);
       by_step[record.step] = record;
     } catch (const Error&) {
       continue;  // mistyped: as unreadable as a torn line
@@ -54,4 +54,4 @@ std::vector<EvalRecord> read_metrics_evals(const std::string& path) {
 nlohmann::json metrics_eval_line(const EvalRecord& e) { return {{"eval", e}}; }
 nlohmann::json metrics_loss_line(int step, double loss) { return {{"step", step}, {"loss", loss}}; }
 
-}  // namespace seil
+}  // namespace seil::train

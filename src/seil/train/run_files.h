@@ -18,7 +18,7 @@
 
 #include "seil/data/json_fields.h"
 
-namespace seil {
+namespace seil::train {
 
 // An evaluation as the summary keeps it: when, and how well.
 struct EvalPoint {
@@ -159,4 +159,4 @@ std::vector<EvalRecord> read_metrics_evals(const std::string& path);
 nlohmann::json metrics_eval_line(const EvalRecord& e);
 nlohmann::json metrics_loss_line(int step, double loss);
 
-}  // namespace seil
+}  // namespace seil::train

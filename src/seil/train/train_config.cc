@@ -13,7 +13,7 @@
 #include "seil/nn/policy.h"
 #include "seil/nn/precision.h"
 
-namespace seil {
+namespace seil::train {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -29,7 +29,7 @@ struct Setting {
   bool has_range() const { return lo != -kInf || hi != kInf; }
 };
 
-using json_fields::number_text;
+using data::json_fields::number_text;
 
 // "must be at least 1", "must be a positive number", ...: how a setting's range reads.
 std::string range_text(const Setting& s, bool integral) {
@@ -45,7 +45,7 @@ std::string range_text(const Setting& s, bool integral) {
 template <typename Visit>
 void visit_fields(TrainConfig& c, Visit&& v) {
   nn::PolicyConfig& p = c.policy;
-  BufferConfig& b = c.buffer;
+  data::BufferConfig& b = c.buffer;
   v("/method", c.method, Setting{"the method: its policy, TS and own settings (the table below)"});
   v("/protocol", c.protocol, Setting{"the protocol: sizes, steps and evaluations (apply_protocol)"});
   v("/steps", c.steps, Setting{"gradient steps", 1});
@@ -185,7 +185,7 @@ nlohmann::json to_json(const TrainConfig& config) {
   TrainConfig c = config;
   nlohmann::json j;
   visit_fields(c, [&j](const char* path, auto& value, const Setting&) {
-    j[nlohmann::json::json_pointer(path)] = json_fields::write_value(value);
+    j[nlohmann::json::json_pointer(path)] = data::json_fields::write_value(value);
   });
   return j;
 }
@@ -233,8 +233,8 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
     const nlohmann::json::json_pointer ptr(path);
     if (!j.contains(ptr)) return;
     try {
-      json_fields::read_value(j.at(ptr), value, path + 1);
-    } catch (const json_fields::FieldError& e) {
+      data::json_fields::read_value(j.at(ptr), value, path + 1);
+    } catch (const data::json_fields::FieldError& e) {
       throw Error(source + ": field '" + e.field + "': " + e.what);
     }
   });
@@ -345,4 +345,4 @@ std::string settings_reference_markdown() {
   return md.str();
 }
 
-}  // namespace seil
+}  // namespace seil::train

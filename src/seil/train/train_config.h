@@ -10,7 +10,7 @@
 #include "seil/nn/precision.h"
 #include "seil/train/methods.h"
 
-namespace seil {
+namespace seil::train {
 
 struct TrainConfig {
   std::string method = "seil";   // a row of methods() (train/methods.h)
@@ -39,7 +39,7 @@ struct TrainConfig {
   nn::Precision precision = nn::Precision::kFp32;  // the cpu protocol trains in bf16
   int log_every = 50;
   nn::PolicyConfig policy;
-  BufferConfig buffer;
+  data::BufferConfig buffer;
 };
 
 // The method's row (train/methods.h): its architecture, TS, and its own settings, applied on
@@ -76,4 +76,4 @@ const std::vector<std::string>& protocol_names();
 // A resume, and an experiment's reuse of a finished run, need it empty.
 std::string config_mismatch(const TrainConfig& saved, const TrainConfig& now);
 
-}  // namespace seil
+}  // namespace seil::train

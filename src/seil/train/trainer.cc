@@ -24,7 +24,7 @@
 #include "seil/train/checkpoint.h"
 #include "seil/train/training_diagnostics.h"
 
-namespace seil {
+namespace seil::train {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -42,14 +42,14 @@ struct TrainingInputs {
   std::vector<Episode> demos;
   ActionLimits limits;
   std::string task;
-  SimulationConfig simulation;
+  sim::SimulationConfig simulation;
   std::set<std::uint64_t> demo_seeds;
 };
 
 TrainingInputs load_inputs(const TrainRequest& request) {
-  const DemoFileHeader header = read_demo_header(request.data);
+  const data::DemoFileHeader header = data::read_demo_header(request.data);
   TrainingInputs in;
-  in.demos = read_demos(request.data);
+  in.demos = data::read_demos(request.data);
   if (request.max_demos > static_cast<int>(in.demos.size())) {
     throw Error(request.data + ": --demos " + std::to_string(request.max_demos) + " but the file holds " +
                 std::to_string(in.demos.size()) + " demonstrations");
@@ -57,7 +57,7 @@ TrainingInputs load_inputs(const TrainRequest& request) {
   if (request.max_demos > 0) in.demos.resize(request.max_demos);
   in.limits = header.limits;
   in.task = header.env_args.at("env_name").get<std::string>();
-  in.simulation = simulation_config_of_env_args(header.env_args, request.data);
+  in.simulation = sim::simulation_config_of_env_args(header.env_args, request.data);
   for (const Episode& e : in.demos) in.demo_seeds.insert(e.seed);
   return in;
 }
@@ -92,7 +92,7 @@ TrainingState start_or_resume(const TrainRequest& request, const TrainingInputs&
   state.meta.limits = in.limits;
   state.meta.task = in.task;
   state.meta.data = request.data;
-  state.meta.simulation = simulation_config_json(in.simulation);
+  state.meta.simulation = sim::simulation_config_json(in.simulation);
   state.batch_rng = Rng(derive_seed(config.seed, 7));
   std::optional<LoadedCheckpoint> saved;
   if (std::filesystem::exists(paths.last)) {
@@ -131,25 +131,25 @@ void write_run_config(const TrainRequest& request, const TrainingInputs& in) {
   run_config.max_demos = request.max_demos;
   run_config.task = in.task;
   run_config.train = to_json(request.config);
-  run_config.simulation = simulation_config_json(in.simulation);
-  write_json(request.out + "/config.json", run_config);
+  run_config.simulation = sim::simulation_config_json(in.simulation);
+  data::write_json(request.out + "/config.json", run_config);
 }
 
 // The gradient steps from the state's step to config.steps, with the evaluations and
 // checkpoints on the way; returns the wall time of the run, over all its processes.
-double run_steps(const TrainRequest& request, const TrainingInputs& in, const TrainingBuffer& buffer,
+double run_steps(const TrainRequest& request, const TrainingInputs& in, const data::TrainingBuffer& buffer,
                  const RunPaths& paths, const torch::Device& device, TrainingState& state,
                  const std::function<void(const std::string&)>& log, DataParallel* parallel) {
   const bool writes = parallel == nullptr || parallel->is_main();
   const TrainConfig& config = request.config;
   CheckpointMeta& meta = state.meta;
   nn::PolicyImpl& policy = *state.policy;
-  Environment env(make_task(in.task), in.simulation);
+  tasks::Environment env(tasks::make_task(in.task), in.simulation);
   // Evaluation episodes on one worker per training thread (each inference then on one).
-  const EnvironmentPool eval_envs(env, worker_count(config.threads, config.eval_episodes));
-  const PolicyRunner runner(state.policy, config.buffer.observation, config.buffer.fusion, in.limits, device,
-                            config.precision);
-  EvalOptions eval_options;
+  const tasks::EnvironmentPool eval_envs(env, tasks::worker_count(config.threads, config.eval_episodes));
+  const eval::PolicyRunner runner(state.policy, config.buffer.observation, config.buffer.fusion, in.limits, device,
+                                  config.precision);
+  eval::EvalOptions eval_options;
   eval_options.episodes = config.eval_episodes;
   eval_options.seed = config.eval_seed;
   eval_options.excluded_seeds = in.demo_seeds;
@@ -166,7 +166,7 @@ double run_steps(const TrainRequest& request, const TrainingInputs& in, const Tr
     // Evaluation must not disturb the training streams: the implicit policy samples.
     const torch::Tensor rng_state = torch_rng_state();
     policy.eval();
-    const EvalResult r = evaluate(
+    const eval::EvalResult r = eval::evaluate(
         eval_envs.envs(), [&runner](const Observation& o) { return runner(o); }, eval_options);
     policy.train();
     set_torch_rng_state(rng_state);
@@ -181,13 +181,13 @@ double run_steps(const TrainRequest& request, const TrainingInputs& in, const Tr
       checkpoint(paths.best);
     }
   };
-  auto tensors = [&device](Batch& b) {
+  auto tensors = [&device](data::Batch& b) {
     return std::make_pair(to_tensor(b.images, {b.size, 2, b.height, b.width}, device),
                           to_tensor(b.actions, {b.size, 5}, device));
   };
 
   policy.train();
-  Batch batch;
+  data::Batch batch;
   double loss_sum = 0.0;
   int loss_count = 0;
   const int start_step = meta.step;
@@ -236,7 +236,7 @@ double run_steps(const TrainRequest& request, const TrainingInputs& in, const Tr
       if (config.norm_statistics_batches > 0 && writes) {
         // Its own stream, a function of the step: the training batches and a resume are untouched.
         Rng stats_rng(derive_seed(derive_seed(config.seed, 13), static_cast<std::uint64_t>(meta.step)));
-        Batch stats_batch;
+        data::Batch stats_batch;
         nn::recompute_norm_statistics(
             policy,
             [&] {
@@ -254,9 +254,9 @@ double run_steps(const TrainRequest& request, const TrainingInputs& in, const Tr
 }
 
 TrainSummary summarise(const TrainConfig& config, const TrainingInputs& in, const CheckpointMeta& meta,
-                       const TrainingBuffer& buffer, double build_seconds, double train_seconds,
+                       const data::TrainingBuffer& buffer, double build_seconds, double train_seconds,
                        const RunPaths& paths) {
-  const SimulationCounts& c = buffer.counts();
+  const augment::SimulationCounts& c = buffer.counts();
   TrainSummary summary;
   summary.method = config.method;
   summary.protocol = config.protocol;
@@ -311,23 +311,23 @@ TrainSummary train(const TrainRequest& request) {
   if (writes) write_run_config(request, in);
 
   const auto build_start = Clock::now();
-  const TrainingBuffer buffer = [&] {
+  const data::TrainingBuffer buffer = [&] {
     try {
-      return TrainingBuffer(in.demos, config.buffer, in.limits, in.simulation.workspace);
+      return data::TrainingBuffer(in.demos, config.buffer, in.limits, in.simulation.workspace);
     } catch (const Error& e) {
       throw Error(request.data + ": " + e.what());
     }
   }();
   const double build_seconds = seconds_since(build_start);
-  const SimulationCounts& c = buffer.counts();
+  const augment::SimulationCounts& c = buffer.counts();
   log(fmt::format("buffer: {} samples from {} demos ({} expert, {} simulated, {} balanced) in {:.1f} s, {:.0f} MB",
                   buffer.size(), in.demos.size(), c.expert, c.simulated, c.balanced, build_seconds,
                   buffer.memory_bytes() / 1e6));
 
   const double train_seconds = run_steps(request, in, buffer, paths, device, state, log, parallel.get());
   const TrainSummary summary = summarise(config, in, state.meta, buffer, build_seconds, train_seconds, paths);
-  if (writes) write_json(request.out + "/summary.json", summary);
+  if (writes) data::write_json(request.out + "/summary.json", summary);
   return summary;
 }
 
-}  // namespace seil
+}  // namespace seil::train

@@ -13,7 +13,7 @@
 #include "seil/train/run_files.h"
 #include "seil/train/train_config.h"
 
-namespace seil {
+namespace seil::train {
 
 struct TrainRequest {
   TrainConfig config;
@@ -31,4 +31,4 @@ struct TrainRequest {
 // request saves OUT/last.ckpt and throws seil::Error saying how to resume.
 TrainSummary train(const TrainRequest& request);
 
-}  // namespace seil
+}  // namespace seil::train

@@ -3,7 +3,7 @@
 #include "seil/nn/equivariant_diagnostics.h"
 #include "seil/nn/precision.h"
 
-namespace seil {
+namespace seil::train {
 namespace {
 
 nlohmann::json energy_json(const nn::IsotypicEnergy& e) {
@@ -49,4 +49,4 @@ std::optional<nlohmann::json> training_diagnostics(nn::PolicyImpl& policy, const
   };
 }
 
-}  // namespace seil
+}  // namespace seil::train

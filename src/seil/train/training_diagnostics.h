@@ -10,7 +10,7 @@
 
 #include "seil/train/train_config.h"
 
-namespace seil {
+namespace seil::train {
 
 // After a training step on (images, actions): the gradients that step left and a no-grad
 // forward of the updated policy on the same batch. Draws no random numbers, so a run trains
@@ -18,4 +18,4 @@ namespace seil {
 std::optional<nlohmann::json> training_diagnostics(nn::PolicyImpl& policy, const torch::Tensor& images,
                                                    const torch::Tensor& actions, const TrainConfig& config, int step);
 
-}  // namespace seil
+}  // namespace seil::train

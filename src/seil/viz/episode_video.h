@@ -9,20 +9,20 @@
 #include "seil/render/scene_renderer.h"
 #include "seil/sim/simulation.h"
 
-namespace seil {
+namespace seil::viz {
 
 class EpisodeVideo {
  public:
-  EpisodeVideo(const Simulation& sim, std::string dir, int size_px = 320);
-  void add_frame(const Simulation& sim);
+  EpisodeVideo(const sim::Simulation& sim, std::string dir, int size_px = 320);
+  void add_frame(const sim::Simulation& sim);
   // Writes DIR/episode_<index>_<success|failure>.gif and starts a new episode.
   std::string finish_episode(int index, bool success);
 
  private:
   std::string dir_;
   int size_px_;
-  SceneRenderer renderer_;
+  render::SceneRenderer renderer_;
   std::vector<RgbImage> frames_;
 };
 
-}  // namespace seil
+}  // namespace seil::viz

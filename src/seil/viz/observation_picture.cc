@@ -4,7 +4,7 @@
 #include <array>
 #include <cmath>
 
-namespace seil {
+namespace seil::viz {
 namespace {
 
 // A few anchors of a viridis-like map, from far (t = 0) to near (t = 1).
@@ -79,4 +79,4 @@ RgbImage picture_row(const std::vector<RgbImage>& pictures, int gap) {
   return row;
 }
 
-}  // namespace seil
+}  // namespace seil::viz

@@ -7,7 +7,7 @@
 #include "seil/core/observation_image.h"
 #include "seil/core/rgb_image.h"
 
-namespace seil {
+namespace seil::viz {
 
 // `scale` screen pixels per image pixel; depths are shown over [0, max_depth_m].
 RgbImage observation_picture(const ObservationImage& image, int scale, float max_depth_m);
@@ -20,4 +20,4 @@ void draw_action(RgbImage* picture, const NormalizedAction& action, bool holding
 // Pictures side by side in one row, `gap` pixels apart on a white background.
 RgbImage picture_row(const std::vector<RgbImage>& pictures, int gap = 6);
 
-}  // namespace seil
+}  // namespace seil::viz

@@ -7,14 +7,14 @@
 #include "seil/tasks/task_scene.h"
 #include "seil/tasks/waypoint_expert.h"
 
-namespace seil {
+namespace seil::tasks {
 namespace {
 
 // Reference stages: pre-grasp (0.1 above, open), grasp at the cube centre (close),
 // post-grasp lift, above the bowl (0.1 above its base), open. Yaw is the cube's, unwrapped.
 class BlockInBowlExpert : public WaypointExpert {
  protected:
-  std::optional<Waypoint> waypoint(int stage, const Simulation& sim, const Pose& start) const override {
+  std::optional<Waypoint> waypoint(int stage, const sim::Simulation& sim, const Pose& start) const override {
     const double p_move = sim.robot_state().holding ? 0.0 : 1.0;
     const Eigen::Vector3d cube = sim.object_position(0);
     const Eigen::Vector3d bowl = sim.object_position(1);
@@ -36,18 +36,18 @@ class BlockInBowlExpert : public WaypointExpert {
 
 }  // namespace
 
-SceneMjcf BlockInBowlTask::scene() const {
+sim::SceneMjcf BlockInBowlTask::scene() const {
   return task_scene("block_in_bowl.xml",
-                    {{"bowl.xml", mjcf_worldbody_file(bowl_mjcf("bowl", bowl(), {0.9, 0.85, 0.7}))}});
+                    {{"bowl.xml", sim::mjcf_worldbody_file(bowl_mjcf("bowl", bowl(), {0.9, 0.85, 0.7}))}});
 }
 
-void BlockInBowlTask::reset(Simulation& sim, Rng& rng) const {
+void BlockInBowlTask::reset(sim::Simulation& sim, Rng& rng) const {
   const auto xy = sample_positions(rng, sim.config().workspace, {kCubePadding_m, kBowlPadding_m}, kBowlPadding_m);
   sim.place_object(0, {xy[0].x(), xy[0].y(), cube_half_side(sim, 0)}, rng.uniform(-M_PI / 2, M_PI / 2));
   sim.place_object(1, {xy[1].x(), xy[1].y(), 0.0}, rng.uniform(-M_PI, M_PI));
 }
 
-bool BlockInBowlTask::success(const Simulation& sim) const {
+bool BlockInBowlTask::success(const sim::Simulation& sim) const {
   const Eigen::Matrix3d R_WB = sim.object_orientation(1).toRotationMatrix();
   const bool upright = R_WB(2, 2) > std::cos(kMaxTilt_rad);
   const Eigen::Vector3d offset = sim.object_position(0) - sim.object_position(1);
@@ -56,4 +56,4 @@ bool BlockInBowlTask::success(const Simulation& sim) const {
 
 std::unique_ptr<Expert> BlockInBowlTask::make_expert() const { return std::make_unique<BlockInBowlExpert>(); }
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -5,7 +5,7 @@
 #include "seil/tasks/objects.h"
 #include "seil/tasks/task.h"
 
-namespace seil {
+namespace seil::tasks {
 
 class BlockInBowlTask : public Task {
  public:
@@ -15,11 +15,11 @@ class BlockInBowlTask : public Task {
   static constexpr double kMaxTilt_rad = 0.3490658503988659;  // 20 degrees
 
   std::string name() const override { return "block_in_bowl"; }
-  SceneMjcf scene() const override;
+  sim::SceneMjcf scene() const override;
   std::vector<std::string> object_bodies() const override { return {"cube", "bowl"}; }
-  void reset(Simulation& sim, Rng& rng) const override;
+  void reset(sim::Simulation& sim, Rng& rng) const override;
   // Bowl upright (tilt below 20 degrees), cube touching the bowl, xy distance below 3 cm.
-  bool success(const Simulation& sim) const override;
+  bool success(const sim::Simulation& sim) const override;
   std::unique_ptr<Expert> make_expert() const override;
 
   static const BowlGeometry& bowl() {
@@ -28,4 +28,4 @@ class BlockInBowlTask : public Task {
   }
 };
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -7,7 +7,7 @@
 #include "seil/tasks/task_scene.h"
 #include "seil/tasks/waypoint_expert.h"
 
-namespace seil {
+namespace seil::tasks {
 namespace {
 
 // Picks cube_a, places it on cube_b (reference stages: pre-pick, pick, lift, pre-place,
@@ -15,7 +15,7 @@ namespace {
 // within 45 degrees of the gripper's.
 class StackingExpert : public WaypointExpert {
  protected:
-  std::optional<Waypoint> waypoint(int stage, const Simulation& sim, const Pose& start) const override {
+  std::optional<Waypoint> waypoint(int stage, const sim::Simulation& sim, const Pose& start) const override {
     const bool holding = sim.robot_state().holding;
     const double p_move = holding ? 0.0 : 1.0;
     const Eigen::Vector3d a = sim.object_position(0);
@@ -44,16 +44,16 @@ class StackingExpert : public WaypointExpert {
 
 }  // namespace
 
-SceneMjcf BlockStackingTask::scene() const { return task_scene("block_stacking.xml"); }
+sim::SceneMjcf BlockStackingTask::scene() const { return task_scene("block_stacking.xml"); }
 
-void BlockStackingTask::reset(Simulation& sim, Rng& rng) const {
+void BlockStackingTask::reset(sim::Simulation& sim, Rng& rng) const {
   const auto xy = sample_positions(rng, sim.config().workspace, {kPadding_m, kPadding_m}, kPadding_m);
   for (int i = 0; i < 2; ++i) {
     sim.place_object(i, {xy[i].x(), xy[i].y(), cube_half_side(sim, i)}, rng.uniform(-M_PI / 4, M_PI / 4));
   }
 }
 
-bool BlockStackingTask::success(const Simulation& sim) const {
+bool BlockStackingTask::success(const sim::Simulation& sim) const {
   if (sim.robot_state().holding) return false;
   const Eigen::Vector3d a = sim.object_position(0);
   const Eigen::Vector3d b = sim.object_position(1);
@@ -66,4 +66,4 @@ bool BlockStackingTask::success(const Simulation& sim) const {
 
 std::unique_ptr<Expert> BlockStackingTask::make_expert() const { return std::make_unique<StackingExpert>(); }
 
-}  // namespace seil
+}  // namespace seil::tasks

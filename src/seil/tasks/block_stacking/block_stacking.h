@@ -3,7 +3,7 @@
 // The scene, both cubes included, is block_stacking.xml beside this file.
 #include "seil/tasks/task.h"
 
-namespace seil {
+namespace seil::tasks {
 
 class BlockStackingTask : public Task {
  public:
@@ -11,13 +11,13 @@ class BlockStackingTask : public Task {
   static constexpr double kMaxOffsetXY_m = 0.025;  // per-axis xy tolerance of a stack
 
   std::string name() const override { return "block_stacking"; }
-  SceneMjcf scene() const override;
+  sim::SceneMjcf scene() const override;
   std::vector<std::string> object_bodies() const override { return {"cube_a", "cube_b"}; }
-  void reset(Simulation& sim, Rng& rng) const override;
+  void reset(sim::Simulation& sim, Rng& rng) const override;
   // Not holding; the upper cube touches the lower one and not the table; per-axis xy
   // offset at most kMaxOffsetXY_m.
-  bool success(const Simulation& sim) const override;
+  bool success(const sim::Simulation& sim) const override;
   std::unique_ptr<Expert> make_expert() const override;
 };
 
-}  // namespace seil
+}  // namespace seil::tasks

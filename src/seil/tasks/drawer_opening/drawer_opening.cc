@@ -6,7 +6,7 @@
 #include "seil/tasks/task_scene.h"
 #include "seil/tasks/waypoint_expert.h"
 
-namespace seil {
+namespace seil::tasks {
 namespace {
 
 // Reference stages, the fingers closed throughout: 0.1 m above the grasp point, down to it
@@ -17,7 +17,7 @@ namespace {
 // to +-pi/2 since the closed fingers look the same either way round.
 class DrawerOpeningExpert : public WaypointExpert {
  protected:
-  std::optional<Waypoint> waypoint(int stage, const Simulation& sim, const Pose&) const override {
+  std::optional<Waypoint> waypoint(int stage, const sim::Simulation& sim, const Pose&) const override {
     const CabinetGeometry& c = DrawerOpeningTask::cabinet();
     const Eigen::Vector3d grasp_C(c.handle_x() - DrawerOpeningTask::kGraspBehindBar_m, 0,
                                   c.drawer_centre_z_m - DrawerOpeningTask::kGraspBelowBar_m);
@@ -41,13 +41,13 @@ class DrawerOpeningExpert : public WaypointExpert {
 
 }  // namespace
 
-SceneMjcf DrawerOpeningTask::scene() const {
+sim::SceneMjcf DrawerOpeningTask::scene() const {
   const std::string cabinet_xml =
       cabinet_mjcf("cabinet", cabinet(), {0.92, 0.9, 0.86}, {0.55, 0.38, 0.22}, {0.75, 0.75, 0.8});
-  return task_scene("drawer_opening.xml", {{"cabinet.xml", mjcf_worldbody_file(cabinet_xml)}});
+  return task_scene("drawer_opening.xml", {{"cabinet.xml", sim::mjcf_worldbody_file(cabinet_xml)}});
 }
 
-void DrawerOpeningTask::reset(Simulation& sim, Rng& rng) const {
+void DrawerOpeningTask::reset(sim::Simulation& sim, Rng& rng) const {
   // Drawn as the reference: its drawer frame's x points from the front to the back, ours
   // along the pull (front) direction, hence the half turn.
   const double yaw = rng.uniform(0.0, 2 * M_PI);
@@ -60,8 +60,8 @@ void DrawerOpeningTask::reset(Simulation& sim, Rng& rng) const {
   sim.set_joint_position(cabinet_slide_joint("cabinet"), 0.0);
 }
 
-bool DrawerOpeningTask::success(const Simulation& sim) const { return opening(sim) > kMinOpening_m; }
+bool DrawerOpeningTask::success(const sim::Simulation& sim) const { return opening(sim) > kMinOpening_m; }
 
 std::unique_ptr<Expert> DrawerOpeningTask::make_expert() const { return std::make_unique<DrawerOpeningExpert>(); }
 
-}  // namespace seil
+}  // namespace seil::tasks

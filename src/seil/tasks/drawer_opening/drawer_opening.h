@@ -5,7 +5,7 @@
 #include "seil/tasks/objects.h"
 #include "seil/tasks/task.h"
 
-namespace seil {
+namespace seil::tasks {
 
 class DrawerOpeningTask : public Task {
  public:
@@ -26,18 +26,18 @@ class DrawerOpeningTask : public Task {
   static constexpr double kPullDistance_m = 0.2;
 
   std::string name() const override { return "drawer_opening"; }
-  SceneMjcf scene() const override;
+  sim::SceneMjcf scene() const override;
   std::vector<std::string> object_bodies() const override { return {"cabinet"}; }
-  void reset(Simulation& sim, Rng& rng) const override;
+  void reset(sim::Simulation& sim, Rng& rng) const override;
   // The drawer is open by more than kMinOpening_m.
-  bool success(const Simulation& sim) const override;
+  bool success(const sim::Simulation& sim) const override;
   std::unique_ptr<Expert> make_expert() const override;
 
-  static double opening(const Simulation& sim) { return sim.joint_position(cabinet_slide_joint("cabinet")); }
+  static double opening(const sim::Simulation& sim) { return sim.joint_position(cabinet_slide_joint("cabinet")); }
   static const CabinetGeometry& cabinet() {
     static const CabinetGeometry geometry;
     return geometry;
   }
 };
 
-}  // namespace seil
+}  // namespace seil::tasks

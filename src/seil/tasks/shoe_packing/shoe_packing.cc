@@ -7,7 +7,7 @@
 #include "seil/tasks/task_scene.h"
 #include "seil/tasks/waypoint_expert.h"
 
-namespace seil {
+namespace seil::tasks {
 namespace {
 
 constexpr int kRack = 0;
@@ -48,7 +48,7 @@ std::vector<Eigen::Vector2d> sequential_positions(Rng& rng, const Workspace& ws,
 // reference's unwrapping by 2 pi.
 class ShoePackingExpert : public WaypointExpert {
  protected:
-  std::optional<Waypoint> waypoint(int stage, const Simulation& sim, const Pose& start) const override {
+  std::optional<Waypoint> waypoint(int stage, const sim::Simulation& sim, const Pose& start) const override {
     if (stage >= 2 * kStagesPerShoe) return std::nullopt;
     const int k = stage / kStagesPerShoe;
     const int shoe = 1 + k;
@@ -75,25 +75,26 @@ class ShoePackingExpert : public WaypointExpert {
 
 }  // namespace
 
-SceneMjcf ShoePackingTask::scene() const {
-  return task_scene("shoe_packing.xml",
-                    {{"shoe_rack.xml", mjcf_worldbody_file(shoe_rack_mjcf("shoe_rack", rack(), {0.6, 0.45, 0.3}))}});
+sim::SceneMjcf ShoePackingTask::scene() const {
+  return task_scene(
+      "shoe_packing.xml",
+      {{"shoe_rack.xml", sim::mjcf_worldbody_file(shoe_rack_mjcf("shoe_rack", rack(), {0.6, 0.45, 0.3}))}});
 }
 
-void ShoePackingTask::reset(Simulation& sim, Rng& rng) const {
+void ShoePackingTask::reset(sim::Simulation& sim, Rng& rng) const {
   const auto xy = sequential_positions(rng, sim.config().workspace, {kRackPadding_m, kShoePadding_m, kShoePadding_m},
                                        kShoePadding_m);
   sim.place_fixture(kRack, {xy[0].x(), xy[0].y(), 0.0}, rng.uniform(-M_PI / 2, M_PI / 2));
   for (int i = 1; i <= 2; ++i) sim.place_object(i, {xy[i].x(), xy[i].y(), 0.0}, rng.uniform(-M_PI / 2, M_PI / 2));
 }
 
-Eigen::Vector3d ShoePackingTask::slot(const Simulation& sim, int k) {
+Eigen::Vector3d ShoePackingTask::slot(const sim::Simulation& sim, int k) {
   const double side = k == 0 ? -1.0 : 1.0;
   const Eigen::Vector3d slot_R(0, side * rack().slot_offset_m, rack().height_m);
   return sim.object_position(kRack) + sim.object_orientation(kRack) * slot_R;
 }
 
-bool ShoePackingTask::success(const Simulation& sim) const {
+bool ShoePackingTask::success(const sim::Simulation& sim) const {
   for (int shoe = 1; shoe <= 2; ++shoe) {
     const bool upright = sim.object_orientation(shoe).toRotationMatrix()(2, 2) > std::cos(kMaxTilt_rad);
     if (!upright || !sim.objects_touch(shoe, kRack)) return false;
@@ -106,4 +107,4 @@ bool ShoePackingTask::success(const Simulation& sim) const {
 
 std::unique_ptr<Expert> ShoePackingTask::make_expert() const { return std::make_unique<ShoePackingExpert>(); }
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -7,7 +7,7 @@
 #include "seil/tasks/objects.h"
 #include "seil/tasks/task.h"
 
-namespace seil {
+namespace seil::tasks {
 
 class ShoePackingTask : public Task {
  public:
@@ -23,21 +23,21 @@ class ShoePackingTask : public Task {
   static constexpr double kReleaseHeight_m = 0.06;
 
   std::string name() const override { return "shoe_packing"; }
-  SceneMjcf scene() const override;
+  sim::SceneMjcf scene() const override;
   // The rack (a fixture) and the two shoes.
   std::vector<std::string> object_bodies() const override { return {"shoe_rack", "shoe_a", "shoe_b"}; }
-  void reset(Simulation& sim, Rng& rng) const override;
+  void reset(sim::Simulation& sim, Rng& rng) const override;
   // Both shoes upright (tilt below 20 degrees) and touching the rack, each within 4 cm (xy)
   // of a different slot.
-  bool success(const Simulation& sim) const override;
+  bool success(const sim::Simulation& sim) const override;
   std::unique_ptr<Expert> make_expert() const override;
 
   // Slot k (0: rack y = -offset, 1: +offset) in the world: on the rack's top.
-  static Eigen::Vector3d slot(const Simulation& sim, int k);
+  static Eigen::Vector3d slot(const sim::Simulation& sim, int k);
   static const ShoeRackGeometry& rack() {
     static const ShoeRackGeometry geometry;
     return geometry;
   }
 };
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -8,7 +8,7 @@
 #include "seil/tasks/task_scene.h"
 #include "seil/tasks/waypoint_expert.h"
 
-namespace seil {
+namespace seil::tasks {
 namespace {
 
 constexpr int kCarton = 3;
@@ -17,14 +17,14 @@ constexpr int kStagesPerPiece = 5;
 // Gripper yaw for grasping piece k from a gripper at `yaw`. The ball and the can are grasped at
 // any yaw, so the gripper keeps its own; the carton across its short side (its body y), a
 // half turn being the same grasp.
-double grasp_yaw(const Simulation& sim, int k, double yaw) {
+double grasp_yaw(const sim::Simulation& sim, int k, double yaw) {
   if (k != kCarton) return yaw;
   return nearest_symmetric_yaw(sim.object_yaw(k) + M_PI / 2, yaw, M_PI);
 }
 
 // Fingertip height that carries piece k with its bottom above the tallest piece standing in the
 // bin (the can), wherever it goes.
-double carry_z(const Simulation& sim, int k) {
+double carry_z(const sim::Simulation& sim, int k) {
   return TrashTidyingTask::kCarryBottom_m + TrashTidyingTask::rest_height(sim, k) -
          TrashTidyingTask::grasp_below_centre(k);
 }
@@ -35,7 +35,7 @@ double carry_z(const Simulation& sim, int k) {
 // enough for it.
 class TrashTidyingExpert : public WaypointExpert {
  protected:
-  std::optional<Waypoint> waypoint(int stage, const Simulation& sim, const Pose& start) const override {
+  std::optional<Waypoint> waypoint(int stage, const sim::Simulation& sim, const Pose& start) const override {
     if (stage >= TrashTidyingTask::kPieces * kStagesPerPiece) return std::nullopt;
     const int k = 1 + stage / kStagesPerPiece;
     const Eigen::Vector3d p = sim.object_position(k);
@@ -62,12 +62,12 @@ class TrashTidyingExpert : public WaypointExpert {
 
 }  // namespace
 
-SceneMjcf TrashTidyingTask::scene() const {
+sim::SceneMjcf TrashTidyingTask::scene() const {
   return task_scene("trash_tidying.xml",
-                    {{"trash_bin.xml", mjcf_worldbody_file(bin_mjcf("trash_bin", bin(), {0.3, 0.5, 0.35}))}});
+                    {{"trash_bin.xml", sim::mjcf_worldbody_file(bin_mjcf("trash_bin", bin(), {0.3, 0.5, 0.35}))}});
 }
 
-void TrashTidyingTask::reset(Simulation& sim, Rng& rng) const {
+void TrashTidyingTask::reset(sim::Simulation& sim, Rng& rng) const {
   const std::vector<double> paddings = {kBinPadding_m, kPiecePadding_m, kPiecePadding_m, kPiecePadding_m};
   const auto xy = sample_positions(rng, sim.config().workspace, paddings,
                                    [](int i, int) { return i == kBin ? kBinClearance_m : kPieceSpacing_m; });
@@ -77,7 +77,7 @@ void TrashTidyingTask::reset(Simulation& sim, Rng& rng) const {
   }
 }
 
-double TrashTidyingTask::rest_height(const Simulation& sim, int k) {
+double TrashTidyingTask::rest_height(const sim::Simulation& sim, int k) {
   // The scene file puts each piece's centre at the height it rests at on the table.
   return sim.model()->body_pos[3 * sim.object_body(k) + 2];
 }
@@ -89,7 +89,7 @@ double TrashTidyingTask::grasp_below_centre(int k) {
   return kBelow[k - 1];
 }
 
-Eigen::Vector3d TrashTidyingTask::drop_spot(const Simulation& sim, int k) {
+Eigen::Vector3d TrashTidyingTask::drop_spot(const sim::Simulation& sim, int k) {
   // Ball and can in the two corners of one half, the carton along the other half.
   const double a = 0.46 * bin().inner_half_side_m;
   const Eigen::Vector3d spots_B[kPieces] = {{-a, -a, 0}, {a, -a, 0}, {0, 0.5 * bin().inner_half_side_m, 0}};
@@ -100,11 +100,11 @@ Eigen::Vector3d TrashTidyingTask::drop_spot(const Simulation& sim, int k) {
   return sim.object_position(kBin) + sim.object_orientation(kBin) * spot_B;
 }
 
-Eigen::Vector3d TrashTidyingTask::in_bin_frame(const Simulation& sim, int k) {
+Eigen::Vector3d TrashTidyingTask::in_bin_frame(const sim::Simulation& sim, int k) {
   return sim.object_orientation(kBin).inverse() * (sim.object_position(k) - sim.object_position(kBin));
 }
 
-bool TrashTidyingTask::success(const Simulation& sim) const {
+bool TrashTidyingTask::success(const sim::Simulation& sim) const {
   const RobotState robot = sim.robot_state();
   if (robot.holding || robot.opening < kMinOpenRatio) return false;
   for (int k = 1; k <= kPieces; ++k) {
@@ -117,4 +117,4 @@ bool TrashTidyingTask::success(const Simulation& sim) const {
 
 std::unique_ptr<Expert> TrashTidyingTask::make_expert() const { return std::make_unique<TrashTidyingExpert>(); }
 
-}  // namespace seil
+}  // namespace seil::tasks

@@ -8,7 +8,7 @@
 #include "seil/tasks/objects.h"
 #include "seil/tasks/task.h"
 
-namespace seil {
+namespace seil::tasks {
 
 class TrashTidyingTask : public Task {
  public:
@@ -33,30 +33,30 @@ class TrashTidyingTask : public Task {
   static constexpr double kMinOpenRatio = 0.8;
 
   std::string name() const override { return "trash_tidying"; }
-  SceneMjcf scene() const override;
+  sim::SceneMjcf scene() const override;
   // The bin (a fixture) and the three pieces.
   std::vector<std::string> object_bodies() const override { return {"trash_bin", "crumpled_ball", "can", "carton"}; }
-  void reset(Simulation& sim, Rng& rng) const override;
+  void reset(sim::Simulation& sim, Rng& rng) const override;
   // Every piece's centre inside the bin's inner walls and at most 3 cm above its rim, the
   // gripper open and holding nothing.
-  bool success(const Simulation& sim) const override;
+  bool success(const sim::Simulation& sim) const override;
   std::unique_ptr<Expert> make_expert() const override;
   // Three picks and places take the expert about 80 steps, against the other tasks' one or two.
   int max_steps() const override { return 150; }
 
   // Height of piece k's (1..3) centre when it rests on the table, and how far below its centre
   // the fingertips grasp it.
-  static double rest_height(const Simulation& sim, int k);
+  static double rest_height(const sim::Simulation& sim, int k);
   static double grasp_below_centre(int k);
   // Where the fingertips drop piece k (1..3), in the world: above its own spot inside the bin,
   // so that the three do not pile up above the rim.
-  static Eigen::Vector3d drop_spot(const Simulation& sim, int k);
+  static Eigen::Vector3d drop_spot(const sim::Simulation& sim, int k);
   // Piece k's centre in the bin's frame (origin on the floor below the bin's centre).
-  static Eigen::Vector3d in_bin_frame(const Simulation& sim, int k);
+  static Eigen::Vector3d in_bin_frame(const sim::Simulation& sim, int k);
   static const BinGeometry& bin() {
     static const BinGeometry geometry;
     return geometry;
   }
 };
 
-}  // namespace seil
+}  // namespace seil::tasks
