@@ -26,14 +26,18 @@ void add_collect_command(CLI::App& app) {
   cmd->add_option("--workers", options->workers, "expert episodes run in parallel threads (0: one per hardware thread)")
       ->capture_default_str()
       ->check(int_in(0, 1024));
-  cmd->add_option("--record", options->record,
+  add_record_flags(cmd, &options->record, &options->sensor_model);
+  cmd->callback([options] { jobs::run_collect(*options); });
+}
+
+void add_record_flags(CLI::App* cmd, std::string* record, std::string* sensor_model) {
+  cmd->add_option("--record", *record,
                   "also write the kept episodes in the recording format of a robot into this folder (docs/robot.md)");
   cmd->add_option(
-         "--sensor-model", options->sensor_model,
+         "--sensor-model", *sensor_model,
          "sensor_model.json: the depth noise, edge dropout and quantisation of --record (default: its defaults)")
       ->needs("--record")
       ->check(CLI::ExistingFile);
-  cmd->callback([options] { jobs::run_collect(*options); });
 }
 
 }  // namespace seil::app

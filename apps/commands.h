@@ -3,6 +3,7 @@
 // flags into an options struct and calls the one library function that does the work
 // (src/seil/jobs/, src/seil/experiment/experiment_run.h).
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace seil::app {
 
@@ -17,5 +18,8 @@ void add_bench_command(CLI::App& app);
 void add_config_command(CLI::App& app);
 void add_serve_command(CLI::App& app);
 void add_teleop_command(CLI::App& app);
+
+// --record DIR and --sensor-model FILE, which collect and teleop share (sensors/simulated_recording.h).
+void add_record_flags(CLI::App* cmd, std::string* record, std::string* sensor_model);
 
 }  // namespace seil::app

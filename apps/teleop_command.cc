@@ -17,6 +17,7 @@ void add_teleop_command(CLI::App& app) {
   cmd->add_option("--gamepad-device", options->gamepad_device, "evdev node of the gamepad (default: the first found)");
   cmd->add_option("--record-input", options->record_input,
                   "write every input event to this file (a replayable script)");
+  add_record_flags(cmd, &options->record, &options->sensor_model);
   cmd->add_option("--episodes", options->episodes, "stop once this many episodes are kept (0: at save)")
       ->capture_default_str()
       ->check(at_least(0));

@@ -14,6 +14,7 @@
 #include "command_runner.h"
 #include "error_of.h"
 #include "seil/data/demo_file.h"
+#include "seil/jobs/import.h"
 #include "seil/tasks/registry.h"
 #include "seil/tasks/rollout.h"
 #include "seil/teleop/gamepad.h"
@@ -272,6 +273,53 @@ TEST(TeleopCommand, ScriptedInputRunsWithoutADisplayAndLiveInputNamesDisplay) {
   EXPECT_EQ(live.status, 1);
   EXPECT_NE(live.err.find("DISPLAY is not set"), std::string::npos) << live.err;
   EXPECT_FALSE(fs::exists(dir + "/live/demos.h5"));
+}
+
+TEST(TeleopCommand, RecordWritesTheKeptEpisodesAsARecordingThatImportsToTheSameSteps) {
+  const std::string dir = fresh_dir("record");
+  Episode recorded;
+  const std::vector<InputEvent> events = expert_input("block_in_bowl", 5, &recorded);
+  jobs::TeleopOptions options;
+  options.task = "block_in_bowl";
+  options.input = write_input(dir + "/input.txt", events);
+  options.seed = 5;
+  options.camera_resolution = 128;
+  options.window = false;
+  options.out = dir + "/out";
+  options.record = dir + "/recording";
+  const jobs::TeleopSummary summary = jobs::run_teleop(options);
+  EXPECT_EQ(summary.recording, options.record);
+  EXPECT_FALSE(fs::exists(options.record + ".partial"));
+  for (const char* file : {"recording.json", "cameras.json", "workspace.json", "sensor_model.json"}) {
+    EXPECT_TRUE(fs::exists(options.record + "/" + file)) << file;
+  }
+  const jobs::ImportSummary imported = jobs::run_import(
+      {options.record, options.record + "/cameras.json", options.record + "/workspace.json", dir + "/imported"});
+  EXPECT_EQ(imported.episodes, 1);
+  const Episode by_hand = data::read_demo(options.out + "/demos.h5", 0);
+  const Episode from_recording = data::read_demo(dir + "/imported/demos.h5", 0);
+  ASSERT_EQ(by_hand.num_steps(), recorded.num_steps());
+  ASSERT_EQ(from_recording.actions.size(), by_hand.actions.size());
+  ASSERT_EQ(from_recording.observations.size(), by_hand.observations.size());
+  EXPECT_EQ(from_recording.success, by_hand.success);
+  for (std::size_t t = 0; t < by_hand.observations.size(); ++t) {
+    const RobotState &a = by_hand.observations[t].robot, &b = from_recording.observations[t].robot;
+    EXPECT_NEAR(b.pose.x, a.pose.x, 1e-12) << t;  // the simulated base frame is the world frame
+    EXPECT_NEAR(b.pose.yaw, a.pose.yaw, 1e-12) << t;
+    EXPECT_EQ(b.holding, a.holding) << t;
+    if (t < by_hand.actions.size()) {
+      EXPECT_EQ(from_recording.actions[t].dx, by_hand.actions[t].dx) << t;
+      EXPECT_EQ(from_recording.actions[t].p_open, by_hand.actions[t].p_open) << t;
+    }
+  }
+
+  // Input that ends before any episode is kept writes no recording, and leaves no partial one.
+  options.input = write_input(dir + "/short.txt", {events.begin(), events.begin() + 3});
+  options.out = dir + "/out_short";
+  options.record = dir + "/recording_short";
+  EXPECT_TRUE(jobs::run_teleop(options).recording.empty());
+  EXPECT_FALSE(fs::exists(options.record));
+  EXPECT_FALSE(fs::exists(options.record + ".partial"));
 }
 
 TEST(TeleopCommand, UnknownEventInTheInputFileIsAOneLineErrorBeforeAnyOutput) {

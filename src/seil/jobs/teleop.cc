@@ -15,6 +15,7 @@
 #include "seil/data/demo_file.h"
 #include "seil/data/json_file.h"
 #include "seil/imageio/png_writer.h"
+#include "seil/sensors/simulated_recording.h"
 #include "seil/sim/config_json.h"
 #include "seil/tasks/registry.h"
 #include "seil/teleop/gamepad.h"
@@ -31,6 +32,8 @@ nlohmann::json options_json(const TeleopOptions& o, const sim::SimulationConfig&
           {"input", o.input},
           {"gamepad_device", o.gamepad_device},
           {"record_input", o.record_input},
+          {"record", o.record},
+          {"sensor_model", o.sensor_model},
           {"episodes", o.episodes},
           {"seed", o.seed},
           {"camera_resolution", o.camera_resolution},
@@ -72,6 +75,9 @@ TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::I
   if (!options.screenshot.empty() && !(options.window && has_display)) {
     throw Error("--screenshot needs the live window: DISPLAY is not set or --no-window was given");
   }
+  if (!options.sensor_model.empty() && options.record.empty()) throw Error("--sensor-model needs --record");
+  const sensors::SensorModel sensor_model =
+      options.sensor_model.empty() ? sensors::SensorModel{} : sensors::read_sensor_model_file(options.sensor_model);
 
   sim::SimulationConfig sim_config;
   sim_config.rig = sim::CameraRigConfig::reference(options.camera_resolution);
@@ -93,6 +99,10 @@ TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::I
   data::DemoWriter writer(path, {{"env_name", options.task}, {"env_kwargs", env_kwargs}}, sim_config.limits,
                           env.sim().xml());
 
+  std::unique_ptr<sensors::SimulatedRecording> recording;
+  if (!options.record.empty())
+    recording = std::make_unique<sensors::SimulatedRecording>(options.record, options.task, sensor_model);
+
   std::unique_ptr<teleop::InputLog> log;
   if (!options.record_input.empty()) log = std::make_unique<teleop::InputLog>(options.record_input);
 
@@ -101,6 +111,7 @@ TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::I
   teleop::Recorder recorder(env, options.seed, recorder_config);
   recorder.on_kept = [&](const Episode& episode) {
     writer.add(episode);
+    if (recording) recording->add(episode);
     summary.steps += static_cast<long>(episode.num_steps());
     summary.task_successes += recorder.task_success() ? 1 : 0;
     spdlog::info("teleop {}: episode {} kept ({} steps, task check {}); {} kept", options.task,
@@ -166,6 +177,10 @@ TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::I
   if (summary.episodes > 0) {
     writer.finish();
     summary.file = path;
+    if (recording) {
+      recording->finish();
+      summary.recording = options.record;
+    }
   }
   data::write_json(options.out + "/config.json", config);
   data::write_json(options.out + "/summary.json", summary);
