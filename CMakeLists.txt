@@ -303,7 +303,7 @@ add_library(seil_teleop
   src/seil/teleop/recorder.cc
   src/seil/teleop/window.cc
 )
-target_link_libraries(seil_teleop PUBLIC seil_tasks seil_obs seil_viz PRIVATE PkgConfig::GLFW PkgConfig::EVDEV ${CMAKE_DL_LIBS})
+target_link_libraries(seil_teleop PUBLIC seil_tasks seil_obs seil_viz PRIVATE PkgConfig::GLFW PkgConfig::EVDEV fmt::fmt ${CMAKE_DL_LIBS})
 
 # jobs: what each command does, as one library call (options in; files and a summary out).
 add_library(seil_jobs

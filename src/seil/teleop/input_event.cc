@@ -1,5 +1,7 @@
 #include "seil/teleop/input_event.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -117,13 +119,8 @@ std::vector<InputEvent> ScriptedInput::poll(double now_s) {
 std::string format_event(const InputEvent& event) {
   // Values in full, so that a replay sends the very same actions; times to the microsecond,
   // far finer than a tick.
-  char buffer[96];
-  if (is_axis(event.kind)) {
-    std::snprintf(buffer, sizeof buffer, "%.6f %s %.17g", event.time_s, event_name(event.kind), event.value);
-  } else {
-    std::snprintf(buffer, sizeof buffer, "%.6f %s", event.time_s, event_name(event.kind));
-  }
-  return buffer;
+  if (is_axis(event.kind)) return fmt::format("{:.6f} {} {:.17g}", event.time_s, event_name(event.kind), event.value);
+  return fmt::format("{:.6f} {}", event.time_s, event_name(event.kind));
 }
 
 InputLog::InputLog(const std::string& path) : path_(path), file_(std::fopen(path.c_str(), "w")) {

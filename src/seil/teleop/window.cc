@@ -2,6 +2,7 @@
 
 #include <GLFW/glfw3.h>
 #include <dlfcn.h>
+#include <fmt/format.h>
 #include <mujoco/mujoco.h>
 
 #include <cmath>
@@ -202,13 +203,12 @@ void Window::Impl::render(const Recorder& recorder, RgbImage* readback_to) {
   const mjrRect obs_rect{fb_width - picture.width, fb_height - picture.height, picture.width, picture.height};
   mjr_drawPixels(flipped.data(), nullptr, obs_rect, &w.context);
 
-  char status[256];
-  std::snprintf(status, sizeof status, "%d\n%d / %d\n%s\n%s\n%s\n%d kept, %d abandoned", recorder.episode_index() + 1,
-                recorder.env().steps(), recorder.env().max_steps(), robot.holding ? "yes" : "no",
-                recorder.opening_command() > 0.5 ? "open" : "close", recorder.task_success() ? "holds" : "not yet",
-                recorder.kept(), recorder.abandoned());
+  const std::string status = fmt::format(
+      "{}\n{} / {}\n{}\n{}\n{}\n{} kept, {} abandoned", recorder.episode_index() + 1, recorder.env().steps(),
+      recorder.env().max_steps(), robot.holding ? "yes" : "no", recorder.opening_command() > 0.5 ? "open" : "close",
+      recorder.task_success() ? "holds" : "not yet", recorder.kept(), recorder.abandoned());
   mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, scene_rect, "episode\nstep\nholding\ngripper command\ntask check\n",
-              status, &w.context);
+              status.c_str(), &w.context);
   mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMLEFT, scene_rect, key_help(), nullptr, &w.context);
   mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMLEFT, {fb_width - side, 0, side, fb_height - picture.height},
               "observation: +x down, +y right", nullptr, &w.context);
