@@ -6,8 +6,5 @@ add_executable(seil_bench_nn nn_bench.cc)
 target_link_libraries(seil_bench_nn PRIVATE seil_nn benchmark::benchmark benchmark::benchmark_main seil_malloc)
 add_executable(seil_bench_train train_bench.cc)
 target_link_libraries(seil_bench_train PRIVATE seil_train benchmark::benchmark benchmark::benchmark_main seil_malloc)
-# Not a timing: a fixed-batch fit per seed and head output (docs/results.md, "the training collapse").
-add_executable(seil_collapse_probe collapse_probe.cc)
-target_link_libraries(seil_collapse_probe PRIVATE seil_train seil_malloc)
 add_executable(seil_bench_fusion fusion_bench.cc)
 target_link_libraries(seil_bench_fusion PRIVATE seil_perf benchmark::benchmark benchmark::benchmark_main seil_malloc)

@@ -10,7 +10,7 @@
 // The learning rate follows the trainer's schedule (learning_rate_at: --warmup, and StepLR
 // for a method that has one, such as implicit_bc).
 //
-// Run: ./build/bench/seil_collapse_probe --data DEMOS.h5 [--seeds 8] [--batch 8] [--steps 400]
+// Run: ./build/experiments/probes/seil_collapse_probe --data DEMOS.h5 [--seeds 8] [--batch 8] [--steps 400]
 //      [--method seil] [--precision fp32] [--threads 2] [--lr 0.001] [--warmup 0]
 //      [--init-only]
 #include <torch/torch.h>
