@@ -7,7 +7,6 @@
 #include "seil/obs/projection.h"
 #include "seil/perf/real_rig.h"
 #include "seil/sensors/neighbour_distances.h"
-#include "seil/sensors/robot_removal.h"
 #include "seil/sensors/voxel_filter.h"
 
 namespace seil {
@@ -17,16 +16,9 @@ namespace {
 const std::vector<Eigen::Vector3f>& filter_input() {
   static const std::vector<Eigen::Vector3f> points = [] {
     const perf::RealRig rig = perf::real_rig(0.002);
-    const sensors::WorkspaceCalibration& w = rig.fusion->workspace();
-    const Eigen::Vector3f lo = (rig.fusion->X_WB() * w.crop_lo_B()).cast<float>();
-    const Eigen::Vector3f hi = (rig.fusion->X_WB() * w.crop_hi_B()).cast<float>();
-    const sensors::RobotMask robot(w.robot_removal, rig.robot_W);
-    const auto keep = [&](const Eigen::Vector3f& p) {
-      return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all() && !robot.removes(p);
-    };
     std::vector<Eigen::Vector3f> out;
-    for (std::size_t c = 0; c < rig.images.size(); ++c) rig.fusion->deprojector(c).deproject(rig.images[c], keep, &out);
-    sensors::voxel_downsample(&out, w.voxel_m);
+    rig.fusion->select_points(rig.images, rig.robot_W, &out);
+    sensors::voxel_downsample(&out, rig.fusion->workspace().voxel_m);
     return out;
   }();
   return points;

@@ -161,22 +161,30 @@ TEST(Import, BadCalibrationIsRefusedBeforeTheOutputFolder) {
   EXPECT_FALSE(fs::exists(f.out));
 }
 
-// The simulator as a robot: `collect --record` with the sensor model off, imported through the real
-// cameras' pipeline, gives the collected episodes with clouds that project as the simulator's do.
-TEST(Import, ASimulatedRecordingImportsAsTheCollectedEpisodes) {
-  const std::string root = (fs::path(SEIL_TEST_TMP) / "jobs_import" / "simulated").string();
+// A one-episode Block in Bowl collection into ROOT/collected, recorded into ROOT/recording through
+// the sensor model ROOT/sensor_model.json (off), ROOT made empty first.
+jobs::CollectOptions recorded_collection(const std::string& name) {
+  const std::string root = (fs::path(SEIL_TEST_TMP) / "jobs_import" / name).string();
   fs::remove_all(root);
   fs::create_directories(root);
   data::write_json(root + "/sensor_model.json", sensors::SensorModel::off());
   jobs::CollectOptions collect;
   collect.task = "block_in_bowl";
   collect.episodes = 1;
-  collect.seed = 4;
-  collect.camera_resolution = 128;
   collect.workers = 1;
   collect.out = root + "/collected";
   collect.record = root + "/recording";
   collect.sensor_model = root + "/sensor_model.json";
+  return collect;
+}
+
+// The simulator as a robot: `collect --record` with the sensor model off, imported through the real
+// cameras' pipeline, gives the collected episodes with clouds that project as the simulator's do.
+TEST(Import, ASimulatedRecordingImportsAsTheCollectedEpisodes) {
+  jobs::CollectOptions collect = recorded_collection("simulated");
+  const std::string root = fs::path(collect.out).parent_path().string();
+  collect.seed = 4;
+  collect.camera_resolution = 128;
   jobs::run_collect(collect);
   for (const char* file : {"recording.json", "cameras.json", "workspace.json", "sensor_model.json"}) {
     EXPECT_TRUE(fs::exists(collect.record + "/" + file)) << file;
@@ -208,6 +216,16 @@ TEST(Import, ASimulatedRecordingImportsAsTheCollectedEpisodes) {
     for (std::size_t i = 0; i < a.depth_m.size(); ++i) close += std::abs(a.depth_m[i] - b.depth_m[i]) < 0.003f;
     EXPECT_GT(close, a.depth_m.size() * 97 / 100) << "step " << t;
   }
+}
+
+// A sensor model only describes a recording: asked for without one, collect refuses before
+// writing anything, as teleop does.
+TEST(Import, ASensorModelWithoutARecordingIsRefusedBeforeAnyOutput) {
+  jobs::CollectOptions collect = recorded_collection("model_alone");
+  collect.record.clear();
+  EXPECT_EQ(error_of([&] { jobs::run_collect(collect); }),
+            "--sensor-model " + collect.sensor_model + " needs --record");
+  EXPECT_FALSE(fs::exists(collect.out));
 }
 
 }  // namespace

@@ -33,11 +33,13 @@ class DataParallel : public ::testing::Test {
     ASSERT_EQ(r.status, 0) << r.err;
     std::ofstream(dir_ + "/cfg.json") << R"({"batch_size": 8, "precision": "fp32", "threads": 1, "log_every": 1,
                                              "policy": {"n_hidden": 4}})";
+    std::ofstream(dir_ + "/cfg_shards.json") << R"({"batch_size": 8, "precision": "fp32", "threads": 1, "log_every": 1,
+                                                    "policy": {"n_hidden": 4}, "gradient_shards": 2})";
   }
   // A CNN BC run (no batch norm: the shards' statistics would differ) of `steps` steps.
-  static std::string train(const std::string& out, int steps) {
-    return kSeil + " train --method cnn_bc --eval-episodes 0 --eval-every 5 --config " + dir_ + "/cfg.json --data " +
-           dir_ + "/d/demos.h5 --out " + dir_ + "/" + out + " --steps " + std::to_string(steps);
+  static std::string train(const std::string& out, int steps, const std::string& config = "cfg.json") {
+    return kSeil + " train --method cnn_bc --eval-episodes 0 --eval-every 5 --config " + dir_ + "/" + config +
+           " --data " + dir_ + "/d/demos.h5 --out " + dir_ + "/" + out + " --steps " + std::to_string(steps);
   }
   static test::CommandResult run(const std::string& command) { return test::run_shell(command, dir_ + "/last.log"); }
   // Two runs that differ only in how the batch's gradient was summed: the same loss at every
@@ -81,6 +83,24 @@ TEST_F(DataParallel, TwoProcessesEndWithTheWeightsOfOneAtTheSameGlobalBatch) {
   EXPECT_TRUE(fs::exists(dir_ + "/two/rank_1.log"));
 }
 
+// Summed in the same order, the gradients are the same numbers: one process computing the
+// batch's two halves in turn (gradient_shards 2) takes the two processes' steps exactly.
+TEST_F(DataParallel, OneProcessWithTwoGradientShardsEndsWithTheWeightsOfTwoProcesses) {
+  ASSERT_EQ(run(train("one_sharded", 20, "cfg_shards.json")).status, 0);
+  const test::CommandResult two = run(train("two_sharded", 20) + " --nproc 2");
+  ASSERT_EQ(two.status, 0) << two.err << read_text(dir_ + "/two_sharded/rank_1.log");
+  const torch::Tensor a = test::flat_weights(dir_ + "/one_sharded/last.ckpt");
+  const torch::Tensor b = test::flat_weights(dir_ + "/two_sharded/last.ckpt");
+  const double largest = (a - b).abs().max().item<double>();
+  std::cout << "gradient_shards 2 vs --nproc 2: the largest weight difference " << largest << "\n";
+  EXPECT_EQ(largest, 0.0);  // the issue asks 1e-5; the same sums give the same bits
+  EXPECT_GT(a.abs().max().item<double>(), 0.0);
+  const std::vector<double> la = losses("one_sharded"), lb = losses("two_sharded");
+  ASSERT_EQ(la.size(), 20u);
+  ASSERT_EQ(lb.size(), 20u);
+  for (std::size_t i = 0; i < la.size(); ++i) EXPECT_NEAR(la[i], lb[i], 1e-6 * la[i]) << "step " << i + 1;
+}
+
 TEST_F(DataParallel, AResumedTwoProcessRunEqualsAnUninterruptedOne) {
   ASSERT_EQ(run(train("whole", 20)).status, 0);
   ASSERT_EQ(run(train("parts", 10) + " --nproc 2").status, 0);
@@ -121,6 +141,10 @@ TEST_F(DataParallel, BadLauncherVariablesAndBatchesAreOneLineErrors) {
   r = run(train("bad3", 2) + " --nproc 3");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("batch_size 8 does not split evenly over 3 processes"), std::string::npos) << r.err;
+  std::ofstream(dir_ + "/cfg_bad_shards.json") << R"({"batch_size": 8, "gradient_shards": 3})";
+  r = run(train("bad4", 2, "cfg_bad_shards.json"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("field 'gradient_shards': must divide batch_size 8, got 3"), std::string::npos) << r.err;
 }
 
 }  // namespace

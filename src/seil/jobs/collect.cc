@@ -48,8 +48,8 @@ CollectSummary run_collect(const CollectOptions& options) {
     throw Error("--camera-resolution must be in [16, 2048], got " + std::to_string(options.camera_resolution));
   }
   std::unique_ptr<tasks::Task> task = tasks::make_task(options.task);  // validates the name before any output
-  const sensors::SensorModel sensor_model =
-      options.sensor_model.empty() ? sensors::SensorModel{} : sensors::read_sensor_model_file(options.sensor_model);
+  const sensors::RecordingRequest record{options.record, options.sensor_model};
+  const sensors::SensorModel sensor_model = record.sensor_model();
   const int max_attempts = options.max_attempts > 0
                                ? options.max_attempts
                                : static_cast<int>(std::min<long long>(INT_MAX, 2LL * options.episodes + 10));
@@ -70,9 +70,7 @@ CollectSummary run_collect(const CollectOptions& options) {
   data::DemoWriter writer(path, {{"env_name", options.task}, {"env_kwargs", env_kwargs}}, sim_config.limits,
                           env.sim().xml());
 
-  std::unique_ptr<sensors::SimulatedRecording> recording;
-  if (!options.record.empty())
-    recording = std::make_unique<sensors::SimulatedRecording>(options.record, options.task, sensor_model);
+  const std::unique_ptr<sensors::SimulatedRecording> recording = record.open(options.task, sensor_model);
 
   std::unique_ptr<viz::EpisodeVideo> video;
   if (options.video) video = std::make_unique<viz::EpisodeVideo>(env.sim(), options.out + "/videos");

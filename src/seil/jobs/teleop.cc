@@ -75,9 +75,8 @@ TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::I
   if (!options.screenshot.empty() && !(options.window && has_display)) {
     throw Error("--screenshot needs the live window: DISPLAY is not set or --no-window was given");
   }
-  if (!options.sensor_model.empty() && options.record.empty()) throw Error("--sensor-model needs --record");
-  const sensors::SensorModel sensor_model =
-      options.sensor_model.empty() ? sensors::SensorModel{} : sensors::read_sensor_model_file(options.sensor_model);
+  const sensors::RecordingRequest record{options.record, options.sensor_model};
+  const sensors::SensorModel sensor_model = record.sensor_model();
 
   sim::SimulationConfig sim_config;
   sim_config.rig = sim::CameraRigConfig::reference(options.camera_resolution);
@@ -99,9 +98,7 @@ TeleopSummary run_teleop(const TeleopOptions& options, std::unique_ptr<teleop::I
   data::DemoWriter writer(path, {{"env_name", options.task}, {"env_kwargs", env_kwargs}}, sim_config.limits,
                           env.sim().xml());
 
-  std::unique_ptr<sensors::SimulatedRecording> recording;
-  if (!options.record.empty())
-    recording = std::make_unique<sensors::SimulatedRecording>(options.record, options.task, sensor_model);
+  const std::unique_ptr<sensors::SimulatedRecording> recording = record.open(options.task, sensor_model);
 
   std::unique_ptr<teleop::InputLog> log;
   if (!options.record_input.empty()) log = std::make_unique<teleop::InputLog>(options.record_input);

@@ -1,5 +1,7 @@
 #include "seil/nn/train_step.h"
 
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "seil/nn/d4_layers.h"
@@ -8,19 +10,37 @@
 namespace seil::nn {
 
 torch::Tensor train_step(PolicyImpl& policy, torch::optim::Optimizer& optimizer, const torch::Tensor& images,
-                         const torch::Tensor& actions, Precision precision,
-                         const std::function<void()>& before_update) {
-  const torch::Tensor x = to_input_layout(images, precision);
+                         const torch::Tensor& actions, Precision precision, const std::function<void()>& before_update,
+                         int shards) {
+  const std::int64_t n = images.size(0);
+  if (shards < 1 || n % shards != 0) {
+    throw std::invalid_argument("train_step: a batch of " + std::to_string(n) + " does not split into " +
+                                std::to_string(shards) + " shards");
+  }
   optimizer.zero_grad();
   torch::Tensor loss;
-  {
-    const PrecisionScope scope(precision, images.device());
-    loss = policy.loss(x, actions).to(torch::kFloat32);
+  for (int s = 0; s < shards; ++s) {
+    const std::int64_t begin = n * s / shards, size = n / shards;
+    // Each shard in the input layout of its own, as a process holding only that shard makes it.
+    const torch::Tensor x = to_input_layout(shards == 1 ? images : images.narrow(0, begin, size), precision);
+    torch::Tensor shard_loss;
+    {
+      const PrecisionScope scope(precision, images.device());
+      shard_loss = policy.loss(x, shards == 1 ? actions : actions.narrow(0, begin, size)).to(torch::kFloat32);
+    }
+    shard_loss.backward();
+    loss = s == 0 ? shard_loss.detach() : loss + shard_loss.detach();
   }
-  loss.backward();
   if (before_update) before_update();
+  if (shards > 1) {
+    torch::NoGradGuard no_grad;
+    for (torch::Tensor& p : policy.parameters()) {
+      if (p.mutable_grad().defined()) p.mutable_grad().div_(shards);
+    }
+    loss = loss / shards;
+  }
   optimizer.step();
-  return loss.detach();
+  return loss;
 }
 
 int recompute_norm_statistics(PolicyImpl& policy,

@@ -13,11 +13,14 @@
 
 namespace seil::nn {
 
-// Returns the batch's loss (fp32, detached from the graph). `before_update` runs between the
-// backward pass and the optimiser's step (data parallelism averages the gradients there).
+// Returns the batch's loss (fp32, detached from the graph). With `shards` > 1 the batch is cut
+// into that many equal parts, each part's forward and backward run in turn (activations of one
+// part at a time), and the summed gradient divided by `shards` after `before_update`; the loss
+// is the parts' mean. `before_update` runs between the backward passes and the optimiser's step
+// (data parallelism sums the gradients over the ranks and divides by their number there).
 torch::Tensor train_step(PolicyImpl& policy, torch::optim::Optimizer& optimizer, const torch::Tensor& images,
                          const torch::Tensor& actions, Precision precision,
-                         const std::function<void()>& before_update = nullptr);
+                         const std::function<void()>& before_update = nullptr, int shards = 1);
 
 // Recomputes the running statistics of every field norm of `policy` at its current weights:
 // `batches` forward passes (training mode, no gradient, the loss's own path at `precision`)

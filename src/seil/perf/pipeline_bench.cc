@@ -24,7 +24,6 @@
 #include "seil/perf/real_rig.h"
 #include "seil/sensors/neighbour_distances.h"
 #include "seil/sensors/outlier_removal.h"
-#include "seil/sensors/robot_removal.h"
 #include "seil/sensors/sensor_fusion.h"
 #include "seil/sensors/voxel_filter.h"
 #include "seil/serve/policy_client.h"
@@ -157,15 +156,7 @@ void add_real_observation(Figures* figures, const PipelineBenchOptions& o) {
   auto deprojected = std::make_shared<std::vector<Eigen::Vector3f>>();
   auto deproject = [rig, deprojected] {
     deprojected->clear();
-    const Eigen::Vector3d lo_W = rig->fusion->X_WB() * rig->fusion->workspace().crop_lo_B();
-    const Eigen::Vector3d hi_W = rig->fusion->X_WB() * rig->fusion->workspace().crop_hi_B();
-    const sensors::RobotMask robot(rig->fusion->workspace().robot_removal, rig->robot_W);
-    const auto keep = [&](const Eigen::Vector3f& p) {
-      return (p.cast<double>().array() >= lo_W.array()).all() && (p.cast<double>().array() <= hi_W.array()).all() &&
-             !robot.removes(p);
-    };
-    for (std::size_t c = 0; c < rig->images.size(); ++c)
-      rig->fusion->deprojector(c).deproject(rig->images[c], keep, deprojected.get());
+    rig->fusion->select_points(rig->images, rig->robot_W, deprojected.get());
   };
   deproject();
   figures->add_calls("real_observation_stage_ms/deproject_crop", fast, [rig, deproject] { deproject(); });

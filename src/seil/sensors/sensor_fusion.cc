@@ -27,27 +27,17 @@ RobotState SensorFusion::to_world(const RobotState& robot_B) const {
   return robot;
 }
 
-PointCloud SensorFusion::fuse(const std::vector<DepthImage>& images, const RobotState& robot_W,
-                              FusionTimings* timings) const {
+void SensorFusion::select_points(const std::vector<DepthImage>& images, const RobotState& robot_W,
+                                 std::vector<Eigen::Vector3f>* points) const {
   if (images.size() != deprojectors_.size()) {
     throw Error("sensor fusion: " + std::to_string(images.size()) + " depth images for " +
                 std::to_string(deprojectors_.size()) + " cameras");
   }
-  FusionTimings t;
-  auto last = std::chrono::steady_clock::now();
-  const auto lap_ms = [&last] {
-    const auto now = std::chrono::steady_clock::now();
-    const double ms = std::chrono::duration<double, std::milli>(now - last).count();
-    last = now;
-    return ms;
-  };
   const RobotMask robot(workspace_.robot_removal, robot_W);
   const Eigen::Array3f lo = crop_lo_W_.array(), hi = crop_hi_W_.array();
   const auto keep = [&](const Eigen::Vector3f& p) {
     return (p.array() >= lo).all() && (p.array() <= hi).all() && !robot.removes(p);
   };
-  thread_local std::vector<Eigen::Vector3f> points;
-  points.clear();
   for (std::size_t c = 0; c < images.size(); ++c) {
     const CameraCalibration& camera = cameras_.cameras[c];
     if (images[c].width != camera.width || images[c].height != camera.height ||
@@ -56,8 +46,23 @@ PointCloud SensorFusion::fuse(const std::vector<DepthImage>& images, const Robot
                   std::to_string(images[c].height) + " image, but its calibration is " + std::to_string(camera.width) +
                   "x" + std::to_string(camera.height));
     }
-    deprojectors_[c].deproject(images[c], keep, &points);
+    deprojectors_[c].deproject(images[c], keep, points);
   }
+}
+
+PointCloud SensorFusion::fuse(const std::vector<DepthImage>& images, const RobotState& robot_W,
+                              FusionTimings* timings) const {
+  FusionTimings t;
+  auto last = std::chrono::steady_clock::now();
+  const auto lap_ms = [&last] {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last).count();
+    last = now;
+    return ms;
+  };
+  thread_local std::vector<Eigen::Vector3f> points;
+  points.clear();
+  select_points(images, robot_W, &points);
   t.deprojected = points.size();
   t.deproject_ms = lap_ms();
   if (workspace_.voxel_m > 0.0) voxel_downsample(&points, workspace_.voxel_m);

@@ -44,6 +44,10 @@ class SensorFusion {
   // seil::Error naming the camera otherwise). `robot_W` in the world frame.
   PointCloud fuse(const std::vector<DepthImage>& images, const RobotState& robot_W,
                   FusionTimings* timings = nullptr) const;
+  // fuse's first stage alone: the valid depth of every camera deprojected into the world frame,
+  // the robot's points and those outside the crop box dropped; appended to `points`.
+  void select_points(const std::vector<DepthImage>& images, const RobotState& robot_W,
+                     std::vector<Eigen::Vector3f>* points) const;
 
  private:
   CameraSet cameras_;

@@ -20,6 +20,17 @@ WorkspaceCalibration simulated_workspace() {
   return w;
 }
 
+SensorModel RecordingRequest::sensor_model() const {
+  if (sensor_model_file.empty()) return SensorModel{};
+  if (dir.empty()) throw Error("--sensor-model " + sensor_model_file + " needs --record");
+  return read_sensor_model_file(sensor_model_file);
+}
+
+std::unique_ptr<SimulatedRecording> RecordingRequest::open(const std::string& task, const SensorModel& model) const {
+  if (dir.empty()) return nullptr;
+  return std::make_unique<SimulatedRecording>(dir, task, model);
+}
+
 SimulatedRecording::SimulatedRecording(std::string dir, std::string task, SensorModel model)
     : dir_(std::move(dir)), partial_(dir_ + ".partial"), task_(std::move(task)), model_(model) {
   std::error_code ec;

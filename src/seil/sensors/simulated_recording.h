@@ -10,6 +10,7 @@
 // recording is built in RECORDING.partial and takes RECORDING's place only when finished:
 // an earlier recording stays whole until then.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,15 @@ class SimulatedRecording {
   SensorModel model_;
   int episodes_ = 0;
   bool finished_ = false;
+};
+
+// What `--record DIR [--sensor-model FILE]` asks of a job. The sensor model is read (and a bad
+// file refused) when the job checks its input, before any output; the recording is opened with
+// the job's other outputs, and is none when DIR is empty.
+struct RecordingRequest {
+  std::string dir, sensor_model_file;
+  SensorModel sensor_model() const;  // FILE without DIR is an error
+  std::unique_ptr<SimulatedRecording> open(const std::string& task, const SensorModel& model) const;
 };
 
 }  // namespace seil::sensors

@@ -50,6 +50,8 @@ void visit_fields(TrainConfig& c, Visit&& v) {
   v("/protocol", c.protocol, Setting{"the protocol: sizes, steps and evaluations (apply_protocol)"});
   v("/steps", c.steps, Setting{"gradient steps", 1});
   v("/batch_size", c.batch_size, Setting{"samples per step", 1, 65536});
+  v("/gradient_shards", c.gradient_shards,
+    Setting{"the batch's gradient summed from this many shards, one after another (at least --nproc's)", 1, 65536});
   v("/lr", c.lr, Setting{"Adam learning rate", 0, kInf, true});
   v("/weight_decay", c.weight_decay, Setting{"Adam's L2 weight decay", 0});
   v("/lr_step_every", c.lr_step_every, Setting{"StepLR period in steps (0: a constant rate)", 0});
@@ -271,6 +273,10 @@ void check_train_config(const TrainConfig& c, const std::string& source) {
   } catch (const std::invalid_argument& e) {
     throw Error(source + ": " + e.what());
   }
+  if (c.batch_size % c.gradient_shards != 0) {
+    fail("gradient_shards", "must divide batch_size " + std::to_string(c.batch_size),
+         std::to_string(c.gradient_shards));
+  }
   if (c.policy.architecture == nn::Architecture::kEquivariant && c.policy.input_size != c.buffer.observation.size_px) {
     fail("policy/input_size",
          "the equivariant network takes the observation's size (buffer/observation/size_px " +
@@ -282,10 +288,8 @@ void check_train_config(const TrainConfig& c, const std::string& source) {
 TrainConfig saved_train_config_from_json(const nlohmann::json& j, const TrainConfig& base, const std::string& source) {
   // Each field added since the first saved configs, with what the program did before it.
   static const std::vector<std::pair<std::string, nlohmann::json>> kBefore = {
-      {"/policy/output", "tanh"},
-      {"/lr_warmup", 0},
-      {"/policy/field_norm", false},
-      {"/norm_statistics_batches", 0},
+      {"/policy/output", "tanh"},      {"/lr_warmup", 0},       {"/policy/field_norm", false},
+      {"/norm_statistics_batches", 0}, {"/gradient_shards", 1},
   };
   nlohmann::json full = j;
   for (const auto& [path, value] : kBefore) {

@@ -17,6 +17,11 @@ struct TrainConfig {
   std::string protocol = "cpu";  // cpu or paper (apply_protocol)
   int steps = 2000;
   int batch_size = 64;
+  // The batch's gradient as the sum of this many equal shards' gradients, computed one after
+  // another (gradient accumulation), then divided by their number. A run over N processes
+  // computes max(this, N) shards, N of them at once: a one-process run with 2 shards takes
+  // bit for bit the steps of a two-process run (docs/cluster.md).
+  int gradient_shards = 1;
   double lr = 1e-3;
   double weight_decay = 1e-5;
   int lr_step_every = 0;  // StepLR period in steps (0: constant); the implicit policy uses 100

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -35,6 +36,19 @@ void append_line(const std::string& path, const nlohmann::json& j) { append_reco
 
 torch::Tensor to_tensor(std::vector<float>& data, std::vector<int64_t> shape, const torch::Device& device) {
   return torch::from_blob(data.data(), shape, torch::kFloat32).to(device, /*non_blocking=*/false, /*copy=*/true);
+}
+
+// The shards of the batch's gradient one rank computes in turn: gradient_shards, but at least one
+// per rank, split evenly over the ranks.
+int gradient_shards_per_rank(const TrainConfig& config, const DataParallel* parallel) {
+  const int ranks = parallel ? parallel->world_size() : 1;
+  const int shards = std::max(config.gradient_shards, ranks);
+  if (shards % ranks != 0 || config.batch_size % shards != 0) {
+    throw Error("gradient_shards " + std::to_string(config.gradient_shards) + " over " + std::to_string(ranks) +
+                " processes: it must be a multiple of the process count that divides batch_size " +
+                std::to_string(config.batch_size));
+  }
+  return shards / ranks;
 }
 
 // What the run learns from: the demonstrations and the environment they came from.
@@ -195,6 +209,7 @@ double run_steps(const TrainRequest& request, const TrainingInputs& in, const da
       parallel ? parallel->shard(config.batch_size) : std::make_pair(0, config.batch_size);
   std::function<void()> average;
   if (parallel) average = [&] { parallel->average_gradients(policy); };
+  const int local_shards = gradient_shards_per_rank(config, parallel);
   bool stop = request.should_stop && request.should_stop();
   while (meta.step < config.steps) {
     if (stop) {
@@ -206,7 +221,8 @@ double run_steps(const TrainRequest& request, const TrainingInputs& in, const da
     nn::set_lr(*state.optimizer, learning_rate_at(config, meta.step));  // config.lr itself without a schedule
     buffer.fill_batch(&batch, config.batch_size, state.batch_rng, shard_begin, shard_end);
     const auto [images, actions] = tensors(batch);
-    torch::Tensor loss = nn::train_step(policy, *state.optimizer, images, actions, config.precision, average);
+    torch::Tensor loss =
+        nn::train_step(policy, *state.optimizer, images, actions, config.precision, average, local_shards);
     stop = request.should_stop && request.should_stop();
     if (parallel) {
       // One small all-reduce per step: the global batch's loss, and whether any rank was asked
@@ -301,6 +317,7 @@ TrainSummary train(const TrainRequest& request) {
     // A generous bound: the other ranks wait at a barrier while rank 0 evaluates.
     parallel = std::make_unique<DataParallel>(*request.process_group, std::chrono::minutes(30));
     parallel->shard(config.batch_size);  // refuses a batch that does not split evenly, on every rank
+    gradient_shards_per_rank(config, parallel.get());
   }
   const bool writes = parallel == nullptr || parallel->is_main();
   const TrainingInputs in = load_inputs(request);
