@@ -24,11 +24,13 @@ const std::vector<Eigen::Vector3f>& filter_input() {
   return points;
 }
 
+// On 1 and 2 threads; wall time, as the fusion sees it.
 void BM_NeighboursByGrid(benchmark::State& state) {
-  for (auto _ : state) benchmark::DoNotOptimize(sensors::mean_neighbour_distances(filter_input(), 50, 1).data());
+  const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(sensors::mean_neighbour_distances(filter_input(), 50, threads).data());
   state.counters["points"] = static_cast<double>(filter_input().size());
 }
-BENCHMARK(BM_NeighboursByGrid)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NeighboursByGrid)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 void BM_NeighboursByTree(benchmark::State& state) {
   for (auto _ : state)
@@ -36,10 +38,23 @@ void BM_NeighboursByTree(benchmark::State& state) {
 }
 BENCHMARK(BM_NeighboursByTree)->Unit(benchmark::kMillisecond);
 
-// Everything, as `real_observation_ms`, on the filter's default two threads (CPU time of both).
+// Everything, as `real_observation_ms`, on the filter's default two threads (CPU time of both),
+// with the wall time of each stage of the fusion (FusionTimings) as counters, in ms per call.
 void BM_RealObservation(benchmark::State& state) {
   const perf::RealRig rig = perf::real_rig(0.002);
-  for (auto _ : state) benchmark::DoNotOptimize(obs::project(rig.fusion->fuse(rig.images, rig.robot_W), rig.robot_W));
+  sensors::FusionTimings sum, t;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(obs::project(rig.fusion->fuse(rig.images, rig.robot_W, &t), rig.robot_W));
+    sum.deproject_ms += t.deproject_ms;
+    sum.voxel_ms += t.voxel_ms;
+    sum.outliers_ms += t.outliers_ms;
+    sum.floor_ms += t.floor_ms;
+  }
+  const double calls = static_cast<double>(state.iterations());
+  state.counters["deproject_ms"] = sum.deproject_ms / calls;
+  state.counters["voxel_ms"] = sum.voxel_ms / calls;
+  state.counters["outliers_ms"] = sum.outliers_ms / calls;
+  state.counters["floor_ms"] = sum.floor_ms / calls;
 }
 BENCHMARK(BM_RealObservation)->Unit(benchmark::kMillisecond);
 

@@ -58,6 +58,20 @@ TEST(NeighbourDistances, AVolumeACollinearCloudAndDuplicatesAreAnsweredAsTheTree
   EXPECT_FLOAT_EQ(sensors::mean_neighbour_distances(line, 1, 1)[7], 0.0f);
 }
 
+// Many equal distances: every point repeated 30 times on a 1 mm grid, so that a point's 50
+// nearest are its 29 copies at 0 and copies of its neighbours, 30 at each distance. The
+// selection's brackets then hold more equal values than it ranks at once.
+TEST(NeighbourDistances, RepeatedPointsWithManyEqualDistancesAreAnsweredAsTheTreeWould) {
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i < 20; ++i) {
+    for (int j = 0; j < 20; ++j) {
+      for (int copy = 0; copy < 30; ++copy) points.emplace_back(0.001f * i, 0.001f * j, 0.0f);
+    }
+  }
+  sensors::NeighbourSearchStats stats;
+  for (int k : {29, 50, 100}) expect_same_as_tree(points, k, &stats);
+}
+
 TEST(NeighbourDistances, NeedsMorePointsThanNeighbours) {
   const std::vector<Eigen::Vector3f> three = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
   EXPECT_THROW(sensors::mean_neighbour_distances(three, 3, 1), Error);

@@ -17,6 +17,30 @@ Deprojector::Deprojector(const CameraCalibration& camera, const Eigen::Isometry3
   max_units_ = static_cast<std::uint16_t>(std::floor(units(camera.depth_range_m[1])));
 }
 
+// Compiled for AVX-512 and AVX2 too, chosen at run time: the default x86-64 target has 4-wide
+// vectors only.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void Deprojector::deproject_row(
+    const RowProjection& g, const std::uint16_t* depth, const float* ray_x, int width, float* px, float* py, float* pz,
+    std::int32_t* in_box) {
+  // Locals, so that the stores cannot alias them and the loop vectorises.
+  const float scale = g.scale, tx = g.t[0], ty = g.t[1], tz = g.t[2];
+  const float r00 = g.r0[0], r10 = g.r0[1], r20 = g.r0[2], bx = g.base[0], by = g.base[1], bz = g.base[2];
+  const float lo_x = g.lo[0], lo_y = g.lo[1], lo_z = g.lo[2], hi_x = g.hi[0], hi_y = g.hi[1], hi_z = g.hi[2];
+  const std::int32_t min_units = g.min_units, max_units = g.max_units;
+  for (int col = 0; col < width; ++col) {
+    const std::int32_t units = depth[col];
+    const float z = static_cast<float>(units) * scale;
+    const float x = tx + z * (bx + r00 * ray_x[col]);
+    const float y = ty + z * (by + r10 * ray_x[col]);
+    const float w = tz + z * (bz + r20 * ray_x[col]);
+    px[col] = x;
+    py[col] = y;
+    pz[col] = w;
+    in_box[col] = (units >= min_units) & (units <= max_units) & (x >= lo_x) & (x <= hi_x) & (y >= lo_y) & (y <= hi_y) &
+                  (w >= lo_z) & (w <= hi_z);
+  }
+}
+
 Eigen::Vector3d Deprojector::p_W(int row, int col, std::uint16_t units) const {
   const double z = units * camera_.depth_scale_m;
   const CameraIntrinsics K = camera_.intrinsics();

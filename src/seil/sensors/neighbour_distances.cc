@@ -1,8 +1,12 @@
 #include "seil/sensors/neighbour_distances.h"
 
+#include <immintrin.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <nanoflann.hpp>
 #include <thread>
@@ -121,11 +125,12 @@ Grid build_grid(const std::vector<Eigen::Vector3f>& points, double per_cell) {
   return g;
 }
 
-// Squared distances from (px, py, pz) to count candidates; compiled for AVX2 too, chosen at run
+// Squared distances from (px, py, pz) to count candidates; compiled for AVX-512 and AVX2 too, chosen at run
 // time, since the default x86-64 target has 4-wide vectors only.
-__attribute__((target_clones("avx2", "default"))) void squared_distances(const float* cx, const float* cy,
-                                                                         const float* cz, std::size_t count, float px,
-                                                                         float py, float pz, float* d2) {
+__attribute__((target_clones("avx512f", "avx2", "default"))) void squared_distances(const float* cx, const float* cy,
+                                                                                    const float* cz, std::size_t count,
+                                                                                    float px, float py, float pz,
+                                                                                    float* d2) {
   for (std::size_t j = 0; j < count; ++j) {
     const float dx = cx[j] - px, dy = cy[j] - py, dz = cz[j] - pz;
     d2[j] = dx * dx + dy * dy + dz * dz;
@@ -137,60 +142,265 @@ struct Smallest {
   float largest = 0.0f;  // the largest of them
 };
 
-// The `wanted` smallest of values[0, count) (count >= wanted), every value at most `top`. A
-// counting pass into buckets of equal width finds the bucket that holds the wanted-th value;
-// only that bucket's few values need ordering. A general selection (std::nth_element) spends
-// most of its time on mispredicted branches at these sizes (a few hundred values), so every loop
-// here is free of data-dependent branches.
-Smallest smallest_of(const float* values, std::size_t count, std::size_t wanted, float top,
-                     std::vector<std::uint8_t>* bucket_of, std::vector<float>* scratch) {
-  constexpr int kBuckets = 64;
-  Smallest out;
-  if (!(top > 0.0f)) return out;  // all at 0: duplicates of the point
-  std::uint32_t in_bucket[kBuckets] = {};
-  bucket_of->resize(count);
-  std::uint8_t* bucket = bucket_of->data();
-  const float scale = kBuckets / top;
-  for (std::size_t j = 0; j < count; ++j) {
-    const int b = std::min(static_cast<int>(values[j] * scale), kBuckets - 1);
-    bucket[j] = static_cast<std::uint8_t>(b);
-    ++in_bucket[b];
-  }
-  std::size_t need = wanted;
-  int edge = 0;
-  while (in_bucket[edge] < need) need -= in_bucket[edge++];
+// The candidates' squared distances are held in blocks of kLanes, the last block filled up with
+// +infinity, so that the passes below are whole vectors (GCC's vector types: one AVX-512
+// register, two AVX2 ones, four SSE ones, whichever clone the processor runs).
+constexpr std::size_t kLanes = 16;
+using Floats = float __attribute__((vector_size(4 * kLanes)));
+using Ints = std::int32_t __attribute__((vector_size(4 * kLanes)));
+using Doubles = double __attribute__((vector_size(8 * kLanes / 2)));
+using HalfFloats = float __attribute__((vector_size(4 * kLanes / 2)));
 
-  // The roots of the values below the edge bucket (the rest 0), in a loop that vectorises (this
-  // file is compiled without errno from sqrt), then summed in double on four chains.
-  scratch->resize(2 * count + 4);
-  float* roots = scratch->data();
-  float* boundary = roots + count + 4;
-  const float below_edge = static_cast<float>(edge);
-  for (std::size_t j = 0; j < count; ++j) roots[j] = values[j] * scale < below_edge ? std::sqrt(values[j]) : 0.0f;
-  for (std::size_t j = count; j < count + 4; ++j) roots[j] = 0.0f;
-  double sum[4] = {0.0, 0.0, 0.0, 0.0};
-  for (std::size_t j = 0; j < count; j += 4) {
-    sum[0] += roots[j];
-    sum[1] += roots[j + 1];
-    sum[2] += roots[j + 2];
-    sum[3] += roots[j + 3];
+std::size_t padded(std::size_t count) { return (count + kLanes - 1) / kLanes * kLanes; }
+
+// A vector's lanes summed (or their largest) by halving it in registers, a few instructions where
+// a loop over the lanes takes each one out alone. Inlined into each clone, so in its instructions.
+using Ints8 = std::int32_t __attribute__((vector_size(32)));
+using Ints4 = std::int32_t __attribute__((vector_size(16)));
+using Doubles4 = double __attribute__((vector_size(32)));
+using Doubles2 = double __attribute__((vector_size(16)));
+
+__attribute__((always_inline)) inline std::int32_t sum_of_lanes(const Ints& v) {
+  const Ints8 a = __builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7) +
+                  __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15);
+  const Ints4 c = __builtin_shufflevector(a, a, 0, 1, 2, 3) + __builtin_shufflevector(a, a, 4, 5, 6, 7);
+  return c[0] + c[1] + c[2] + c[3];
+}
+
+__attribute__((always_inline)) inline std::int32_t largest_lane(const Ints& v) {
+  const Ints8 a = __builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7);
+  const Ints8 b = __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15);
+  const Ints8 ab = ((a > b) & a) | ((a <= b) & b);
+  const Ints4 c = __builtin_shufflevector(ab, ab, 0, 1, 2, 3);
+  const Ints4 d = __builtin_shufflevector(ab, ab, 4, 5, 6, 7);
+  const Ints4 cd = ((c > d) & c) | ((c <= d) & d);
+  return std::max(std::max(cd[0], cd[1]), std::max(cd[2], cd[3]));
+}
+
+__attribute__((always_inline)) inline double sum_of_lanes(const Doubles& v) {
+  const Doubles4 a = __builtin_shufflevector(v, v, 0, 1, 2, 3) + __builtin_shufflevector(v, v, 4, 5, 6, 7);
+  const Doubles2 c = __builtin_shufflevector(a, a, 0, 1) + __builtin_shufflevector(a, a, 2, 3);
+  return c[0] + c[1];
+}
+
+__attribute__((target_clones("avx512f", "avx2", "default"))) std::size_t count_at_most(const float* values,
+                                                                                       std::size_t n, float x) {
+  const Floats xs = x - Floats{};  // a splat: x - 0 is x for every x, so no instruction
+  Ints at_most = {};
+  for (std::size_t j = 0; j < n; j += kLanes) {
+    Floats v;
+    std::memcpy(&v, values + j, sizeof v);
+    at_most -= v <= xs;  // a true comparison is -1
   }
-  std::size_t on_edge = 0;
-  for (std::size_t j = 0; j < count; ++j) {
-    boundary[on_edge] = values[j];
-    on_edge += bucket[j] == edge;
+  return static_cast<std::size_t>(sum_of_lanes(at_most));
+}
+
+// out = the values in (lo, hi], in order, then kLanes of +infinity; returns their number. `out`
+// holds as many floats. One compress instruction per vector where the processor has AVX-512
+// (compilers do not vectorise a compaction by themselves).
+__attribute__((target("avx512f"))) std::size_t keep_within_avx512(const float* values, std::size_t n, float lo,
+                                                                  float hi, float* out) {
+  const __m512 los = _mm512_set1_ps(lo), his = _mm512_set1_ps(hi);
+  const __m512 infinity = _mm512_set1_ps(std::numeric_limits<float>::infinity());
+  std::size_t kept = 0;
+  for (std::size_t j = 0; j < n; j += kLanes) {
+    const __m512 v = _mm512_loadu_ps(values + j);
+    const __mmask16 within = _mm512_cmp_ps_mask(v, his, _CMP_LE_OQ) & _mm512_cmp_ps_mask(v, los, _CMP_GT_OQ);
+    _mm512_storeu_ps(out + kept, _mm512_mask_compress_ps(infinity, within, v));
+    kept += static_cast<std::size_t>(__builtin_popcount(within));
   }
-  std::nth_element(boundary, boundary + (need - 1), boundary + on_edge);
-  out.largest = boundary[need - 1];
-  for (std::size_t j = 0; j < need; ++j) sum[j & 3] += std::sqrt(boundary[j]);
-  out.mean = static_cast<float>((sum[0] + sum[1] + sum[2] + sum[3]) / static_cast<double>(wanted - 1));
+  return kept;
+}
+
+std::size_t keep_within(const float* values, std::size_t n, float lo, float hi, float* out) {
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  if (avx512) return keep_within_avx512(values, n, lo, hi, out);
+  std::size_t kept = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    out[kept] = values[j];
+    kept += (values[j] > lo) & (values[j] <= hi);
+  }
+  std::fill(out + kept, out + kept + kLanes, std::numeric_limits<float>::infinity());
+  return kept;
+}
+
+// The largest finite value (0 if none): non-negative floats order as their bits do.
+__attribute__((target_clones("avx512f", "avx2", "default"))) float largest_finite(const float* values, std::size_t n) {
+  const Ints infinity_bits = Ints{} + 0x7f800000;
+  Ints largest = {};
+  for (std::size_t j = 0; j < n; j += kLanes) {
+    Ints bits;
+    std::memcpy(&bits, values + j, sizeof bits);
+    bits &= bits < infinity_bits;
+    const Ints larger = bits > largest;
+    largest = (bits & larger) | (largest & ~larger);
+  }
+  const std::int32_t bits = largest_lane(largest);
+  float out;
+  std::memcpy(&out, &bits, sizeof out);
   return out;
+}
+
+// Of kLanes values (+infinity where there are fewer), the r-th smallest (from 0) and how many
+// are below it: each value's count of smaller ones, and of ones at most its size, for all lanes
+// at once; the value whose range of ranks holds r is the one. No branch on the data.
+struct Ranked {
+  float value = 0.0f;
+  std::size_t below = 0;
+};
+__attribute__((target_clones("avx512f", "avx2", "default"))) Ranked ranked(const float* few, std::size_t r) {
+  Floats f;
+  std::memcpy(&f, few, sizeof f);
+  Ints smaller = {}, at_most = {};
+  for (std::size_t j = 0; j < kLanes; ++j) {  // all lanes, a fixed loop: +infinity counts nowhere
+    const Floats fj = few[j] - Floats{};
+    smaller -= fj < f;
+    at_most -= fj <= f;
+  }
+  const Ints rs = Ints{} + static_cast<std::int32_t>(r);
+  const Ints holds = (smaller <= rs) & (at_most > rs);
+  // Every lane that holds r holds the same value and count. The value is positive, so its bits
+  // order as an integer's.
+  Ranked out;
+  const std::int32_t bits = largest_lane(holds & (Ints)f);
+  std::memcpy(&out.value, &bits, sizeof bits);
+  out.below = static_cast<std::size_t>(largest_lane(holds & smaller));
+  return out;
+}
+
+// One pass at two thresholds lo < hi: how many values are at most each, and the roots of those
+// at most lo (the rest 0) into `roots`, to be summed by sum_of_roots.
+struct TwoCounts {
+  std::size_t at_most_lo = 0, at_most_hi = 0;
+};
+__attribute__((target_clones("avx512f", "avx2", "default"))) TwoCounts count_at_two(const float* values, std::size_t n,
+                                                                                    float lo, float hi, float* roots) {
+  std::uint32_t at_most_lo = 0, at_most_hi = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const float v = values[j];
+    at_most_lo += v <= lo;
+    at_most_hi += v <= hi;
+    roots[j] = v <= lo ? std::sqrt(v) : 0.0f;
+  }
+  return {at_most_lo, at_most_hi};
+}
+
+// The sum of roots[0, n) (n a multiple of kLanes), in double.
+__attribute__((target_clones("avx512f", "avx2", "default"))) double sum_of_roots(const float* roots, std::size_t n) {
+  Doubles sum = {}, sum2 = {};  // two chains: an add's latency is several of its throughput
+  for (std::size_t j = 0; j < n; j += kLanes) {
+    HalfFloats r, r2;
+    std::memcpy(&r, roots + j, sizeof r);
+    std::memcpy(&r2, roots + j + kLanes / 2, sizeof r2);
+    sum += __builtin_convertvector(r, Doubles);
+    sum2 += __builtin_convertvector(r2, Doubles);
+  }
+  return sum_of_lanes(sum + sum2);
+}
+
+// The sum of the roots of the values below t, in double; `roots` holds n floats of scratch.
+__attribute__((target_clones("avx512f", "avx2", "default"))) double sum_of_roots_below(const float* values,
+                                                                                       std::size_t n, float t,
+                                                                                       float* roots) {
+  for (std::size_t j = 0; j < n; ++j) roots[j] = values[j] < t ? std::sqrt(values[j]) : 0.0f;
+  return sum_of_roots(roots, n);
+}
+
+// The `wanted` smallest of values[0, count) (count >= wanted; padded as above). Counting passes
+// narrow a bracket (lo, hi] around the wanted-th value, c(<= lo) < wanted <= c(<= hi), until it
+// holds a few values, which are then ranked. The first pass counts at 0.9 and 1.1 times `guess`
+// (a neighbouring point's wanted-th value: about the same), which most often is the bracket at
+// once; the next ones interpolate, since squared distances to points on a surface are spread
+// about evenly. A general selection (std::nth_element) spends most of its time on mispredicted
+// branches at these sizes (a few hundred values); the passes here are free of data-dependent
+// branches. `roots` holds padded(count) floats.
+Smallest smallest_of(const float* values, std::size_t count, std::size_t wanted, float guess, float* roots) {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  constexpr float kUnbounded = std::numeric_limits<float>::max();  // every value, not the padding
+  constexpr std::size_t kFew = kLanes;
+  const std::size_t n = padded(count);
+  float lo = -1.0f, hi = kUnbounded, x;
+  std::size_t c_lo = 0, c_hi = count;
+  bool roots_to_lo = false;  // roots holds the roots of the values at most lo (the rest 0)
+  if (guess > 0.0f && guess < kInf) {
+    const float near_lo = 0.9f * guess, near_hi = 1.1f * guess;
+    const TwoCounts near = count_at_two(values, n, near_lo, near_hi, roots);
+    if (near.at_most_lo >= wanted) {
+      hi = near_lo;
+      c_hi = near.at_most_lo;
+    } else if (near.at_most_hi >= wanted) {
+      lo = near_lo;
+      c_lo = near.at_most_lo;
+      hi = near_hi;
+      c_hi = near.at_most_hi;
+      roots_to_lo = true;
+    } else {
+      lo = near_hi;
+      c_lo = near.at_most_hi;
+    }
+  } else {
+    hi = largest_finite(values, n);
+  }
+  const auto next_probe = [&] {
+    if (hi == kUnbounded) return std::min(2.0f * lo, kUnbounded);
+    // Interpolated, but at least an eighth of the bracket from either end, so that it shrinks.
+    const float base = std::max(lo, 0.0f);
+    const float share = (static_cast<float>(wanted - c_lo) - 0.5f) / static_cast<float>(c_hi - c_lo);
+    return base + (hi - base) * std::clamp(share, 0.125f, 0.875f);
+  };
+  for (x = next_probe(); c_hi - c_lo > kFew && x > lo && x < hi; x = next_probe()) {
+    const std::size_t at_most = count_at_most(values, n, x);
+    if (at_most >= wanted) {
+      hi = x;
+      c_hi = at_most;
+    } else {
+      lo = x;
+      c_lo = at_most;
+      roots_to_lo = false;
+    }
+  }
+  float t = hi;
+  std::size_t below = c_lo;  // values below t
+  double sum = 0.0;          // of the roots of the values below t
+  if (c_hi - c_lo <= kFew) {
+    float few[kFew + kLanes];
+    (void)keep_within(values, n, lo, hi, few);
+    const Ranked r = ranked(few, wanted - c_lo - 1);
+    t = r.value;
+    below = c_lo + r.below;
+    if (roots_to_lo) {
+      float few_roots[kFew];
+      for (std::size_t j = 0; j < kFew; ++j) few_roots[j] = few[j] < t ? std::sqrt(few[j]) : 0.0f;
+      sum = sum_of_roots(roots, n) + sum_of_roots(few_roots, kFew);
+    }
+  } else {
+    // Rare: a bracket that cannot be split further (one value repeated: duplicates of a point).
+    std::vector<float> rest;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (values[j] > lo && values[j] <= hi) rest.push_back(values[j]);
+    }
+    const auto nth = rest.begin() + static_cast<std::ptrdiff_t>(wanted - c_lo - 1);
+    std::nth_element(rest.begin(), nth, rest.end());
+    t = *nth;
+    below = c_lo + static_cast<std::size_t>(std::count_if(rest.begin(), rest.end(), [t](float v) { return v < t; }));
+    roots_to_lo = false;
+  }
+  if (!roots_to_lo) sum = sum_of_roots_below(values, n, t, roots);
+  sum += static_cast<double>(wanted - below) * static_cast<double>(std::sqrt(t));
+  return {static_cast<float>(sum / static_cast<double>(wanted - 1)), t};
 }
 
 // One query's scratch space, kept across queries.
 struct Scratch {
-  std::vector<float> cx, cy, cz, d2, kept, selection;
-  std::vector<std::uint8_t> bucket_of;
+  std::vector<float> cx, cy, cz, d2, roots;
+
+  // d2 = the squared distances from p to the gathered candidates, padded (smallest_of).
+  void distances_to(const Eigen::Array3f& p, std::size_t count) {
+    d2.resize(padded(count));
+    roots.resize(d2.size());
+    squared_distances(cx.data(), cy.data(), cz.data(), count, p.x(), p.y(), p.z(), d2.data());
+    std::fill(d2.begin() + static_cast<std::ptrdiff_t>(count), d2.end(), std::numeric_limits<float>::infinity());
+  }
 
   void gather(const Grid& g, const Eigen::Array3i& lo, const Eigen::Array3i& hi) {
     cx.clear();
@@ -238,10 +448,8 @@ float answer_alone(const Grid& g, const Eigen::Array3i& cell, const Eigen::Array
     s->gather(g, (cell - ring).max(0), (cell + ring).min(g.dims - 1));
     const std::size_t count = s->cx.size();
     if (count < wanted && ring < widest) continue;
-    s->d2.resize(count);
-    squared_distances(s->cx.data(), s->cy.data(), s->cz.data(), count, p.x(), p.y(), p.z(), s->d2.data());
-    const float top = *std::max_element(s->d2.begin(), s->d2.end());
-    const Smallest m = smallest_of(s->d2.data(), count, wanted, top, &s->bucket_of, &s->selection);
+    s->distances_to(p, count);
+    const Smallest m = smallest_of(s->d2.data(), count, wanted, bound, s->roots.data());
     const float reach = reach_of(g, cell, ring, p);
     if (ring >= widest || (reach > 0.0f && m.largest <= reach * reach)) return m.mean;
   }
@@ -279,53 +487,46 @@ std::vector<float> mean_neighbour_distances(const std::vector<Eigen::Vector3f>& 
   std::vector<float> mean(n);
   const int parts = std::max(1, std::min(threads, static_cast<int>(n / 4096) + 1));
   std::vector<std::size_t> alone(parts, 0);
+  // The cells in chunks of about equal points, taken by whichever thread is free: points that
+  // search wide rings (flying pixels, edges) gather in places, and a fixed share per thread
+  // would leave one thread waiting for the other.
+  const std::size_t chunks = parts == 1 ? 1 : 64;
+  std::atomic<std::size_t> next_chunk{0};
 
   in_parallel(static_cast<std::size_t>(parts), parts, 1, [&](std::size_t part, std::size_t, std::size_t) {
-    // A part takes the cells whose first point lies in its share of the points.
-    const std::size_t first_point = n * part / parts, end_point = n * (part + 1) / parts;
-    std::size_t c = std::lower_bound(g.start.begin(), g.start.end() - 1, first_point) - g.start.begin();
     Scratch s, wide;
-    // The last k-th squared distance, grown: neighbouring points have about the same.
+    // The last k-th squared distance: neighbouring points have about the same.
     float guess = std::numeric_limits<float>::infinity();
-    for (; c < cells && g.start[c] < end_point; ++c) {
-      if (g.start[c] == g.start[c + 1]) continue;
-      const Eigen::Array3i cell(static_cast<int>(c % g.dims.x()), static_cast<int>(c / g.dims.x() % g.dims.y()),
-                                static_cast<int>(c / (static_cast<std::size_t>(g.dims.x()) * g.dims.y())));
-      s.gather(g, (cell - 1).max(0), (cell + 1).min(g.dims - 1));
-      const std::size_t count = s.cx.size();
-      s.d2.resize(count);
-      s.kept.resize(count);
-      for (std::uint32_t p_sorted = g.start[c]; p_sorted < g.start[c + 1]; ++p_sorted) {
-        const Eigen::Array3f p(g.x[p_sorted], g.y[p_sorted], g.z[p_sorted]);
-        const std::uint32_t i = g.original[p_sorted];
-        const float reach = reach_of(g, cell, 1, p);
-        bool answered = false;
-        float bound = std::numeric_limits<float>::infinity();
-        if (count >= wanted) {
-          squared_distances(s.cx.data(), s.cy.data(), s.cz.data(), count, p.x(), p.y(), p.z(), s.d2.data());
-          std::size_t below = 0;
-          for (std::size_t j = 0; j < count; ++j) {
-            s.kept[below] = s.d2[j];
-            below += s.d2[j] <= guess;
+    for (std::size_t chunk = next_chunk++; chunk < chunks; chunk = next_chunk++) {
+      // A chunk takes the cells whose first point lies in its share of the points.
+      const std::size_t first_point = n * chunk / chunks, end_point = n * (chunk + 1) / chunks;
+      std::size_t c = std::lower_bound(g.start.begin(), g.start.end() - 1, first_point) - g.start.begin();
+      for (; c < cells && g.start[c] < end_point; ++c) {
+        if (g.start[c] == g.start[c + 1]) continue;
+        const Eigen::Array3i cell(static_cast<int>(c % g.dims.x()), static_cast<int>(c / g.dims.x() % g.dims.y()),
+                                  static_cast<int>(c / (static_cast<std::size_t>(g.dims.x()) * g.dims.y())));
+        s.gather(g, (cell - 1).max(0), (cell + 1).min(g.dims - 1));
+        const std::size_t count = s.cx.size();
+        for (std::uint32_t p_sorted = g.start[c]; p_sorted < g.start[c + 1]; ++p_sorted) {
+          const Eigen::Array3f p(g.x[p_sorted], g.y[p_sorted], g.z[p_sorted]);
+          const std::uint32_t i = g.original[p_sorted];
+          const float reach = reach_of(g, cell, 1, p);
+          bool answered = false;
+          float bound = std::numeric_limits<float>::infinity();
+          if (count >= wanted) {
+            s.distances_to(p, count);
+            const Smallest m = smallest_of(s.d2.data(), count, wanted, guess, s.roots.data());
+            guess = m.largest;
+            bound = m.largest;
+            if (reach > 0.0f && m.largest <= reach * reach) {
+              mean[i] = m.mean;
+              answered = true;
+            }
           }
-          const float* values = s.kept.data();
-          float top = guess;
-          if (below < wanted) {
-            values = s.d2.data();
-            below = count;
-            top = *std::max_element(s.d2.begin(), s.d2.end());
+          if (!answered) {
+            mean[i] = answer_alone(g, cell, p, wanted, bound, &wide);
+            ++alone[part];
           }
-          const Smallest m = smallest_of(values, below, wanted, top, &s.bucket_of, &s.selection);
-          guess = 1.44f * m.largest;
-          bound = m.largest;
-          if (reach > 0.0f && m.largest <= reach * reach) {
-            mean[i] = m.mean;
-            answered = true;
-          }
-        }
-        if (!answered) {
-          mean[i] = answer_alone(g, cell, p, wanted, bound, &wide);
-          ++alone[part];
         }
       }
     }

@@ -1,6 +1,8 @@
 #include "seil/sensors/sensor_fusion.h"
 
+#include <algorithm>
 #include <chrono>
+#include <thread>
 
 #include "seil/core/error.h"
 #include "seil/sensors/floor_fill.h"
@@ -35,9 +37,8 @@ void SensorFusion::select_points(const std::vector<DepthImage>& images, const Ro
   }
   const RobotMask robot(workspace_.robot_removal, robot_W);
   const Eigen::Array3f lo = crop_lo_W_.array(), hi = crop_hi_W_.array();
-  const auto keep = [&](const Eigen::Vector3f& p) {
-    return (p.array() >= lo).all() && (p.array() <= hi).all() && !robot.removes(p);
-  };
+  const auto keep = [&robot](const Eigen::Vector3f& p) { return !robot.removes(p); };
+  int total_rows = 0;
   for (std::size_t c = 0; c < images.size(); ++c) {
     const CameraCalibration& camera = cameras_.cameras[c];
     if (images[c].width != camera.width || images[c].height != camera.height ||
@@ -46,8 +47,26 @@ void SensorFusion::select_points(const std::vector<DepthImage>& images, const Ro
                   std::to_string(images[c].height) + " image, but its calibration is " + std::to_string(camera.width) +
                   "x" + std::to_string(camera.height));
     }
-    deprojectors_[c].deproject(images[c], keep, points);
+    total_rows += camera.height;
   }
+  // The cameras' rows, one after another, in two halves on two threads; the second half's points
+  // follow the first's, so the order is the one a single pass gives.
+  const auto rows = [&](int begin, int end, std::vector<Eigen::Vector3f>* out) {
+    int first = 0;  // the global index of camera c's first row
+    for (std::size_t c = 0; c < images.size(); ++c) {
+      const int height = cameras_.cameras[c].height;
+      const int b = std::max(begin - first, 0), e = std::min(end - first, height);
+      if (b < e) deprojectors_[c].deproject(images[c], lo, hi, keep, out, b, e);
+      first += height;
+    }
+  };
+  const int half = total_rows / 2;
+  thread_local std::vector<Eigen::Vector3f> second;
+  second.clear();
+  std::thread other(rows, half, total_rows, &second);
+  rows(0, half, points);
+  other.join();
+  points->insert(points->end(), second.begin(), second.end());
 }
 
 PointCloud SensorFusion::fuse(const std::vector<DepthImage>& images, const RobotState& robot_W,
