@@ -68,18 +68,20 @@ TEST_F(SlurmCluster, AGridRunsARequeuedTaskResumesFinishedRunsAreSkippedAndResul
 
   // Once seed 0 has a checkpoint, its task is killed and requeued, as a preemption would.
   const std::string seed0 = out + "/runs/block_in_bowl/cnn_bc/demos1/seed0";
-  ASSERT_TRUE(wait_until([&] { return fs::exists(seed0 + "/last.ckpt"); }, 120)) << read_text(seed0 + "/train.log");
+  // The bounds are generous: the suite runs two tests at once on two cores, and once failed here
+  // at tighter ones under that load.
+  ASSERT_TRUE(wait_until([&] { return fs::exists(seed0 + "/last.ckpt"); }, 240)) << read_text(seed0 + "/train.log");
   const test::CommandResult requeue = run("scontrol requeue " + train_job + "_0");
   ASSERT_EQ(requeue.status, 0) << requeue.err;
   // Slurm holds a requeued job for two minutes before it may start again; the test does not wait.
   const std::string task_state = "squeue --noheader --array --jobs=" + train_job + "_0 --format=%T";
-  ASSERT_TRUE(wait_until([&] { return run(task_state).err.rfind("PENDING", 0) == 0; }, 60)) << run(task_state).err;
+  ASSERT_TRUE(wait_until([&] { return run(task_state).err.rfind("PENDING", 0) == 0; }, 90)) << run(task_state).err;
   ASSERT_EQ(run("scontrol update jobid=" + train_job + "_0 starttime=now").status, 0);
 
   // Everything ends, the aggregation job included.
   const std::string queue = "squeue --noheader --array --states=" + std::string(experiment::kUnfinishedJobStates) +
                             " --jobs=" + train_job + "," + std::string(submitted["aggregate_job"]);
-  ASSERT_TRUE(wait_until([&] { return run(queue).err.empty(); }, 240)) << run("squeue").err;
+  ASSERT_TRUE(wait_until([&] { return run(queue).err.empty(); }, 480)) << run("squeue").err;
   const std::string log = read_text(seed0 + "/train.log");
   EXPECT_NE(log.find("resuming from " + seed0 + "/last.ckpt at step"), std::string::npos) << log;
   EXPECT_TRUE(fs::exists(seed0 + "/summary.json")) << log;
