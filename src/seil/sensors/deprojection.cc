@@ -17,11 +17,16 @@ Deprojector::Deprojector(const CameraCalibration& camera, const Eigen::Isometry3
   max_units_ = static_cast<std::uint16_t>(std::floor(units(camera.depth_range_m[1])));
 }
 
+namespace {
+
 // Compiled for AVX-512 and AVX2 too, chosen at run time: the default x86-64 target has 4-wide
-// vectors only.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void Deprojector::deproject_row(
-    const RowProjection& g, const std::uint16_t* depth, const float* ray_x, int width, float* px, float* py, float* pz,
-    std::int32_t* in_box) {
+// vectors only. A free function of this file: clang wants every declaration of a function with
+// clones to carry the attribute, which a member's declaration in the header would then need too.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void project_row(const Deprojector::RowProjection& g,
+                                                                              const std::uint16_t* depth,
+                                                                              const float* ray_x, int width, float* px,
+                                                                              float* py, float* pz,
+                                                                              std::int32_t* in_box) {
   // Locals, so that the stores cannot alias them and the loop vectorises.
   const float scale = g.scale, tx = g.t[0], ty = g.t[1], tz = g.t[2];
   const float r00 = g.r0[0], r10 = g.r0[1], r20 = g.r0[2], bx = g.base[0], by = g.base[1], bz = g.base[2];
@@ -39,6 +44,13 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void Deprojector::d
     in_box[col] = (units >= min_units) & (units <= max_units) & (x >= lo_x) & (x <= hi_x) & (y >= lo_y) & (y <= hi_y) &
                   (w >= lo_z) & (w <= hi_z);
   }
+}
+
+}  // namespace
+
+void Deprojector::deproject_row(const RowProjection& g, const std::uint16_t* depth, const float* ray_x, int width,
+                                float* px, float* py, float* pz, std::int32_t* in_box) {
+  project_row(g, depth, ray_x, width, px, py, pz, in_box);
 }
 
 Eigen::Vector3d Deprojector::p_W(int row, int col, std::uint16_t units) const {

@@ -72,13 +72,14 @@ class Deprojector {
     deproject(image, -everywhere, everywhere, keep, out);
   }
 
- private:
   // What one row's deprojection needs, by value.
   struct RowProjection {
     float scale;
     std::array<float, 3> t, r0, base, lo, hi;  // r0: R's first column; base: the row's R (0, y, 1)
     std::int32_t min_units, max_units;
   };
+
+ private:
   // p[col] for every column, and in_box[col]: whether its depth is a return and p lies in the box.
   static void deproject_row(const RowProjection& g, const std::uint16_t* depth, const float* ray_x, int width,
                             float* px, float* py, float* pz, std::int32_t* in_box);
