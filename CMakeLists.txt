@@ -169,6 +169,7 @@ target_link_libraries(seil_obs PUBLIC seil_core)
 # augment: Transition Simulation and SO(2) rotation augmentation.
 add_library(seil_augment
   src/seil/augment/gripper_collision.cc
+  src/seil/augment/held_object.cc
   src/seil/augment/rotation_augmentation.cc
   src/seil/augment/transition_simulation.cc
 )

@@ -19,6 +19,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "seed of the initial states")->capture_default_str()->check(seed_value());
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_flag("--video", o->video, "write an animated GIF per episode under OUT/videos");
+  cmd->add_flag("--trace", o->trace,
+                "write OUT/trace.csv: per step the gripper pose, opening and holding flag the policy saw, and its "
+                "action (metres, radians, before clipping)");
   cmd->add_option("--device", o->device, "cpu or cuda")->capture_default_str();
   cmd->add_option("--workers", o->workers, "episodes run in parallel threads (0: one per hardware thread)")
       ->capture_default_str()

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <vector>
 
 #include "seil/augment/rotation_augmentation.h"
@@ -228,6 +229,43 @@ TEST(Cli, AFileTrainWouldRefuseIsRefusedByInspectWithTheSameMessage) {
   EXPECT_NE(err.find(expected), std::string::npos) << err;
   EXPECT_EQ(run_seil("train --data " + far + " --out " + dir + "/t --steps 1 --eval-episodes 0", &err), 1);
   EXPECT_NE(err.find(expected), std::string::npos) << err;
+}
+
+// eval --trace: one row per step, the state the policy saw and what it answered, which the
+// next row's state follows.
+TEST(Cli, EvalTraceHoldsEveryStepAndTheStatesFollowTheActions) {
+  const std::string dir = tmp_dir("eval_trace");
+  std::string err;
+  ASSERT_EQ(run_seil("eval --policy random --task block_in_bowl --episodes 2 --seed 4 --trace --out " + dir, &err), 0)
+      << err;
+  const nlohmann::json summary = read_json(dir + "/summary.json");
+  std::ifstream in(dir + "/trace.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "episode,seed,step,x_m,y_m,z_m,yaw_rad,opening,holding,p_open,dx_m,dy_m,dz_m,dyaw_rad");
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream fields(line);
+    for (std::string f; std::getline(fields, f, ',');) row.push_back(std::stod(f));
+    ASSERT_EQ(row.size(), 14u) << line;
+    rows.push_back(row);
+  }
+  const int steps = summary["per_episode"][0]["steps"].get<int>() + summary["per_episode"][1]["steps"].get<int>();
+  ASSERT_EQ(static_cast<int>(rows.size()), steps);
+  int followed = 0, pairs = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const int episode = static_cast<int>(rows[i][0]);
+    EXPECT_EQ(rows[i][1], summary["per_episode"][episode]["seed"].get<double>());
+    EXPECT_LE(std::abs(rows[i][10]), 0.02 + 1e-9);  // random actions stay within one action's size
+    if (i + 1 == rows.size() || rows[i + 1][0] != rows[i][0]) continue;
+    EXPECT_EQ(rows[i + 1][2], rows[i][2] + 1);
+    ++pairs;
+    // Where nothing blocks it and the workspace does not clip, the gripper lands on the target.
+    followed += std::abs(rows[i + 1][3] - rows[i][3] - rows[i][10]) < 0.003 &&
+                std::abs(rows[i + 1][4] - rows[i][4] - rows[i][11]) < 0.003;
+  }
+  EXPECT_GT(followed, pairs * 7 / 10) << followed << " of " << pairs;
 }
 
 TEST(Cli, EveryIntegerFlagIsRangeChecked) {

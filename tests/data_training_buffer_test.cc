@@ -2,8 +2,10 @@
 
 #include <cmath>
 
+#include "seil/augment/held_object.h"
 #include "seil/core/error.h"
 #include "seil/data/training_buffer.h"
+#include "seil/obs/projection.h"
 #include "seil/tasks/registry.h"
 #include "seil/tasks/rollout.h"
 
@@ -38,7 +40,8 @@ TEST(TrainingBuffer, EveryExpertStepIsJoinedByNTimesMSamples) {
   EXPECT_EQ(c.expert, static_cast<int>(total_steps()));
   EXPECT_EQ(c.simulated + c.balanced, static_cast<int>(total_steps()) * 4);
   EXPECT_GT(c.simulated, 0);
-  // Carrying the cube cannot be simulated: those steps are balanced with copies.
+  // The grasp and the release cannot be simulated (the cube touches its support): those steps
+  // are balanced with copies.
   EXPECT_GT(c.rejected_holding, 0);
   EXPECT_EQ(c.balanced, c.rejected);
   data::BufferConfig no_ts = small_config();
@@ -60,6 +63,33 @@ TEST(TrainingBuffer, SimulatedSamplesShowTheGripperWhereTheirPoseIs) {
     for (float u : s.action) EXPECT_LE(std::abs(u), 1.0f);
   }
   EXPECT_GT(simulated, 0);
+}
+
+TEST(TrainingBuffer, WithHoldingOnSimulatedStepsSeeTheCubeCarriedToTheirPose) {
+  data::BufferConfig config = small_config();
+  config.ts.holding = false;
+  const data::TrainingBuffer paper(demos(), config, ActionLimits{});
+  config.ts.holding = true;
+  const data::TrainingBuffer carried(demos(), config, ActionLimits{});
+  ASSERT_EQ(carried.size(), paper.size());
+  // Only the grasp and the release, where the cube touches its support, stay refused.
+  EXPECT_GT(carried.counts().rejected_holding, 0);
+  EXPECT_LT(carried.counts().rejected_holding, paper.counts().rejected_holding / 3);
+  int checked = 0, differs = 0;
+  for (std::size_t i = 0; i < carried.size(); ++i) {
+    const data::TrainingSample& s = carried.sample(i);
+    if (s.origin != augment::SampleOrigin::kSimulated || !s.robot.holding) continue;
+    const Observation& real = demos()[s.episode].observations[s.step];
+    const PointCloud cloud = state_cloud(real, config.fusion);
+    const augment::HeldObject held = augment::split_held_object(cloud, real.robot);
+    ASSERT_TRUE(held.separable) << "sample " << i;
+    EXPECT_EQ(s.image.depth_m,
+              obs::project(augment::carried_to(held, s.robot.pose), s.robot, config.observation).depth_m);
+    differs += s.image.depth_m != obs::project(cloud, s.robot, config.observation).depth_m;
+    ++checked;
+  }
+  EXPECT_GT(checked, 20);
+  EXPECT_GT(differs, checked / 2);  // a cube left where it was looks otherwise
 }
 
 TEST(TrainingBuffer, BatchesHaveTheLayoutAndAreReproducible) {

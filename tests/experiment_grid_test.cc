@@ -197,19 +197,30 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
   // cnn_bc demos10: nothing yet.
 
   // A finished run's own config.json is compared with the grid's settings for it.
-  data::write_json(base + "seil/demos1/seed0/config.json", {{"train", {{"lr", 0.01}}}});
+  const nlohmann::json carried = {{"ts", {{"holding", true}}}};
+  data::write_json(base + "seil/demos1/seed0/config.json", {{"train", {{"lr", 0.01}, {"buffer", carried}}}});
   EXPECT_EQ(experiment::read_results(g, out)[0].mismatch, "/lr");
   // Written before the head output was a setting: a tanh run, which the cpu protocol no longer is.
-  data::write_json(base + "seil/demos1/seed0/config.json",
-                   {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"field_norm", true}}}}}});
-  EXPECT_EQ(experiment::read_results(g, out)[0].mismatch, "/policy/output");
-  // Written before the field norms: a run of the network without them, which SEIL no longer is.
-  data::write_json(base + "seil/demos1/seed0/config.json",
-                   {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"output", "linear"}}}}}});
-  EXPECT_EQ(experiment::read_results(g, out)[0].mismatch, "/policy/field_norm");
   data::write_json(
       base + "seil/demos1/seed0/config.json",
-      {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"output", "linear"}, {"field_norm", true}}}}}});
+      {{"train", {{"threads", 1}, {"steps", 200}, {"buffer", carried}, {"policy", {{"field_norm", true}}}}}});
+  EXPECT_EQ(experiment::read_results(g, out)[0].mismatch, "/policy/output");
+  // Written before the field norms: a run of the network without them, which SEIL no longer is.
+  data::write_json(
+      base + "seil/demos1/seed0/config.json",
+      {{"train", {{"threads", 1}, {"steps", 200}, {"buffer", carried}, {"policy", {{"output", "linear"}}}}}});
+  EXPECT_EQ(experiment::read_results(g, out)[0].mismatch, "/policy/field_norm");
+  // Written before held objects were carried: a run without those samples.
+  const nlohmann::json policy = {{"output", "linear"}, {"field_norm", true}};
+  data::write_json(base + "seil/demos1/seed0/config.json",
+                   {{"train", {{"threads", 1}, {"steps", 200}, {"policy", policy}}}});
+  EXPECT_EQ(experiment::read_results(g, out)[0].mismatch, "/buffer/ts/holding");
+  data::write_json(base + "seil/demos1/seed0/config.json",
+                   {{"train", {{"threads", 1}, {"steps", 200}, {"buffer", carried}, {"policy", policy}}}});
+
+  // A run without Transition Simulation is the same run whatever its TS settings say.
+  data::write_json(base + "cnn_bc/demos1/seed0/config.json",
+                   {{"train", {{"threads", 1}, {"steps", 200}, {"policy", {{"output", "linear"}}}}}});
 
   const std::vector<experiment::RunResult> results = experiment::read_results(g, out);
   ASSERT_EQ(results.size(), 8u);

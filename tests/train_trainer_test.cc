@@ -277,10 +277,11 @@ TEST(Trainer, DiagnosticsAreWrittenAndLeaveTheWeightsBitIdentical) {
 }
 
 // tests/data/seil_before_field_norm.ckpt is tiny("seil")'s last checkpoint as the code before
-// the field norms trained it (the plain run of the test above, on a processor with AVX-512 BF16
-// and no AMX). The switch that turns them off must give back that network exactly: its
-// checkpoint loads as a run without them, and the same run retrained ends on the same bits.
-TEST(Trainer, TheFieldNormSwitchRestoresTheNetworkOfTheCodeBeforeIt) {
+// the field norms and the carried held objects trained it (the plain run of the test above, on a
+// processor with AVX-512 BF16 and no AMX). The switches that turn them off must give back that
+// network exactly: its checkpoint loads as a run without them, and the same run retrained ends
+// on the same bits.
+TEST(Trainer, TheFieldNormAndHoldingSwitchesRestoreTheNetworkOfTheCodeBeforeThem) {
   const std::string before = std::string(SEIL_TEST_DATA) + "/seil_before_field_norm.ckpt";
   const train::LoadedCheckpoint old = train::load_checkpoint(before, torch::kCPU);
   EXPECT_FALSE(old.meta.config.policy.field_norm);
@@ -288,11 +289,19 @@ TEST(Trainer, TheFieldNormSwitchRestoresTheNetworkOfTheCodeBeforeIt) {
   EXPECT_TRUE(train::make_train_config("seil", "cpu").policy.field_norm);
   EXPECT_TRUE(train::make_train_config("equi_bc", "paper").policy.field_norm);
   EXPECT_FALSE(train::make_train_config("cnn_bc", "cpu").policy.field_norm);
+  EXPECT_TRUE(train::make_train_config("seil", "cpu").buffer.ts.holding);
+  EXPECT_FALSE(old.meta.config.buffer.ts.holding);
   train::TrainConfig c = tiny("seil");
   c.policy.field_norm = false;
+  c.buffer.ts.holding = false;
   EXPECT_EQ(train::config_mismatch(old.meta.config, c), "");  // a grid reuses such a run as it is
   const std::string out = tmp_dir("switch_off");
   run(c, out);
+  // The demonstrations carry a cube: with the carried samples on, the same run ends elsewhere.
+  c.buffer.ts.holding = true;
+  const std::string carried = tmp_dir("switch_holding_on");
+  run(c, carried);
+  EXPECT_FALSE(torch::equal(flat_weights(carried + "/last.ckpt"), flat_weights(out + "/last.ckpt")));
   const CpuInfo cpu = read_cpu_info();
   const auto has = [&cpu](const char* e) {
     return std::find(cpu.extensions.begin(), cpu.extensions.end(), e) != cpu.extensions.end();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 #include "seil/augment/gripper_collision.h"
 #include "seil/core/error.h"
@@ -15,6 +16,7 @@ TransitionSimulationConfig TransitionSimulationConfig::reference() {
   c.validity_check = false;
   c.data_balancing = false;
   c.reference_trigger = true;
+  c.holding = false;
   return c;
 }
 
@@ -45,11 +47,12 @@ bool TransitionSimulator::eligible(const Episode& episode, std::size_t t) const 
   return t >= 2 && !episode.observations[t - 1].robot.holding && t + 1 < episode.num_steps();
 }
 
-Rejection TransitionSimulator::rejection(const PointCloud& near_cloud, const RobotState& robot,
-                                         const Pose& candidate) const {
-  if (robot.holding) return Rejection::kHolding;
+Rejection TransitionSimulator::rejection(const PointCloud& near_cloud, const RobotState& robot, const Pose& candidate,
+                                         const HeldObject* held) const {
+  if (robot.holding && !(config_.holding && held && held->separable)) return Rejection::kHolding;
   if (!workspace_.contains(candidate.position())) return Rejection::kWorkspace;
   if (gripper_collisions(near_cloud, candidate, robot.opening) > 0) return Rejection::kCollision;
+  if (robot.holding && !carried_clear(*held, candidate)) return Rejection::kCollision;
   return Rejection::kNone;
 }
 
@@ -69,7 +72,10 @@ std::vector<SampleSpec> TransitionSimulator::simulate(const Episode& episode, st
   const double travel = config_.depth_m * limits_.dpos_m;
   const double radius = travel + std::hypot(GripperGeometry::kPalmHalfX_m, GripperGeometry::kPalmHalfY_m) + 0.01;
   const double top = s_next.robot.pose.z + travel + GripperGeometry::kPalmCentreZ_m + GripperGeometry::kPalmHalfZ_m;
-  const PointCloud near = points_near(cloud, s_next.robot.pose.position(), radius, top);
+  std::optional<HeldObject> held;
+  if (s.robot.holding && config_.holding && config_.validity_check) held = split_held_object(cloud, s.robot);
+  // The held object's own points are carried, not collided with.
+  const PointCloud near = points_near(held ? held->rest : cloud, s_next.robot.pose.position(), radius, top);
   const double scale[4] = {limits_.dpos_m, limits_.dpos_m, limits_.dpos_m, limits_.drot_rad};
 
   for (int j = 0; j < config_.breadth_n; ++j) {
@@ -83,7 +89,7 @@ std::vector<SampleSpec> TransitionSimulator::simulate(const Episode& episode, st
       RobotState robot = s.robot;
       Rejection why = Rejection::kNone;
       if (config_.validity_check) {
-        why = rejection(near, robot, candidate);
+        why = rejection(near, robot, candidate, held ? &*held : nullptr);
       } else {
         // The reference clips the pose and keeps the unclipped label.
         const Eigen::Vector3d lo(workspace_.lo.x(), workspace_.lo.y(), config_.reference_min_z_m);

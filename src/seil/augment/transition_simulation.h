@@ -4,11 +4,13 @@
 // pose components, normalised units), put the gripper at p~ = p' + a~^-1 and label it with
 // a~ = (lambda, -(a~^-1)), the exact move back to p'. Depth m chains further steps back
 // from p~; breadth n restarts from p'. Only poses are simulated here: the buffer renders
-// each simulated state as Pi(C, p~) from the real step's cloud.
+// each simulated state as Pi(C, p~) from the real step's cloud (with a held object carried
+// to p~: augment/held_object.h).
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "seil/augment/held_object.h"
 #include "seil/core/action.h"
 #include "seil/core/episode.h"
 #include "seil/core/point_cloud.h"
@@ -23,12 +25,18 @@ struct TransitionSimulationConfig {
   double sigma = 0.4;          // noise std in normalised action units (x, y, z, yaw)
   bool validity_check = true;  // the paper's check: in the workspace, fingers free, not holding
   bool data_balancing = true;  // an invalid sample is replaced by a copy of the expert pair
+  // Simulate steps with an object in hand too, carrying its points with the gripper
+  // (augment/held_object.h), where the paper's check refuses every holding step: without
+  // them, a policy that strays from the demonstrated carrying height has never seen the way
+  // back (docs/method.md, "Transition Simulation").
+  bool holding = true;
   bool reference_trigger =
       false;  // simulate only where the reference code does (t >= 2, s_{t-1} not holding, not last)
   double reference_min_z_m = 0.08;  // the reference's z clip, used when validity_check is off
 
   // The reference code as it runs (docs/method.md, "Transition Simulation"): no validity
-  // check (clipped poses kept with unchanged labels), no data balancing, its trigger.
+  // check (clipped poses kept with unchanged labels), no data balancing, its trigger, and
+  // nothing carried.
   static TransitionSimulationConfig reference();
 };
 
@@ -68,8 +76,11 @@ class TransitionSimulator {
   std::vector<SampleSpec> simulate(const Episode& episode, std::size_t t, const PointCloud& cloud, Rng& rng,
                                    SimulationCounts* counts) const;
 
-  // Why a pose is not a valid simulated state (kNone: it is valid).
-  Rejection rejection(const PointCloud& near_cloud, const RobotState& robot, const Pose& candidate) const;
+  // Why a pose is not a valid simulated state (kNone: it is valid). `held` is the split of
+  // the step's cloud when the robot holds something and `holding` is on; `near_cloud` is
+  // then the nearby part of its rest.
+  Rejection rejection(const PointCloud& near_cloud, const RobotState& robot, const Pose& candidate,
+                      const HeldObject* held = nullptr) const;
 
  private:
   TransitionSimulationConfig config_;

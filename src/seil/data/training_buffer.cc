@@ -1,7 +1,10 @@
 #include "seil/data/training_buffer.h"
 
 #include <cmath>
+#include <memory>
+#include <optional>
 
+#include "seil/augment/held_object.h"
 #include "seil/core/error.h"
 
 namespace seil::data {
@@ -46,9 +49,16 @@ TrainingBuffer::TrainingBuffer(const std::vector<Episode>& episodes, const Buffe
                                               augment::SampleOrigin::kExpert});
           ++counts_.expert;
         }
+        // A simulated sample with an object in hand sees that object carried to its pose.
+        std::optional<augment::HeldObject> held;
         for (const augment::SampleSpec& spec : specs) {
+          std::shared_ptr<const PointCloud> seen = cloud;
+          if (config.ts.holding && spec.robot.holding && spec.origin == augment::SampleOrigin::kSimulated) {
+            if (!held) held = augment::split_held_object(*cloud, episode.observations[t].robot);
+            if (held->separable) seen = std::make_shared<const PointCloud>(augment::carried_to(*held, spec.robot.pose));
+          }
           TrainingSample sample;
-          sample.image = obs::project(*cloud, spec.robot, config.observation);
+          sample.image = obs::project(*seen, spec.robot, config.observation);
           sample.action = spec.action;
           sample.origin = spec.origin;
           sample.episode = static_cast<int>(e);
@@ -56,7 +66,7 @@ TrainingBuffer::TrainingBuffer(const std::vector<Episode>& episodes, const Buffe
           sample.robot = spec.robot;
           sample.angle_seed = angle_seeds.next();
           samples_.push_back(std::move(sample));
-          if (config.rotation.enabled && config.rotation.reproject) clouds_.push_back(cloud);
+          if (config.rotation.enabled && config.rotation.reproject) clouds_.push_back(seen);
         }
       } catch (const Error& error) {
         // A pose far from the scene is finite, so the file reader keeps it; say where it is.

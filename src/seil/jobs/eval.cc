@@ -9,7 +9,10 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <utility>
+#include <vector>
 
+#include "seil/core/atomic_file.h"
 #include "seil/core/error.h"
 #include "seil/core/interrupt.h"
 #include "seil/core/output_dir.h"
@@ -69,6 +72,28 @@ class ServerPolicy {
   long requests_ = 0;
   double bytes_ = 0.0, round_trip_ms_ = 0.0, server_ms_ = 0.0;
 };
+
+// What the policy saw of the robot and what it answered, one row per step (OUT/trace.csv).
+struct TracedStep {
+  RobotState robot;
+  Action action;
+};
+// An episode runs in one worker thread from start to end, so each thread gathers its own.
+thread_local std::vector<TracedStep> episode_trace;
+
+std::string trace_csv(const std::vector<std::vector<TracedStep>>& episodes, const std::vector<std::uint64_t>& seeds) {
+  std::string out = "episode,seed,step,x_m,y_m,z_m,yaw_rad,opening,holding,p_open,dx_m,dy_m,dz_m,dyaw_rad\n";
+  for (std::size_t e = 0; e < episodes.size(); ++e) {
+    for (std::size_t t = 0; t < episodes[e].size(); ++t) {
+      const RobotState& r = episodes[e][t].robot;
+      const Action& a = episodes[e][t].action;
+      out += fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.4f},{:d},{:.4f},{:.5f},{:.5f},{:.5f},{:.5f}\n", e,
+                         seeds[e], t, r.pose.x, r.pose.y, r.pose.z, r.pose.yaw, r.opening, r.holding ? 1 : 0, a.p_open,
+                         a.dx, a.dy, a.dz, a.dyaw);
+    }
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -139,6 +164,7 @@ EvalSummary run_eval(const EvalRunOptions& o) {
                                             {"episodes", o.episodes},
                                             {"seed", o.seed},
                                             {"video", o.video},
+                                            {"trace", o.trace},
                                             {"device", o.device},
                                             {"workers", o.workers},
                                             {"simulation", sim::simulation_config_json(sim_config)}});
@@ -164,6 +190,14 @@ EvalSummary run_eval(const EvalRunOptions& o) {
     policy = [&runner](const Observation& obs) { return (*runner)(obs); };
     options.on_episode_start = [&runner](std::uint64_t seed) { runner->begin_episode(seed); };
   }
+  if (o.trace) {
+    policy = [inner = std::move(policy)](const Observation& obs) {
+      const Action a = inner(obs);
+      episode_trace.push_back({obs.robot, a});
+      return a;
+    };
+  }
+  std::vector<std::vector<TracedStep>> traces(o.trace ? o.episodes : 0);
   // The random floor draws from one stream across episodes and a video follows one
   // simulation: both need a single worker.
   const int workers = random || o.video ? 1 : tasks::worker_count(o.workers, o.episodes);
@@ -177,6 +211,7 @@ EvalSummary run_eval(const EvalRunOptions& o) {
   int finished = 0;
   options.on_episode = [&](int index, const Episode& e) {
     if (video) video->finish_episode(index, e.success);
+    if (o.trace) traces[index] = std::exchange(episode_trace, {});
     ++finished;
     spdlog::info("eval {}: episode {} ({}/{} done) {} in {} steps, {:.0f} s", task, index + 1, finished, o.episodes,
                  e.success ? "succeeded" : "failed", e.num_steps(), clock.seconds());
@@ -187,6 +222,7 @@ EvalSummary run_eval(const EvalRunOptions& o) {
   for (int i = 0; i < r.episodes; ++i)
     summary.per_episode.push_back({r.seeds[i], static_cast<bool>(r.success[i]), r.steps[i]});
   data::write_json(o.out + "/summary.json", summary);
+  if (o.trace) write_file_atomically(o.out + "/trace.csv", trace_csv(traces, r.seeds));
   if (server) spdlog::info("eval {} through {}: {}", task, o.server, server->traffic());
   spdlog::info("eval {}: {}/{} successes ({:.0f} %)", task, r.successes, r.episodes, 100 * r.success_rate);
   return summary;

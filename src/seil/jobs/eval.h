@@ -1,6 +1,6 @@
 #pragma once
 // `seil eval (--checkpoint FILE | --policy random --task T | --server ws://HOST:PORT) --episodes N
-//  --seed S --out DIR [--video] [--workers W]`
+//  --seed S --out DIR [--video] [--trace] [--workers W]`
 // With --server the simulator is the robot: it sends a policy server (seil serve) only what a robot
 // has, its fused cloud, gripper pose, opening and holding flag, and executes the actions that come
 // back; the task, the simulation and the demonstrations' seeds come from the server's metadata.
@@ -21,6 +21,7 @@ struct EvalRunOptions {
   std::uint64_t seed = 2000003;
   std::string out;
   bool video = false;
+  bool trace = false;  // OUT/trace.csv: every step's robot state and the policy's action
   std::string device = "cpu";
   int workers = 0;  // episodes in parallel threads (0: one per hardware thread)
 };

@@ -3,7 +3,6 @@
 #include <immintrin.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -370,8 +369,7 @@ Smallest smallest_of(const float* values, std::size_t count, std::size_t wanted,
     below = c_lo + r.below;
     if (roots_to_lo) {
       float few_roots[kFew];
-      for (std::size_t j = 0; j < kFew; ++j) few_roots[j] = few[j] < t ? std::sqrt(few[j]) : 0.0f;
-      sum = sum_of_roots(roots, n) + sum_of_roots(few_roots, kFew);
+      sum = sum_of_roots(roots, n) + sum_of_roots_below(few, kFew, t, few_roots);
     }
   } else {
     // Rare: a bracket that cannot be split further (one value repeated: duplicates of a point).
@@ -487,46 +485,38 @@ std::vector<float> mean_neighbour_distances(const std::vector<Eigen::Vector3f>& 
   std::vector<float> mean(n);
   const int parts = std::max(1, std::min(threads, static_cast<int>(n / 4096) + 1));
   std::vector<std::size_t> alone(parts, 0);
-  // The cells in chunks of about equal points, taken by whichever thread is free: points that
-  // search wide rings (flying pixels, edges) gather in places, and a fixed share per thread
-  // would leave one thread waiting for the other.
-  const std::size_t chunks = parts == 1 ? 1 : 64;
-  std::atomic<std::size_t> next_chunk{0};
-
   in_parallel(static_cast<std::size_t>(parts), parts, 1, [&](std::size_t part, std::size_t, std::size_t) {
     Scratch s, wide;
     // The last k-th squared distance: neighbouring points have about the same.
     float guess = std::numeric_limits<float>::infinity();
-    for (std::size_t chunk = next_chunk++; chunk < chunks; chunk = next_chunk++) {
-      // A chunk takes the cells whose first point lies in its share of the points.
-      const std::size_t first_point = n * chunk / chunks, end_point = n * (chunk + 1) / chunks;
-      std::size_t c = std::lower_bound(g.start.begin(), g.start.end() - 1, first_point) - g.start.begin();
-      for (; c < cells && g.start[c] < end_point; ++c) {
-        if (g.start[c] == g.start[c + 1]) continue;
-        const Eigen::Array3i cell(static_cast<int>(c % g.dims.x()), static_cast<int>(c / g.dims.x() % g.dims.y()),
-                                  static_cast<int>(c / (static_cast<std::size_t>(g.dims.x()) * g.dims.y())));
-        s.gather(g, (cell - 1).max(0), (cell + 1).min(g.dims - 1));
-        const std::size_t count = s.cx.size();
-        for (std::uint32_t p_sorted = g.start[c]; p_sorted < g.start[c + 1]; ++p_sorted) {
-          const Eigen::Array3f p(g.x[p_sorted], g.y[p_sorted], g.z[p_sorted]);
-          const std::uint32_t i = g.original[p_sorted];
-          const float reach = reach_of(g, cell, 1, p);
-          bool answered = false;
-          float bound = std::numeric_limits<float>::infinity();
-          if (count >= wanted) {
-            s.distances_to(p, count);
-            const Smallest m = smallest_of(s.d2.data(), count, wanted, guess, s.roots.data());
-            guess = m.largest;
-            bound = m.largest;
-            if (reach > 0.0f && m.largest <= reach * reach) {
-              mean[i] = m.mean;
-              answered = true;
-            }
+    // A part takes the cells whose first point lies in its share of the points.
+    const std::size_t first_point = n * part / parts, end_point = n * (part + 1) / parts;
+    std::size_t c = std::lower_bound(g.start.begin(), g.start.end() - 1, first_point) - g.start.begin();
+    for (; c < cells && g.start[c] < end_point; ++c) {
+      if (g.start[c] == g.start[c + 1]) continue;
+      const Eigen::Array3i cell(static_cast<int>(c % g.dims.x()), static_cast<int>(c / g.dims.x() % g.dims.y()),
+                                static_cast<int>(c / (static_cast<std::size_t>(g.dims.x()) * g.dims.y())));
+      s.gather(g, (cell - 1).max(0), (cell + 1).min(g.dims - 1));
+      const std::size_t count = s.cx.size();
+      for (std::uint32_t p_sorted = g.start[c]; p_sorted < g.start[c + 1]; ++p_sorted) {
+        const Eigen::Array3f p(g.x[p_sorted], g.y[p_sorted], g.z[p_sorted]);
+        const std::uint32_t i = g.original[p_sorted];
+        const float reach = reach_of(g, cell, 1, p);
+        bool answered = false;
+        float bound = std::numeric_limits<float>::infinity();
+        if (count >= wanted) {
+          s.distances_to(p, count);
+          const Smallest m = smallest_of(s.d2.data(), count, wanted, guess, s.roots.data());
+          guess = m.largest;
+          bound = m.largest;
+          if (reach > 0.0f && m.largest <= reach * reach) {
+            mean[i] = m.mean;
+            answered = true;
           }
-          if (!answered) {
-            mean[i] = answer_alone(g, cell, p, wanted, bound, &wide);
-            ++alone[part];
-          }
+        }
+        if (!answered) {
+          mean[i] = answer_alone(g, cell, p, wanted, bound, &wide);
+          ++alone[part];
         }
       }
     }

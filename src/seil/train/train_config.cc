@@ -101,6 +101,8 @@ void visit_fields(TrainConfig& c, Visit&& v) {
     Setting{"TS: the paper's check (in the workspace, fingers free, not holding)"});
   v("/buffer/ts/data_balancing", b.ts.data_balancing,
     Setting{"TS: an invalid sample becomes a copy of the expert pair"});
+  v("/buffer/ts/holding", b.ts.holding,
+    Setting{"TS: simulate steps with an object in hand, carrying its points with the gripper"});
   v("/buffer/ts/reference_trigger", b.ts.reference_trigger, Setting{"TS: simulate only where the reference code does"});
   v("/buffer/ts/reference_min_z_m", b.ts.reference_min_z_m,
     Setting{"TS: the reference's z clip, without the validity check"});
@@ -214,6 +216,12 @@ std::string config_mismatch(const TrainConfig& saved, const TrainConfig& now) {
     j->erase("threads");
     j->erase("device");
   }
+  // Transition Simulation's settings do nothing in a run without it (a CNN BC run written
+  // before a TS setting existed is the same run).
+  if (!saved.buffer.transition_simulation && !now.buffer.transition_simulation) {
+    a["buffer"].erase("ts");
+    b["buffer"].erase("ts");
+  }
   if (a == b) return "";
   const nlohmann::json diff = nlohmann::json::diff(a, b);
   return diff.empty() ? "" : diff[0].value("path", std::string("?"));
@@ -289,7 +297,7 @@ TrainConfig saved_train_config_from_json(const nlohmann::json& j, const TrainCon
   // Each field added since the first saved configs, with what the program did before it.
   static const std::vector<std::pair<std::string, nlohmann::json>> kBefore = {
       {"/policy/output", "tanh"},      {"/lr_warmup", 0},       {"/policy/field_norm", false},
-      {"/norm_statistics_batches", 0}, {"/gradient_shards", 1},
+      {"/norm_statistics_batches", 0}, {"/gradient_shards", 1}, {"/buffer/ts/holding", false},
   };
   nlohmann::json full = j;
   for (const auto& [path, value] : kBefore) {
