@@ -43,6 +43,7 @@ TEST(HeldObject, ALiftedCubeIsSplitFromTheTableAndTheOtherCube) {
   add_floor(&cloud);
   add_cube(&cloud, {0.45, 0.0, 0.12}, kSegmentObject0);
   add_cube(&cloud, {0.55, 0.1, 0.025}, kSegmentObject0 + 1);
+  cloud.push_back(Eigen::Vector3f(0.45f, 0.0f, -1e30f), kSegmentTable);  // far off: a voxel at the edge, no overflow
   const augment::HeldObject h = augment::split_held_object(cloud, gripping({0.45, 0.0, 0.12, 0.3}));
   ASSERT_TRUE(h.separable);
   EXPECT_EQ(h.held.size(), static_cast<std::size_t>(count_label(cloud, kSegmentObject0)));

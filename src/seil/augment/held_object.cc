@@ -12,8 +12,15 @@ namespace {
 
 constexpr std::int64_t kAxis = std::int64_t{1} << 20;  // voxel indices fit in 21 bits each
 
-std::int64_t cell(float v) { return static_cast<std::int64_t>(std::floor(v / kHeldVoxel_m)) + kAxis; }
-std::int64_t key(std::int64_t i, std::int64_t j, std::int64_t k) { return (i << 42) | (j << 21) | k; }
+// Clamped, so that a far-off point (kilometres) shares an edge voxel instead of overflowing.
+std::int64_t cell(float v) {
+  const double index = std::clamp(std::floor(static_cast<double>(v) / kHeldVoxel_m), -double(kAxis), double(kAxis - 1));
+  return static_cast<std::int64_t>(index) + kAxis;
+}
+std::int64_t key(std::int64_t i, std::int64_t j, std::int64_t k) {
+  const auto field = [](std::int64_t v) { return static_cast<std::uint64_t>(v) & (2 * kAxis - 1); };
+  return static_cast<std::int64_t>((field(i) << 42) | (field(j) << 21) | field(k));
+}
 std::int64_t voxel_of(const Eigen::Vector3f& p) { return key(cell(p.x()), cell(p.y()), cell(p.z())); }
 
 // The point relative to the gripper in its frame G (offset turned by -yaw).
@@ -68,7 +75,7 @@ HeldObject split_held_object(const PointCloud& cloud, const RobotState& robot) {
       const Eigen::Vector3f& p = cloud.p_W[i];
       if (std::hypot(p.x() - g.x, p.y() - g.y) > kHeldMaxReach_m || p.z() < g.z - kHeldMaxHang_m) attached = true;
     }
-    const std::int64_t i = v >> 42, j = (v >> 21) & (2 * kAxis - 1), k = v & (2 * kAxis - 1);
+    const std::int64_t i = v >> 42, j = (v >> 21) & (2 * kAxis - 1), k = v & (2 * kAxis - 1);  // v >= 0
     for (std::int64_t di = -1; di <= 1; ++di) {
       for (std::int64_t dj = -1; dj <= 1; ++dj) {
         for (std::int64_t dk = -1; dk <= 1; ++dk) {
