@@ -67,13 +67,14 @@ HeldObject split_held_object(const PointCloud& cloud, const RobotState& robot) {
     voxels[v].push_back(static_cast<int>(i));
     if (between_fingers(in_gripper(p, g), robot.opening) && reached.insert(v).second) frontier.push_back(v);
   }
-  bool attached = frontier.empty();
-  while (!frontier.empty() && !attached) {
+  // Nothing between the fingers is nothing to carry; a set that reaches too far is attached.
+  bool separable = !frontier.empty();
+  while (!frontier.empty() && separable) {
     const std::int64_t v = frontier.back();
     frontier.pop_back();
     for (int i : voxels[v]) {
       const Eigen::Vector3f& p = cloud.p_W[i];
-      if (std::hypot(p.x() - g.x, p.y() - g.y) > kHeldMaxReach_m || p.z() < g.z - kHeldMaxHang_m) attached = true;
+      if (std::hypot(p.x() - g.x, p.y() - g.y) > kHeldMaxReach_m || p.z() < g.z - kHeldMaxHang_m) separable = false;
     }
     const std::int64_t i = v >> 42, j = (v >> 21) & (2 * kAxis - 1), k = v & (2 * kAxis - 1);  // v >= 0
     for (std::int64_t di = -1; di <= 1; ++di) {
@@ -85,7 +86,7 @@ HeldObject split_held_object(const PointCloud& cloud, const RobotState& robot) {
       }
     }
   }
-  out.separable = !attached;
+  out.separable = separable;
   if (!out.separable) {
     out.rest = cloud;
     return out;
