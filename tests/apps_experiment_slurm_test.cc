@@ -76,7 +76,9 @@ TEST_F(SlurmCluster, AGridRunsARequeuedTaskResumesFinishedRunsAreSkippedAndResul
   // Slurm holds a requeued job for two minutes before it may start again; the test does not wait.
   const std::string task_state = "squeue --noheader --array --jobs=" + train_job + "_0 --format=%T";
   ASSERT_TRUE(wait_until([&] { return run(task_state).err.rfind("PENDING", 0) == 0; }, 90)) << run(task_state).err;
-  ASSERT_EQ(run("scontrol update jobid=" + train_job + "_0 starttime=now").status, 0);
+  // Not at once: slurmd refuses a relaunch whose credential falls in the same second as the
+  // requeue's revocation of the old one ("Job credential revoked"), and the task then fails.
+  ASSERT_EQ(run("scontrol update jobid=" + train_job + "_0 starttime=now+3").status, 0);
 
   // Everything ends, the aggregation job included.
   const std::string queue = "squeue --noheader --array --states=" + std::string(experiment::kUnfinishedJobStates) +
