@@ -22,6 +22,10 @@ void add_eval_command(CLI::App& app) {
   cmd->add_flag("--trace", o->trace,
                 "write OUT/trace.csv: per step the gripper pose, opening and holding flag the policy saw, and its "
                 "action (metres, radians, before clipping)");
+  cmd->add_option("--max-steps", o->max_steps,
+                  "each episode's step limit (0: the task's own; a measurement of the step budget)")
+      ->capture_default_str()
+      ->check(int_in(0, 100000));
   cmd->add_option("--device", o->device, "cpu or cuda")->capture_default_str();
   cmd->add_option("--workers", o->workers, "episodes run in parallel threads (0: one per hardware thread)")
       ->capture_default_str()

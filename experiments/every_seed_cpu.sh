@@ -3,11 +3,12 @@
 # 0-7; then the main job, `seil run --seed S`, for S = 0-7. Resumable: run it again and it
 # skips finished runs and resumes an interrupted one from its last.ckpt.
 #   experiments/every_seed_cpu.sh [OUT]   (default results/every_seed_cpu)
+# Another binary (so a rebuild does not disturb a long run): SEIL=PATH.
 # Extra training settings for the Block Stacking runs (an ablation): SEIL_TRAIN_CONFIG=FILE.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-results/every_seed_cpu}
-seil=./build/seil
+seil=${SEIL:-./build/seil}
 config=()
 [ -n "${SEIL_TRAIN_CONFIG:-}" ] && config=(--config "$SEIL_TRAIN_CONFIG")
 

@@ -268,6 +268,27 @@ TEST(Cli, EvalTraceHoldsEveryStepAndTheStatesFollowTheActions) {
   EXPECT_GT(followed, pairs * 7 / 10) << followed << " of " << pairs;
 }
 
+TEST(Cli, EvalMaxStepsEndsEveryFailedEpisodeAtTheGivenLimit) {
+  const std::string dir = tmp_dir("eval_max_steps");
+  std::string err;
+  // Random actions almost never solve a task: every episode runs to the limit.
+  ASSERT_EQ(run_seil("eval --policy random --task shoe_packing --episodes 3 --seed 4 --max-steps 7 --out " + dir, &err),
+            0)
+      << err;
+  const nlohmann::json summary = read_json(dir + "/summary.json");
+  for (const auto& e : summary["per_episode"]) {
+    if (!e["success"].get<bool>()) {
+      EXPECT_EQ(e["steps"].get<int>(), 7);
+    }
+    EXPECT_LE(e["steps"].get<int>(), 7);
+  }
+  EXPECT_EQ(read_json(dir + "/config.json")["max_steps"].get<int>(), 7);
+  // Without the flag the task's own limit holds, and is recorded.
+  ASSERT_EQ(run_seil("eval --policy random --task shoe_packing --episodes 1 --seed 4 --out " + dir + "_task", &err), 0)
+      << err;
+  EXPECT_EQ(read_json(dir + "_task/config.json")["max_steps"].get<int>(), 100);
+}
+
 TEST(Cli, EveryIntegerFlagIsRangeChecked) {
   const std::string dir = tmp_dir("int_flags");
   std::string err;
@@ -277,6 +298,7 @@ TEST(Cli, EveryIntegerFlagIsRangeChecked) {
       {"collect --out " + dir + "/c --camera-resolution 4096", "--camera-resolution: must be from 16 to 2048"},
       {"collect --out " + dir + "/c --workers 5000", "--workers: must be from 0 to 1024, got 5000"},
       {"eval --policy random --task block_in_bowl --out " + dir + "/e --episodes 0", "--episodes: must be at least 1"},
+      {"eval --policy random --task block_in_bowl --out " + dir + "/e --max-steps -1", "--max-steps: must be from 0"},
       {"experiment --grid g.json --out " + dir + "/x --parallel 0", "--parallel: must be at least 1, got 0"},
       {"experiment --grid g.json --out " + dir + "/x --limit 1.5", "--limit: expected an integer from 1"},
       {"inspect --data d.h5 --out " + dir + "/i --step -1", "--step: must be at least 0, got -1"},

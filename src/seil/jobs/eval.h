@@ -23,7 +23,8 @@ struct EvalRunOptions {
   bool video = false;
   bool trace = false;  // OUT/trace.csv: every step's robot state and the policy's action
   std::string device = "cpu";
-  int workers = 0;  // episodes in parallel threads (0: one per hardware thread)
+  int workers = 0;    // episodes in parallel threads (0: one per hardware thread)
+  int max_steps = 0;  // each episode's step limit (0: the task's)
 };
 
 // OUT/summary.json of an evaluation.

@@ -1,9 +1,20 @@
 #include "seil/tasks/environment.h"
 
+#include <string>
+
+#include "seil/core/error.h"
+
 namespace seil::tasks {
 
 Environment::Environment(std::unique_ptr<Task> task, sim::SimulationConfig config)
-    : task_(std::move(task)), sim_(task_->scene(), task_->object_bodies(), std::move(config)) {}
+    : task_(std::move(task)),
+      sim_(task_->scene(), task_->object_bodies(), std::move(config)),
+      max_steps_(task_->max_steps()) {}
+
+void Environment::set_max_steps(int steps) {
+  if (steps <= 0) throw Error("an episode's step limit must be positive, got " + std::to_string(steps));
+  max_steps_ = steps;
+}
 
 void Environment::reset(std::uint64_t seed) {
   Rng rng(seed);

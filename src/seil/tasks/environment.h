@@ -27,7 +27,9 @@ class Environment {
   const sim::Simulation& sim() const { return sim_; }
   sim::Simulation& mutable_sim() { return sim_; }
   int steps() const { return steps_; }
-  int max_steps() const { return task_->max_steps(); }
+  // The episode's step limit: the task's, unless a measurement asks for another.
+  int max_steps() const { return max_steps_; }
+  void set_max_steps(int steps);
 
   static constexpr int kSettleSteps = 100;        // mj_steps for objects to come to rest after reset
   static constexpr int kSuccessCheckSteps = 100;  // mj_steps between the two success checks
@@ -36,6 +38,7 @@ class Environment {
   std::unique_ptr<Task> task_;
   sim::Simulation sim_;
   int steps_ = 0;
+  int max_steps_;
 };
 
 }  // namespace seil::tasks

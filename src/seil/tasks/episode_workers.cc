@@ -43,6 +43,7 @@ EnvironmentPool::EnvironmentPool(Environment& env, int count) {
   envs_.push_back(&env);
   for (int i = 1; i < count; ++i) {
     owned_.push_back(std::make_unique<Environment>(make_task(env.task().name()), env.sim().config()));
+    owned_.back()->set_max_steps(env.max_steps());
     envs_.push_back(owned_.back().get());
   }
 }
