@@ -31,14 +31,15 @@ BENCHMARK(BM_Projection)->Unit(benchmark::kMillisecond);
 void BM_TransitionSimulationStep(benchmark::State& state) {
   const Episode& e = demo();
   const std::size_t t = 8;
-  const PointCloud cloud = fuse_frames(e.observations[t].frames);
+  const auto cloud = std::make_shared<const PointCloud>(fuse_frames(e.observations[t].frames));
   const augment::TransitionSimulator ts(augment::TransitionSimulationConfig{}, ActionLimits{}, Workspace{});
   Rng rng(1);
   for (auto _ : state) {
     augment::SimulationCounts counts;
-    for (const augment::SampleSpec& s : ts.simulate(e, t, cloud, rng, &counts)) {
-      if (s.origin != augment::SampleOrigin::kExpert)
-        benchmark::DoNotOptimize(obs::project(cloud, s.robot).depth_m.data());
+    const augment::SimulatedStep step = ts.simulate_with_clouds(e, t, cloud, rng, &counts);
+    for (std::size_t i = 0; i < step.specs.size(); ++i) {
+      if (step.specs[i].origin != augment::SampleOrigin::kExpert)
+        benchmark::DoNotOptimize(obs::project(*step.clouds[i], step.specs[i].robot).depth_m.data());
     }
   }
 }

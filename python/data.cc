@@ -135,8 +135,8 @@ class PyDemoFile {
 
 // Algorithm 1 on one expert transition of a file, each sample rendered from the step's cloud.
 py::dict transition_simulation(PyDemoFile& demos, int episode, int step, int breadth, int depth, double sigma,
-                               std::uint64_t seed, bool validity_check, bool data_balancing, int image_size,
-                               double extent) {
+                               std::uint64_t seed, bool validity_check, bool data_balancing, bool holding,
+                               int image_size, double extent) {
   const Episode& e = demos.episode_at(episode);
   if (step < 0 || static_cast<std::size_t>(step) >= e.num_steps()) {
     throw py::index_error(demos.path() + ": episode " + std::to_string(episode) + " has transitions 0.." +
@@ -148,20 +148,23 @@ py::dict transition_simulation(PyDemoFile& demos, int episode, int step, int bre
   config.sigma = sigma;
   config.validity_check = validity_check;
   config.data_balancing = data_balancing;
+  config.holding = holding;
   obs::ObservationConfig observation;
   observation.size_px = image_size;
   observation.extent_m = extent;
   const augment::TransitionSimulator simulator(config, demos.limits(), demos.workspace());
-  const PointCloud cloud = state_cloud(e.observations[step], {});
+  const auto cloud = std::make_shared<const PointCloud>(state_cloud(e.observations[step], {}));
   Rng rng(seed);
   augment::SimulationCounts counts;
-  std::vector<augment::SampleSpec> specs;
+  augment::SimulatedStep simulated;
   std::vector<ObservationImage> images;
   {
     const py::gil_scoped_release release;
-    specs = simulator.simulate(e, step, cloud, rng, &counts);
-    for (const augment::SampleSpec& spec : specs) images.push_back(obs::project(cloud, spec.robot, observation));
+    simulated = simulator.simulate_with_clouds(e, step, cloud, rng, &counts);
+    for (std::size_t i = 0; i < simulated.specs.size(); ++i)
+      images.push_back(obs::project(*simulated.clouds[i], simulated.specs[i].robot, observation));
   }
+  const std::vector<augment::SampleSpec>& specs = simulated.specs;
   py::list samples;
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const augment::SampleSpec& spec = specs[i];
@@ -214,14 +217,16 @@ yaw), 'opening' (T+1,), 'holding' (T+1,).)doc")
 
   m.def("transition_simulation", &transition_simulation, py::arg("demos"), py::arg("episode"), py::arg("step"),
         py::arg("breadth") = 4, py::arg("depth") = 1, py::arg("sigma") = 0.4, py::arg("seed") = 0,
-        py::arg("validity_check") = true, py::arg("data_balancing") = true, py::arg("image_size") = 128,
-        py::arg("extent") = 0.6, R"doc(
+        py::arg("validity_check") = true, py::arg("data_balancing") = true, py::arg("holding") = true,
+        py::arg("image_size") = 128, py::arg("extent") = 0.6, R"doc(
 Transition Simulation (Algorithm 1) of one expert transition (`step` of `episode` in the
 DemoFile `demos`): the expert pair first, then breadth x depth simulated poses, each labelled
 with the normalised action back onto the expert's path, or (data balancing) a copy of the expert
 pair where a pose fails the validity check. sigma: the pose noise in normalised action units.
 Returns {'samples': [{'origin', 'pose', 'opening', 'holding', 'action', 'image', 'chain',
-'depth'}], 'counts': {...}}; each image is projected from the step's cloud.)doc");
+'depth'}], 'counts': {...}}; each image is projected from the step's cloud, with the held
+object carried to the sample's pose where a simulated sample holds one (holding=True; False:
+the paper's check, which refuses every step with an object in hand).)doc");
 }
 
 }  // namespace seil::python

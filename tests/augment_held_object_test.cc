@@ -141,5 +141,42 @@ TEST(TransitionSimulation, HoldingStepsAreSimulatedOnlyWithTheHoldingSwitch) {
   }
 }
 
+TEST(TransitionSimulation, TheRenderedSamplesAreTheSimulatedOnesWithTheCubeCarriedToTheirPoses) {
+  const Episode e = carrying_episode(3);
+  const augment::TransitionSimulator ts(augment::TransitionSimulationConfig{}, ActionLimits{}, Workspace{});
+  const std::size_t t = 1;
+  const auto cloud = std::make_shared<const PointCloud>(e.observations[t].cloud);
+  Rng a(9), b(9);
+  augment::SimulationCounts counts_a, counts_b;
+  const std::vector<augment::SampleSpec> specs = ts.simulate(e, t, *cloud, a, &counts_a);
+  const augment::SimulatedStep step = ts.simulate_with_clouds(e, t, cloud, b, &counts_b);
+  ASSERT_EQ(step.specs.size(), specs.size());
+  ASSERT_EQ(step.clouds.size(), specs.size());
+  EXPECT_EQ(counts_b.simulated, counts_a.simulated);
+  const augment::HeldObject held = augment::split_held_object(*cloud, e.observations[t].robot);
+  ASSERT_TRUE(held.separable);
+  int carried = 0;
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    EXPECT_EQ(step.specs[i].robot.pose.position(), specs[i].robot.pose.position());
+    EXPECT_EQ(step.specs[i].action, specs[i].action);
+    if (specs[i].origin != augment::SampleOrigin::kSimulated) {
+      EXPECT_EQ(step.clouds[i], cloud);  // the step's own cloud, not a copy
+      continue;
+    }
+    ++carried;
+    const PointCloud expected = augment::carried_to(held, specs[i].robot.pose);
+    ASSERT_EQ(step.clouds[i]->size(), expected.size());
+    EXPECT_EQ(step.clouds[i]->p_W, expected.p_W);
+    // The cube's centre follows the gripper's tips.
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (std::size_t k = 0; k < expected.size(); ++k)
+      if (expected.segments[k] == kSegmentObject0) centre += expected.p_W[k].cast<double>(), ++n;
+    ASSERT_GT(n, 0);
+    EXPECT_LT((centre / n - specs[i].robot.pose.position()).norm(), 0.003);
+  }
+  EXPECT_EQ(carried, 4);
+}
+
 }  // namespace
 }  // namespace seil

@@ -128,3 +128,18 @@ def test_transition_simulation_of_one_step(demos):
     np.testing.assert_array_equal(again["samples"][3]["pose"], samples[3]["pose"])
     with pytest.raises(IndexError):
         seil.transition_simulation(f, 0, 10000)
+
+
+def test_transition_simulation_carries_a_held_object_only_with_holding(demos):
+    f = seil.DemoFile(demos)
+    holding = f.episode(0)["holding"]
+    # A step in the middle of the carry: held before and after, so nothing is grasped or released.
+    step = next(t for t in range(1, len(holding) - 1) if holding[t - 1] and holding[t] and holding[t + 1])
+    carried = seil.transition_simulation(f, 0, step, breadth=4, seed=3, image_size=64)
+    refused = seil.transition_simulation(f, 0, step, breadth=4, seed=3, image_size=64, holding=False)
+    assert refused["counts"]["rejected_holding"] == 4 and refused["counts"]["simulated"] == 0
+    assert carried["counts"]["rejected_holding"] == 0 and carried["counts"]["simulated"] > 0
+    simulated = [s for s in carried["samples"] if s["origin"] == "simulated"]
+    assert all(s["holding"] and s["image"].shape == (2, 64, 64) for s in simulated)
+    # Each simulated pose is a new one, so the carried cube gives each its own image.
+    assert not np.array_equal(simulated[0]["image"], carried["samples"][0]["image"])

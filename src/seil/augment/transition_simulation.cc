@@ -56,8 +56,35 @@ Rejection TransitionSimulator::rejection(const PointCloud& near_cloud, const Rob
   return Rejection::kNone;
 }
 
+std::optional<HeldObject> TransitionSimulator::held_object(const Observation& s, const PointCloud& cloud) const {
+  if (!s.robot.holding || !config_.holding) return std::nullopt;
+  return split_held_object(cloud, s.robot);
+}
+
 std::vector<SampleSpec> TransitionSimulator::simulate(const Episode& episode, std::size_t t, const PointCloud& cloud,
                                                       Rng& rng, SimulationCounts* counts) const {
+  const std::optional<HeldObject> held =
+      eligible(episode, t) && config_.validity_check ? held_object(episode.observations.at(t), cloud) : std::nullopt;
+  return simulate(episode, t, cloud, held ? &*held : nullptr, rng, counts);
+}
+
+SimulatedStep TransitionSimulator::simulate_with_clouds(const Episode& episode, std::size_t t,
+                                                        std::shared_ptr<const PointCloud> cloud, Rng& rng,
+                                                        SimulationCounts* counts) const {
+  const std::optional<HeldObject> held =
+      eligible(episode, t) ? held_object(episode.observations.at(t), *cloud) : std::nullopt;
+  SimulatedStep out;
+  out.specs = simulate(episode, t, *cloud, held ? &*held : nullptr, rng, counts);
+  for (const SampleSpec& spec : out.specs) {
+    const bool carried = held && held->separable && spec.origin == SampleOrigin::kSimulated;
+    out.clouds.push_back(carried ? std::make_shared<const PointCloud>(carried_to(*held, spec.robot.pose)) : cloud);
+  }
+  return out;
+}
+
+std::vector<SampleSpec> TransitionSimulator::simulate(const Episode& episode, std::size_t t, const PointCloud& cloud,
+                                                      const HeldObject* held, Rng& rng,
+                                                      SimulationCounts* counts) const {
   const Observation& s = episode.observations.at(t);
   const Observation& s_next = episode.observations.at(t + 1);
   const NormalizedAction a = normalize(clip_action(episode.actions.at(t), limits_), limits_);
@@ -72,8 +99,6 @@ std::vector<SampleSpec> TransitionSimulator::simulate(const Episode& episode, st
   const double travel = config_.depth_m * limits_.dpos_m;
   const double radius = travel + std::hypot(GripperGeometry::kPalmHalfX_m, GripperGeometry::kPalmHalfY_m) + 0.01;
   const double top = s_next.robot.pose.z + travel + GripperGeometry::kPalmCentreZ_m + GripperGeometry::kPalmHalfZ_m;
-  std::optional<HeldObject> held;
-  if (s.robot.holding && config_.holding && config_.validity_check) held = split_held_object(cloud, s.robot);
   // The held object's own points are carried, not collided with.
   const PointCloud near = points_near(held ? held->rest : cloud, s_next.robot.pose.position(), radius, top);
   const double scale[4] = {limits_.dpos_m, limits_.dpos_m, limits_.dpos_m, limits_.drot_rad};
@@ -89,7 +114,7 @@ std::vector<SampleSpec> TransitionSimulator::simulate(const Episode& episode, st
       RobotState robot = s.robot;
       Rejection why = Rejection::kNone;
       if (config_.validity_check) {
-        why = rejection(near, robot, candidate, held ? &*held : nullptr);
+        why = rejection(near, robot, candidate, held);
       } else {
         // The reference clips the pose and keeps the unclipped label.
         const Eigen::Vector3d lo(workspace_.lo.x(), workspace_.lo.y(), config_.reference_min_z_m);

@@ -7,6 +7,8 @@
 // each simulated state as Pi(C, p~) from the real step's cloud (with a held object carried
 // to p~: augment/held_object.h).
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,6 +59,14 @@ struct SampleSpec {
   int depth = -1;  // depth index k of a simulated sample
 };
 
+// A step's samples and the cloud each sees: the step's own, except a simulated sample with
+// an object in hand, which sees the held object carried to its pose (`holding`). The one
+// rule by which TS samples are rendered (the training buffer, the Python API, the benchmark).
+struct SimulatedStep {
+  std::vector<SampleSpec> specs;
+  std::vector<std::shared_ptr<const PointCloud>> clouds;  // clouds[i]: what specs[i] sees
+};
+
 struct SimulationCounts {
   int expert = 0, simulated = 0, balanced = 0, rejected = 0;
   int rejected_workspace = 0, rejected_collision = 0, rejected_holding = 0;
@@ -75,6 +85,10 @@ class TransitionSimulator {
   // balanced) ones. `cloud` is s_t's fused cloud; counts accumulate.
   std::vector<SampleSpec> simulate(const Episode& episode, std::size_t t, const PointCloud& cloud, Rng& rng,
                                    SimulationCounts* counts) const;
+  // The same samples (the same draws from `rng`) with the clouds they are rendered from; the
+  // held object is split from `cloud` once, for the check and the rendering alike.
+  SimulatedStep simulate_with_clouds(const Episode& episode, std::size_t t, std::shared_ptr<const PointCloud> cloud,
+                                     Rng& rng, SimulationCounts* counts) const;
 
   // Why a pose is not a valid simulated state (kNone: it is valid). `held` is the split of
   // the step's cloud when the robot holds something and `holding` is on; `near_cloud` is
@@ -83,6 +97,11 @@ class TransitionSimulator {
                       const HeldObject* held = nullptr) const;
 
  private:
+  std::vector<SampleSpec> simulate(const Episode& episode, std::size_t t, const PointCloud& cloud,
+                                   const HeldObject* held, Rng& rng, SimulationCounts* counts) const;
+  // The split of step t's cloud where its samples carry an object (nullopt elsewhere).
+  std::optional<HeldObject> held_object(const Observation& s, const PointCloud& cloud) const;
+
   TransitionSimulationConfig config_;
   ActionLimits limits_;
   Workspace workspace_;

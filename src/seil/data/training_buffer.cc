@@ -2,9 +2,7 @@
 
 #include <cmath>
 #include <memory>
-#include <optional>
 
-#include "seil/augment/held_object.h"
 #include "seil/core/error.h"
 
 namespace seil::data {
@@ -40,23 +38,19 @@ TrainingBuffer::TrainingBuffer(const std::vector<Episode>& episodes, const Buffe
     for (std::size_t t = 0; t < episode.num_steps(); ++t) {
       try {
         auto cloud = std::make_shared<const PointCloud>(state_cloud(episode.observations[t], config.fusion));
-        std::vector<augment::SampleSpec> specs;
+        augment::SimulatedStep step;
         if (config.transition_simulation && episode.success) {
-          specs = simulator.simulate(episode, t, *cloud, rng, &counts_);
+          step = simulator.simulate_with_clouds(episode, t, cloud, rng, &counts_);
         } else {
-          specs.push_back(augment::SampleSpec{static_cast<int>(t), episode.observations[t].robot,
-                                              normalize(clip_action(episode.actions[t], limits), limits),
-                                              augment::SampleOrigin::kExpert});
+          step.specs.push_back(augment::SampleSpec{static_cast<int>(t), episode.observations[t].robot,
+                                                   normalize(clip_action(episode.actions[t], limits), limits),
+                                                   augment::SampleOrigin::kExpert});
+          step.clouds.push_back(cloud);
           ++counts_.expert;
         }
-        // A simulated sample with an object in hand sees that object carried to its pose.
-        std::optional<augment::HeldObject> held;
-        for (const augment::SampleSpec& spec : specs) {
-          std::shared_ptr<const PointCloud> seen = cloud;
-          if (config.ts.holding && spec.robot.holding && spec.origin == augment::SampleOrigin::kSimulated) {
-            if (!held) held = augment::split_held_object(*cloud, episode.observations[t].robot);
-            if (held->separable) seen = std::make_shared<const PointCloud>(augment::carried_to(*held, spec.robot.pose));
-          }
+        for (std::size_t i = 0; i < step.specs.size(); ++i) {
+          const augment::SampleSpec& spec = step.specs[i];
+          const std::shared_ptr<const PointCloud>& seen = step.clouds[i];
           TrainingSample sample;
           sample.image = obs::project(*seen, spec.robot, config.observation);
           sample.action = spec.action;
