@@ -182,10 +182,11 @@ py::dict transition_simulation(PyDemoFile& demos, int episode, int step, int bre
   }
   py::dict out;
   out["samples"] = samples;
-  out["counts"] = py::dict(
-      py::arg("expert") = counts.expert, py::arg("simulated") = counts.simulated, py::arg("balanced") = counts.balanced,
-      py::arg("rejected") = counts.rejected, py::arg("rejected_workspace") = counts.rejected_workspace,
-      py::arg("rejected_collision") = counts.rejected_collision, py::arg("rejected_holding") = counts.rejected_holding);
+  out["counts"] = py::dict(py::arg("expert") = counts.expert, py::arg("simulated") = counts.simulated,
+                           py::arg("balanced") = counts.balanced, py::arg("rejected") = counts.rejected,
+                           py::arg("rejected_workspace") = counts.rejected_workspace,
+                           py::arg("rejected_collision") = counts.rejected_collision,
+                           py::arg("rejected_holding") = counts.rejected_holding, py::arg("pauses") = counts.pauses);
   return out;
 }
 

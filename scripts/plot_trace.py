@@ -3,7 +3,9 @@
 
 Reads the trace.csv that `seil eval --trace` writes and draws z against the step for every
 episode: thin where the gripper holds nothing, thick while it holds an object, a dot where a
-successful episode ends, a cross where a failed one runs out of steps.
+successful episode ends, a cross where a failed one runs out of steps. It also prints, per
+evaluation, how far the failed episodes got: their grasps and releases (the holding flag's
+rises and falls), the sub-tasks of a pick-and-place task.
 
   scripts/plot_trace.py --out FIG.png LABEL=EVAL_DIR [LABEL=EVAL_DIR ...] [--ceiling Z]
 """
@@ -39,6 +41,27 @@ def read_eval(path):
     return episodes, outcome
 
 
+def grasps_and_releases(steps):
+    held = [s[2] for s in steps]
+    grasps = sum(1 for a, b in zip(held, held[1:]) if b and not a)
+    releases = sum(1 for a, b in zip(held, held[1:]) if a and not b)
+    return grasps, releases
+
+
+def print_stages(label, episodes, outcome):
+    """One line per (grasps, releases) reached by failed episodes, with their count."""
+    reached = {}
+    for e, steps in sorted(episodes.items()):
+        if e < len(outcome) and outcome[e]:
+            continue
+        key = grasps_and_releases(steps)
+        reached.setdefault(key, []).append(len(steps))
+    wins = sum(1 for o in outcome if o)
+    print(f"{label}: {wins}/{len(outcome)} successes; failed episodes by grasps and releases:")
+    for (g, r), lengths in sorted(reached.items()):
+        print(f"  {g} grasps, {r} releases: {len(lengths)} episodes, {sum(lengths) / len(lengths):.0f} steps on average")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", required=True, help="the PNG to write")
@@ -51,6 +74,7 @@ def main():
         if not sep:
             sys.exit(f"{item}: expected LABEL=EVAL_DIR")
         panels.append((label, *read_eval(path)))
+        print_stages(*panels[-1])
     fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 3.6), sharey=True, squeeze=False)
     for ax, (label, episodes, outcome) in zip(axes[0], panels):
         for e, steps in sorted(episodes.items()):

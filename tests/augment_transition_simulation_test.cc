@@ -38,6 +38,39 @@ PointCloud floor_with_block(const Eigen::Vector3d& block_centre_W) {
   return cloud;
 }
 
+// The expert's pause before a descent (a 1 mm correction, then 2 cm down): simulating it would
+// label every state about p' "stay", against the descent's samples about the same pose.
+TEST(TransitionSimulation, APauseIsNotSimulatedAndAGraspInPlaceIs) {
+  Episode e = descending_episode(4);
+  e.actions[1] = Action{1.0, 0.001, 0.0, 0.0, 0.0};  // a pause: 0.05 of a step, gripper kept
+  e.actions[2] = Action{0.0, 0.0, 0.0, 0.0, 0.0};    // closing in place: a grasp, no pause
+  for (std::size_t t = 1; t < e.observations.size(); ++t) {
+    const Action& a = e.actions[t - 1];
+    const Pose& p = e.observations[t - 1].robot.pose;
+    e.observations[t].robot.pose = Pose{p.x + a.dx, p.y + a.dy, p.z + a.dz, p.yaw + a.dyaw};
+  }
+  const PointCloud floor = floor_with_block({0.9, 0.9, 0.025});
+  for (double min_motion : {0.2, 0.0}) {
+    augment::TransitionSimulationConfig config;
+    config.min_motion = min_motion;
+    const augment::TransitionSimulator ts(config, ActionLimits{}, Workspace{});
+    Rng rng(3);
+    augment::SimulationCounts counts;
+    std::vector<std::size_t> sizes;
+    for (std::size_t t = 0; t < e.num_steps(); ++t) sizes.push_back(ts.simulate(e, t, floor, rng, &counts).size());
+    EXPECT_EQ(ts.is_pause(e, 1), min_motion > 0);
+    EXPECT_FALSE(ts.is_pause(e, 2));
+    EXPECT_FALSE(ts.is_pause(e, 0));
+    const std::size_t pause_samples = min_motion > 0 ? 1u : 5u;
+    EXPECT_EQ(sizes, (std::vector<std::size_t>{5u, pause_samples, 5u, 5u}));
+    EXPECT_EQ(counts.pauses, min_motion > 0 ? 1 : 0);
+    EXPECT_EQ(counts.expert, 4);
+  }
+  // Just above the threshold on one axis is a move.
+  e.actions[1].dz = -0.0041;
+  EXPECT_FALSE(augment::TransitionSimulator({}, ActionLimits{}, Workspace{}).is_pause(e, 1));
+}
+
 TEST(TransitionSimulation, LabelsLeadExactlyBackToTheExpertsNextPose) {
   const Episode e = descending_episode(5);
   const PointCloud floor = floor_with_block({0.9, 0.9, 0.025});

@@ -33,12 +33,16 @@ data::BufferConfig small_config() {
 
 std::size_t total_steps() { return demos()[0].num_steps() + demos()[1].num_steps(); }
 
-TEST(TrainingBuffer, EveryExpertStepIsJoinedByNTimesMSamples) {
+TEST(TrainingBuffer, EveryExpertStepButAPauseIsJoinedByNTimesMSamples) {
   const data::TrainingBuffer buffer(demos(), small_config(), ActionLimits{});
-  EXPECT_EQ(buffer.size(), total_steps() * 5);
   const augment::SimulationCounts& c = buffer.counts();
+  // The expert's pauses (a step of a millimetre or two to finish a waypoint) keep their
+  // expert pair alone.
+  EXPECT_GT(c.pauses, 0);
+  EXPECT_LT(c.pauses, static_cast<int>(total_steps()) / 5);
+  EXPECT_EQ(buffer.size(), total_steps() * 5 - c.pauses * 4);
   EXPECT_EQ(c.expert, static_cast<int>(total_steps()));
-  EXPECT_EQ(c.simulated + c.balanced, static_cast<int>(total_steps()) * 4);
+  EXPECT_EQ(c.simulated + c.balanced, (static_cast<int>(total_steps()) - c.pauses) * 4);
   EXPECT_GT(c.simulated, 0);
   // The grasp and the release cannot be simulated (the cube touches its support): those steps
   // are balanced with copies.

@@ -197,7 +197,7 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
   // cnn_bc demos10: nothing yet.
 
   // A finished run's own config.json is compared with the grid's settings for it.
-  const nlohmann::json carried = {{"ts", {{"holding", true}}}};
+  const nlohmann::json carried = {{"ts", {{"holding", true}, {"min_motion", 0.2}}}};
   data::write_json(base + "seil/demos1/seed0/config.json", {{"train", {{"lr", 0.01}, {"buffer", carried}}}});
   EXPECT_EQ(experiment::read_results(g, out)[0].mismatch, "/lr");
   // Written before the head output was a setting: a tanh run, which the cpu protocol no longer is.
@@ -215,6 +215,11 @@ TEST(ExperimentResults, AggregatesTheMaximumOverEvaluationsAcrossSeeds) {
   data::write_json(base + "seil/demos1/seed0/config.json",
                    {{"train", {{"threads", 1}, {"steps", 200}, {"policy", policy}}}});
   EXPECT_EQ(experiment::read_results(g, out)[0].mismatch, "/buffer/ts/holding");
+  // Written before the expert's pauses were left alone: a run that simulated them.
+  data::write_json(
+      base + "seil/demos1/seed0/config.json",
+      {{"train", {{"threads", 1}, {"steps", 200}, {"policy", policy}, {"buffer", {{"ts", {{"holding", true}}}}}}}});
+  EXPECT_EQ(experiment::read_results(g, out)[0].mismatch, "/buffer/ts/min_motion");
   data::write_json(base + "seil/demos1/seed0/config.json",
                    {{"train", {{"threads", 1}, {"steps", 200}, {"buffer", carried}, {"policy", policy}}}});
 

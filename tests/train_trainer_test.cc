@@ -294,6 +294,7 @@ TEST(Trainer, TheFieldNormAndHoldingSwitchesRestoreTheNetworkOfTheCodeBeforeThem
   train::TrainConfig c = tiny("seil");
   c.policy.field_norm = false;
   c.buffer.ts.holding = false;
+  c.buffer.ts.min_motion = 0.0;
   EXPECT_EQ(train::config_mismatch(old.meta.config, c), "");  // a grid reuses such a run as it is
   const std::string out = tmp_dir("switch_off");
   run(c, out);

@@ -17,6 +17,7 @@ TransitionSimulationConfig TransitionSimulationConfig::reference() {
   c.data_balancing = false;
   c.reference_trigger = true;
   c.holding = false;
+  c.min_motion = 0.0;
   return c;
 }
 
@@ -40,11 +41,20 @@ TransitionSimulator::TransitionSimulator(TransitionSimulationConfig config, Acti
 }
 
 bool TransitionSimulator::eligible(const Episode& episode, std::size_t t) const {
-  if (config_.breadth_n == 0 || t >= episode.num_steps()) return false;
+  if (config_.breadth_n == 0 || t >= episode.num_steps() || is_pause(episode, t)) return false;
   if (!config_.reference_trigger) return true;
   // The reference simulates after appending transition t when t >= 2, the previous state
   // was not holding, and the transition does not end the episode.
   return t >= 2 && !episode.observations[t - 1].robot.holding && t + 1 < episode.num_steps();
+}
+
+bool TransitionSimulator::is_pause(const Episode& episode, std::size_t t) const {
+  if (config_.min_motion <= 0.0 || t >= episode.num_steps()) return false;
+  const NormalizedAction a = normalize(clip_action(episode.actions[t], limits_), limits_);
+  for (int i = 1; i < 5; ++i)
+    if (std::abs(a[i]) >= config_.min_motion) return false;
+  // A gripper event in place (a grasp or a release) is no pause.
+  return t == 0 || episode.actions[t].p_open == episode.actions[t - 1].p_open;
 }
 
 Rejection TransitionSimulator::rejection(const PointCloud& near_cloud, const RobotState& robot, const Pose& candidate,
@@ -91,7 +101,10 @@ std::vector<SampleSpec> TransitionSimulator::simulate(const Episode& episode, st
   std::vector<SampleSpec> out;
   out.push_back(SampleSpec{static_cast<int>(t), s.robot, a, SampleOrigin::kExpert});
   ++counts->expert;
-  if (!eligible(episode, t)) return out;
+  if (!eligible(episode, t)) {
+    counts->pauses += is_pause(episode, t);
+    return out;
+  }
 
   // Only points within reach of the simulated poses can collide with the gripper: each
   // simulated step moves at most dpos per axis, and the gripper spans less than its

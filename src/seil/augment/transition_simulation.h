@@ -32,6 +32,11 @@ struct TransitionSimulationConfig {
   // them, a policy that strays from the demonstrated carrying height has never seen the way
   // back (docs/method.md, "Transition Simulation").
   bool holding = true;
+  // A pause, a step that moves less than this on every pose axis (normalised units) and keeps
+  // the gripper's command, is not simulated (0: every step is). Its simulated states would
+  // all be labelled "back to p'", where the next step's, drawn about the same pose, say "on":
+  // a policy fit to both stops halfway between (docs/method.md, "Transition Simulation").
+  double min_motion = 0.2;
   bool reference_trigger =
       false;  // simulate only where the reference code does (t >= 2, s_{t-1} not holding, not last)
   double reference_min_z_m = 0.08;  // the reference's z clip, used when validity_check is off
@@ -69,6 +74,7 @@ struct SimulatedStep {
 
 struct SimulationCounts {
   int expert = 0, simulated = 0, balanced = 0, rejected = 0;
+  int pauses = 0;  // expert steps not simulated for being pauses
   int rejected_workspace = 0, rejected_collision = 0, rejected_holding = 0;
 };
 
@@ -78,8 +84,10 @@ class TransitionSimulator {
 
   const TransitionSimulationConfig& config() const { return config_; }
 
-  // Whether step t of an episode is simulated at all (depends on the trigger rule).
+  // Whether step t of an episode is simulated at all (the trigger rule, and no pause).
   bool eligible(const Episode& episode, std::size_t t) const;
+  // Whether step t is a pause (min_motion).
+  bool is_pause(const Episode& episode, std::size_t t) const;
 
   // The samples of transition t: the expert pair first, then the n x m simulated (or
   // balanced) ones. `cloud` is s_t's fused cloud; counts accumulate.

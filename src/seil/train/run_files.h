@@ -41,6 +41,7 @@ struct BufferSummary {
   std::size_t samples = 0;
   int expert = 0, simulated = 0, balanced = 0;
   int rejected_workspace = 0, rejected_collision = 0, rejected_holding = 0;
+  int pauses = 0;  // expert steps TS left alone (buffer/ts/min_motion)
   double build_seconds = 0.0;
   std::size_t bytes = 0;
 };
@@ -100,6 +101,7 @@ void fields(BufferSummary& s, F&& f) {
   f("rejected_workspace", s.rejected_workspace);
   f("rejected_collision", s.rejected_collision);
   f("rejected_holding", s.rejected_holding);
+  f("pauses", s.pauses);
   f("build_seconds", s.build_seconds);
   f("bytes", s.bytes);
 }

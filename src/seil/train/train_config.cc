@@ -103,6 +103,10 @@ void visit_fields(TrainConfig& c, Visit&& v) {
     Setting{"TS: an invalid sample becomes a copy of the expert pair"});
   v("/buffer/ts/holding", b.ts.holding,
     Setting{"TS: simulate steps with an object in hand, carrying its points with the gripper"});
+  v("/buffer/ts/min_motion", b.ts.min_motion,
+    Setting{"TS: a step moving less than this on every pose axis (normalised), the gripper unchanged, is a pause, "
+            "not simulated (0: none)",
+            0});
   v("/buffer/ts/reference_trigger", b.ts.reference_trigger, Setting{"TS: simulate only where the reference code does"});
   v("/buffer/ts/reference_min_z_m", b.ts.reference_min_z_m,
     Setting{"TS: the reference's z clip, without the validity check"});
@@ -298,6 +302,7 @@ TrainConfig saved_train_config_from_json(const nlohmann::json& j, const TrainCon
   static const std::vector<std::pair<std::string, nlohmann::json>> kBefore = {
       {"/policy/output", "tanh"},      {"/lr_warmup", 0},       {"/policy/field_norm", false},
       {"/norm_statistics_batches", 0}, {"/gradient_shards", 1}, {"/buffer/ts/holding", false},
+      {"/buffer/ts/min_motion", 0.0},
   };
   nlohmann::json full = j;
   for (const auto& [path, value] : kBefore) {

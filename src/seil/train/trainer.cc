@@ -290,8 +290,8 @@ TrainSummary summarise(const TrainConfig& config, const TrainingInputs& in, cons
   summary.train_seconds = train_seconds;
   summary.peak_rss_mb = peak_resident_mb();
   summary.cpu = describe(read_cpu_info());
-  summary.buffer = {buffer.size(),        c.expert,           c.simulated,   c.balanced,           c.rejected_workspace,
-                    c.rejected_collision, c.rejected_holding, build_seconds, buffer.memory_bytes()};
+  summary.buffer = {buffer.size(),        c.expert,           c.simulated, c.balanced,    c.rejected_workspace,
+                    c.rejected_collision, c.rejected_holding, c.pauses,    build_seconds, buffer.memory_bytes()};
   summary.checkpoints = {paths.best, paths.last};
   return summary;
 }
@@ -337,9 +337,10 @@ TrainSummary train(const TrainRequest& request) {
   }();
   const double build_seconds = seconds_since(build_start);
   const augment::SimulationCounts& c = buffer.counts();
-  log(fmt::format("buffer: {} samples from {} demos ({} expert, {} simulated, {} balanced) in {:.1f} s, {:.0f} MB",
-                  buffer.size(), in.demos.size(), c.expert, c.simulated, c.balanced, build_seconds,
-                  buffer.memory_bytes() / 1e6));
+  log(fmt::format(
+      "buffer: {} samples from {} demos ({} expert, {} simulated, {} balanced; {} pauses) in {:.1f} s, {:.0f} MB",
+      buffer.size(), in.demos.size(), c.expert, c.simulated, c.balanced, c.pauses, build_seconds,
+      buffer.memory_bytes() / 1e6));
 
   const double train_seconds = run_steps(request, in, buffer, paths, device, state, log, parallel.get());
   const TrainSummary summary = summarise(config, in, state.meta, buffer, build_seconds, train_seconds, paths);
