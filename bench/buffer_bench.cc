@@ -34,6 +34,7 @@ void BM_TransitionSimulationStep(benchmark::State& state) {
   const auto cloud = std::make_shared<const PointCloud>(fuse_frames(e.observations[t].frames));
   const augment::TransitionSimulator ts(augment::TransitionSimulationConfig{}, ActionLimits{}, Workspace{});
   Rng rng(1);
+  if (!ts.eligible(e, t)) state.SkipWithError("the benchmark's step is not simulated (a pause)");
   for (auto _ : state) {
     augment::SimulationCounts counts;
     const augment::SimulatedStep step = ts.simulate_with_clouds(e, t, cloud, rng, &counts);

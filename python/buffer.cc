@@ -140,6 +140,7 @@ class PyTrainingBuffer {
     d["simulated"] = c.simulated;
     d["balanced"] = c.balanced;
     d["rejected"] = c.rejected;
+    d["pauses"] = c.pauses;
     return d;
   }
   py::object config() const { return to_python(seil::train::to_json(config_)); }
@@ -181,8 +182,9 @@ tensors are the memory the C++ buffer filled. size defaults to the method's batc
       .def_property_readonly("image_size", &PyTrainingBuffer::image_size, "H = W of the images.")
       .def_property_readonly("batch_size", &PyTrainingBuffer::batch_size, "The method's batch size.")
       .def_property_readonly("choices", &PyTrainingBuffer::choices, "Rotations each sample is drawn under.")
-      .def_property_readonly("counts", &PyTrainingBuffer::counts,
-                             "Samples by origin: expert, simulated, balanced, rejected.")
+      .def_property_readonly(
+          "counts", &PyTrainingBuffer::counts,
+          "Samples by origin: expert, simulated, balanced, rejected; and pauses, the expert steps TS left alone.")
       .def_property_readonly("config", &PyTrainingBuffer::config, "Every training setting, as config.json has them.")
       .def_property_readonly("memory_bytes", &PyTrainingBuffer::memory_bytes, "Bytes the samples hold.");
 

@@ -133,10 +133,11 @@ class PyDemoFile {
   int cached_index_ = -1;
 };
 
-// Algorithm 1 on one expert transition of a file, each sample rendered from the step's cloud.
+// Algorithm 1 on one expert transition of a file, each sample rendered as the training buffer
+// renders it.
 py::dict transition_simulation(PyDemoFile& demos, int episode, int step, int breadth, int depth, double sigma,
-                               std::uint64_t seed, bool validity_check, bool data_balancing, bool holding,
-                               int image_size, double extent) {
+                               std::uint64_t seed, bool validity_check, bool data_balancing, int image_size,
+                               double extent, bool holding, double min_motion) {
   const Episode& e = demos.episode_at(episode);
   if (step < 0 || static_cast<std::size_t>(step) >= e.num_steps()) {
     throw py::index_error(demos.path() + ": episode " + std::to_string(episode) + " has transitions 0.." +
@@ -149,6 +150,7 @@ py::dict transition_simulation(PyDemoFile& demos, int episode, int step, int bre
   config.validity_check = validity_check;
   config.data_balancing = data_balancing;
   config.holding = holding;
+  config.min_motion = min_motion;
   obs::ObservationConfig observation;
   observation.size_px = image_size;
   observation.extent_m = extent;
@@ -218,13 +220,14 @@ yaw), 'opening' (T+1,), 'holding' (T+1,).)doc")
 
   m.def("transition_simulation", &transition_simulation, py::arg("demos"), py::arg("episode"), py::arg("step"),
         py::arg("breadth") = 4, py::arg("depth") = 1, py::arg("sigma") = 0.4, py::arg("seed") = 0,
-        py::arg("validity_check") = true, py::arg("data_balancing") = true, py::arg("holding") = true,
-        py::arg("image_size") = 128, py::arg("extent") = 0.6, R"doc(
+        py::arg("validity_check") = true, py::arg("data_balancing") = true, py::arg("image_size") = 128,
+        py::arg("extent") = 0.6, py::arg("holding") = true, py::arg("min_motion") = 0.2, R"doc(
 Transition Simulation (Algorithm 1) of one expert transition (`step` of `episode` in the
 DemoFile `demos`): the expert pair first, then breadth x depth simulated poses, each labelled
 with the normalised action back onto the expert's path, or (data balancing) a copy of the expert
-pair where a pose fails the validity check. sigma: the pose noise in normalised action units.
-Returns {'samples': [{'origin', 'pose', 'opening', 'holding', 'action', 'image', 'chain',
+pair where a pose fails the validity check; a pause (every pose component below min_motion of
+a full step, the gripper command unchanged) gets no simulated poses (min_motion=0: every step
+does). sigma: the pose noise in normalised action units. Returns {'samples': [{'origin', 'pose', 'opening', 'holding', 'action', 'image', 'chain',
 'depth'}], 'counts': {...}}; each image is projected from the step's cloud, with the held
 object carried to the sample's pose where a simulated sample holds one (holding=True; False:
 the paper's check, which refuses every step with an object in hand).)doc");

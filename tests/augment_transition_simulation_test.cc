@@ -66,6 +66,17 @@ TEST(TransitionSimulation, APauseIsNotSimulatedAndAGraspInPlaceIs) {
     EXPECT_EQ(counts.pauses, min_motion > 0 ? 1 : 0);
     EXPECT_EQ(counts.expert, 4);
   }
+  // Only a step TS would otherwise simulate counts as a pause.
+  for (auto [breadth, reference_trigger] : {std::pair{0, false}, std::pair{4, true}}) {
+    augment::TransitionSimulationConfig config;
+    config.breadth_n = breadth;
+    config.reference_trigger = reference_trigger;  // it takes no step before t = 2
+    const augment::TransitionSimulator ts(config, ActionLimits{}, Workspace{});
+    Rng rng(3);
+    augment::SimulationCounts counts;
+    EXPECT_EQ(ts.simulate(e, 1, floor, rng, &counts).size(), 1u);
+    EXPECT_EQ(counts.pauses, 0);
+  }
   // Just above the threshold on one axis is a move.
   e.actions[1].dz = -0.0041;
   EXPECT_FALSE(augment::TransitionSimulator({}, ActionLimits{}, Workspace{}).is_pause(e, 1));

@@ -92,6 +92,8 @@ def transition_simulation(
     data_balancing: bool = True,
     image_size: int = 128,
     extent: float = 0.6,
+    holding: bool = True,
+    min_motion: float = 0.2,
 ) -> Dict[str, Any]: ...
 
 class TrainingBuffer:

@@ -143,3 +143,18 @@ def test_transition_simulation_carries_a_held_object_only_with_holding(demos):
     assert all(s["holding"] and s["image"].shape == (2, 64, 64) for s in simulated)
     # Each simulated pose is a new one, so the carried cube gives each its own image.
     assert not np.array_equal(simulated[0]["image"], carried["samples"][0]["image"])
+
+
+def test_a_pause_gets_no_simulated_samples_unless_min_motion_is_0(demos):
+    f = seil.DemoFile(demos)
+    actions = f.episode(0)["actions_normalized"]
+    # A step of a millimetre or two, the gripper command unchanged: the expert's pause.
+    pause = next(t for t in range(1, len(actions))
+                 if np.abs(actions[t, 1:]).max() < 0.2 and actions[t, 0] == actions[t - 1, 0])
+    left = seil.transition_simulation(f, 0, pause, breadth=4, seed=3, image_size=64)
+    assert len(left["samples"]) == 1 and left["counts"]["pauses"] == 1
+    every = seil.transition_simulation(f, 0, pause, breadth=4, seed=3, image_size=64, min_motion=0)
+    assert len(every["samples"]) == 5 and every["counts"]["pauses"] == 0
+    buffer = seil.TrainingBuffer(demos, method="seil")
+    c = buffer.counts
+    assert c["pauses"] > 0 and len(buffer) == 5 * c["expert"] - 4 * c["pauses"]

@@ -41,7 +41,11 @@ TransitionSimulator::TransitionSimulator(TransitionSimulationConfig config, Acti
 }
 
 bool TransitionSimulator::eligible(const Episode& episode, std::size_t t) const {
-  if (config_.breadth_n == 0 || t >= episode.num_steps() || is_pause(episode, t)) return false;
+  return triggered(episode, t) && !is_pause(episode, t);
+}
+
+bool TransitionSimulator::triggered(const Episode& episode, std::size_t t) const {
+  if (config_.breadth_n == 0 || t >= episode.num_steps()) return false;
   if (!config_.reference_trigger) return true;
   // The reference simulates after appending transition t when t >= 2, the previous state
   // was not holding, and the transition does not end the episode.
@@ -53,8 +57,9 @@ bool TransitionSimulator::is_pause(const Episode& episode, std::size_t t) const 
   const NormalizedAction a = normalize(clip_action(episode.actions[t], limits_), limits_);
   for (int i = 1; i < 5; ++i)
     if (std::abs(a[i]) >= config_.min_motion) return false;
-  // A gripper event in place (a grasp or a release) is no pause.
-  return t == 0 || episode.actions[t].p_open == episode.actions[t - 1].p_open;
+  // A gripper event in place (a grasp or a release) is no pause; the first step has no
+  // command before it to compare with.
+  return t > 0 && episode.actions[t].p_open == episode.actions[t - 1].p_open;
 }
 
 Rejection TransitionSimulator::rejection(const PointCloud& near_cloud, const RobotState& robot, const Pose& candidate,
@@ -102,7 +107,7 @@ std::vector<SampleSpec> TransitionSimulator::simulate(const Episode& episode, st
   out.push_back(SampleSpec{static_cast<int>(t), s.robot, a, SampleOrigin::kExpert});
   ++counts->expert;
   if (!eligible(episode, t)) {
-    counts->pauses += is_pause(episode, t);
+    counts->pauses += triggered(episode, t);  // a step the trigger takes, left alone as a pause
     return out;
   }
 

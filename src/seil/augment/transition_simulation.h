@@ -90,7 +90,8 @@ class TransitionSimulator {
   bool is_pause(const Episode& episode, std::size_t t) const;
 
   // The samples of transition t: the expert pair first, then the n x m simulated (or
-  // balanced) ones. `cloud` is s_t's fused cloud; counts accumulate.
+  // balanced) ones, none where the step is not eligible (a pause, or outside the trigger).
+  // `cloud` is s_t's fused cloud; counts accumulate.
   std::vector<SampleSpec> simulate(const Episode& episode, std::size_t t, const PointCloud& cloud, Rng& rng,
                                    SimulationCounts* counts) const;
   // The same samples (the same draws from `rng`) with the clouds they are rendered from; the
@@ -105,6 +106,8 @@ class TransitionSimulator {
                       const HeldObject* held = nullptr) const;
 
  private:
+  // The trigger rule alone: breadth, the step's range and the reference's rule.
+  bool triggered(const Episode& episode, std::size_t t) const;
   std::vector<SampleSpec> simulate(const Episode& episode, std::size_t t, const PointCloud& cloud,
                                    const HeldObject* held, Rng& rng, SimulationCounts* counts) const;
   // The split of step t's cloud where its samples carry an object (nullopt elsewhere).
