@@ -53,7 +53,7 @@ py::object train(const std::string& data, const std::string& out, const std::str
 
 py::object evaluate_checkpoint(const std::string& checkpoint, const std::string& policy, const std::string& task,
                                int episodes, std::uint64_t seed, const std::string& out, int workers, bool video,
-                               const std::string& device) {
+                               const std::string& device, int max_steps) {
   jobs::EvalRunOptions o;
   o.checkpoint = checkpoint;
   o.policy = policy;
@@ -64,6 +64,7 @@ py::object evaluate_checkpoint(const std::string& checkpoint, const std::string&
   o.workers = workers;
   o.video = video;
   o.device = device;
+  o.max_steps = max_steps;
   jobs::EvalSummary summary;
   auto run = [&] { run_interruptible([&] { summary = jobs::run_eval(o); }); };
   if (checkpoint.empty()) {
@@ -78,10 +79,11 @@ py::object evaluate_checkpoint(const std::string& checkpoint, const std::string&
 // dictionary Environment.observation() gives.
 py::object evaluate_callback(const py::object& policy, const std::string& task, int episodes, std::uint64_t seed,
                              const std::vector<std::uint64_t>& exclude, int cameras, int image_size, double extent,
-                             const py::object& on_episode_start) {
+                             const py::object& on_episode_start, int max_steps) {
   sim::SimulationConfig sim;
   sim.rig = sim::CameraRigConfig::reference(cameras);
   tasks::Environment env(tasks::make_task(task), sim);
+  if (max_steps > 0) env.set_max_steps(max_steps);
   obs::ObservationConfig observation;
   observation.size_px = image_size;
   observation.extent_m = extent;
@@ -127,10 +129,11 @@ last.ckpt, metrics.jsonl, config.json, summary.json), resuming an interrupted ru
 eval_episodes, eval_every: 0 or -1 keep the protocol's; config: a JSON file of settings.
 Returns the summary (method, task, demos, steps, evals, best_success_rate, train_seconds, ...).)doc");
   m.def("_evaluate_checkpoint", &evaluate_checkpoint, py::arg("checkpoint"), py::arg("policy"), py::arg("task"),
-        py::arg("episodes"), py::arg("seed"), py::arg("out"), py::arg("workers"), py::arg("video"), py::arg("device"));
+        py::arg("episodes"), py::arg("seed"), py::arg("out"), py::arg("workers"), py::arg("video"), py::arg("device"),
+        py::arg("max_steps"));
   m.def("_evaluate_callback", &evaluate_callback, py::arg("policy"), py::arg("task"), py::arg("episodes"),
         py::arg("seed"), py::arg("exclude"), py::arg("cameras"), py::arg("image_size"), py::arg("extent"),
-        py::arg("on_episode_start"));
+        py::arg("on_episode_start"), py::arg("max_steps"));
   m.def(
       "evaluation_seeds",
       [](int episodes, std::uint64_t seed, const std::vector<std::uint64_t>& exclude) {

@@ -76,7 +76,7 @@ class BatchDataset(_torch.utils.data.IterableDataset):
 
 def evaluate(checkpoint=None, policy=None, task=None, episodes=50, seed=2000003, out=None,
              workers=0, video=False, device="cpu", exclude=(), cameras=256, image_size=128,
-             extent=0.6):
+             extent=0.6, max_steps=0):
     """Closed-loop evaluation, as `seil eval`; returns its summary (task, episodes, successes,
     success_rate, mean_steps, seconds, per_episode).
 
@@ -86,8 +86,11 @@ def evaluate(checkpoint=None, policy=None, task=None, episodes=50, seed=2000003,
     extent metres) and returning a metric action; a callable with a begin_episode(seed) method
     has it called before each episode. exclude: initial-state seeds to skip (a callable's
     demonstrations'). out: the folder for config.json and summary.json (a checkpoint's or the
-    random floor's evaluation; default a temporary one).
+    random floor's evaluation; default a temporary one). max_steps: each episode's step limit
+    (0: the task's), as `seil eval --max-steps`.
     """
+    if max_steps < 0:
+        raise ValueError(f"evaluate: max_steps must be 0 (the task's limit) or more, got {max_steps}")
     if isinstance(policy, Policy):
         checkpoint, policy = policy.checkpoint, None
     if callable(policy):
@@ -95,9 +98,9 @@ def evaluate(checkpoint=None, policy=None, task=None, episodes=50, seed=2000003,
             raise ValueError("evaluate with a callable policy needs task=")
         start = getattr(policy, "begin_episode", None)
         return _evaluate_callback(policy, task, episodes, seed, list(exclude), cameras, image_size,
-                                  extent, start)
+                                  extent, start, max_steps)
     if (checkpoint is None) == (policy is None):
         raise ValueError("evaluate needs exactly one of checkpoint=FILE or policy=")
     with _tempfile.TemporaryDirectory(prefix="seil-eval-") as scratch:
         return _evaluate_checkpoint(checkpoint or "", policy or "", task or "", episodes, seed,
-                                    out or scratch, workers, video, device)
+                                    out or scratch, workers, video, device, max_steps)

@@ -195,5 +195,6 @@ def evaluate(
     cameras: int = 256,
     image_size: int = 128,
     extent: float = 0.6,
+    max_steps: int = 0,
 ) -> Dict[str, Any]: ...
 def evaluation_seeds(episodes: int, seed: int = 2000003, exclude: Sequence[int] = ()) -> List[int]: ...

@@ -66,6 +66,10 @@ def test_a_python_policy_through_the_evaluator():
     assert calls[0] == seil.evaluation_seeds(1, 5)[0]
     assert calls[1] == (2, 32, 32) and len(calls) == 1 + summary["per_episode"][0]["steps"]
 
+    short = seil.evaluate(policy=Still(), task="block_stacking", episodes=1, seed=5, cameras=32, image_size=32,
+                          max_steps=3)
+    assert short["per_episode"][0]["steps"] == 3
+
     def broken(obs):
         raise RuntimeError("my policy failed")
 
@@ -79,6 +83,13 @@ def test_random_floor_as_in_seil_eval(tmp_path):
     assert r.returncode == 0, r.stderr
     summary = seil.evaluate(policy="random", task="block_stacking", episodes=1, seed=3)
     assert summary["per_episode"] == json.loads((tmp_path / "summary.json").read_text())["per_episode"]
+
+    limited = seil.evaluate(policy="random", task="block_stacking", episodes=2, seed=3, out=str(tmp_path / "short"),
+                            max_steps=2)
+    assert all(e["steps"] <= 2 for e in limited["per_episode"])
+    assert json.loads((tmp_path / "short" / "config.json").read_text())["max_steps"] == 2
+    with pytest.raises(ValueError, match="max_steps must be 0"):
+        seil.evaluate(policy="random", task="block_stacking", episodes=1, max_steps=-1)
 
 
 def test_train_returns_its_summary(demos, tmp_path):
