@@ -152,6 +152,16 @@ TEST(ExperimentGrid, EveryGridOfTheExperimentsFolderParses) {
     EXPECT_EQ(run.config.protocol, "paper");
     EXPECT_EQ(run.config.steps, 20000);
   }
+  // The cpu protocol's per-task step budget: Shoe Packing trains 7,500 steps with every method
+  // (its budget curve, docs/results.md), the other tasks the protocol's 3,000.
+  const experiment::Grid full = experiment::read_grid(std::string(SEIL_EXPERIMENTS_DIR) + "/table1_full_cpu.json");
+  EXPECT_EQ(full.runs.size(), 272u);
+  int shoe_runs = 0;
+  for (const experiment::GridRun& run : full.runs) {
+    shoe_runs += run.task == "shoe_packing";
+    EXPECT_EQ(run.config.steps, run.task == "shoe_packing" ? 7500 : 3000) << run.dir;
+  }
+  EXPECT_EQ(shoe_runs, 68);
 }
 
 TEST(ExperimentResults, MeanAndStandardErrorOnFixedValues) {
