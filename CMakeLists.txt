@@ -36,6 +36,7 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)  # CRC-32 and inflate: checking a checkpoint's records before libtorch reads them
 find_package(GIF REQUIRED)
 find_package(Torch REQUIRED)
 find_package(benchmark REQUIRED)  # the runner of `seil bench` and of the programs in bench/
@@ -252,6 +253,7 @@ target_link_libraries(seil_eval PUBLIC seil_nn seil_data seil_tasks)
 
 # train: training settings and methods, the trainer, checkpoints, training diagnostics.
 add_library(seil_train
+  src/seil/train/archive_integrity.cc
   src/seil/train/checkpoint.cc
   src/seil/train/data_parallel.cc
   src/seil/train/methods.cc
@@ -260,7 +262,7 @@ add_library(seil_train
   src/seil/train/trainer.cc
   src/seil/train/training_diagnostics.cc
 )
-target_link_libraries(seil_train PUBLIC seil_eval nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
+target_link_libraries(seil_train PUBLIC seil_eval nlohmann_json::nlohmann_json PRIVATE fmt::fmt ZLIB::ZLIB)
 
 # experiment: grids of training runs in child processes, their results, tables and plots.
 add_library(seil_experiment

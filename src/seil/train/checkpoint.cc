@@ -1,10 +1,14 @@
 #include "seil/train/checkpoint.h"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "seil/core/atomic_file.h"
 #include "seil/core/error.h"
+#include "seil/train/archive_integrity.h"
 
 namespace seil::train {
 
@@ -59,11 +63,25 @@ void save_checkpoint(const std::string& path, const CheckpointMeta& meta, nn::Po
   write_file_atomically(path, bytes.str());
 }
 
+namespace {
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes;
+  if (in) bytes.assign(std::istreambuf_iterator<char>(in), {});
+  if (!in && !in.eof()) throw Error(path + ": cannot read: " + std::strerror(errno));
+  return bytes;
+}
+
+}  // namespace
+
 LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) {
   if (!std::filesystem::exists(path)) throw Error(path + ": no such checkpoint");
+  const std::string bytes = read_bytes(path);
+  check_archive_records(path, bytes);
   torch::serialize::InputArchive archive;
   try {
-    archive.load_from(path, device);
+    archive.load_from(bytes.data(), bytes.size(), device);
   } catch (const std::exception& e) {
     // Not only c10::Error: damaged TorchScript code in the archive throws the TorchScript
     // compiler's torch::jit::ErrorReport (found by fuzz/checkpoint_fuzz). The first line is the
