@@ -127,6 +127,12 @@ TEST(Experiment, RunsResumesWithoutRedoingFinishedRunsAndAggregates) {
   EXPECT_NE(read_text(out + ".log").find("other settings than the grid now gives it (field 'lr')"), std::string::npos)
       << read_text(out + ".log");
   EXPECT_EQ(read_text(out + "/grid.json"), read_text(grid));
+  // --status under that grid calls the runs neither done nor partial, and names the field.
+  ASSERT_EQ(run_experiment(other_grid, out, {"--status"}), 0);
+  EXPECT_NE(read_text(out + ".log").find("2 runs: 2 mismatch\n2 run folders were made with other settings"),
+            std::string::npos)
+      << read_text(out + ".log");
+  EXPECT_NE(read_text(out + ".log").find("runs/block_in_bowl/cnn_bc/demos1/seed0 (field 'lr')"), std::string::npos);
   const std::string invocation = read_text(out + "/config.json");
   ASSERT_EQ(run_experiment(grid, out, {"--aggregate-only"}), 0);
   EXPECT_FALSE(fs::exists(out + "/plots/stale.png"));      // only this grid's plots

@@ -1,6 +1,7 @@
 #include "seil/experiment/experiment_run.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <sched.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
@@ -333,8 +334,12 @@ nlohmann::json experiment_status(const ExperimentOptions& o) {
   nlohmann::json runs = nlohmann::json::array();
   std::map<std::string, int> counts;
   std::string table;
+  std::vector<std::string> mismatched;
   for (std::size_t i = 0; i < grid.runs.size(); ++i) {
-    const std::string folder_state = name_of(results[i].status);
+    // A folder made with other settings is neither done nor resumable: the grid refuses it.
+    const std::string& mismatch = results[i].mismatch;
+    const std::string folder_state = mismatch.empty() ? name_of(results[i].status) : "mismatch";
+    if (!mismatch.empty()) mismatched.push_back(grid.runs[i].dir + " (field '" + mismatch.substr(1) + "')");
     const auto q = queued.find(grid.runs[i].dir);
     const std::string slurm_state = q == queued.end() ? "" : q->second;
     ++counts[slurm_state.empty() ? folder_state : slurm_state];
@@ -342,6 +347,7 @@ nlohmann::json experiment_status(const ExperimentOptions& o) {
                     {"folder", folder_state},
                     {"steps_done", results[i].steps_done},
                     {"steps", results[i].steps},
+                    {"mismatch", mismatch.empty() ? "" : mismatch.substr(1)},
                     {"slurm", slurm_state}});
     table += fmt::format("{:<60} {:<8} {:>6}/{:<6} {}\n", grid.runs[i].dir, folder_state, results[i].steps_done,
                          results[i].steps, slurm_state);
@@ -352,6 +358,12 @@ nlohmann::json experiment_status(const ExperimentOptions& o) {
   std::string totals;
   for (const auto& [state, n] : counts) totals += (totals.empty() ? "" : ", ") + std::to_string(n) + " " + state;
   std::printf("%s%zu runs: %s\n", table.c_str(), grid.runs.size(), totals.c_str());
+  if (!mismatched.empty()) {
+    std::printf(
+        "%zu run folders were made with other settings than the grid gives them, and the grid refuses them "
+        "until they are moved aside: %s\n",
+        mismatched.size(), fmt::format("{}", fmt::join(mismatched, ", ")).c_str());
+  }
   return {{"runs", runs}, {"counts", counts}};
 }
 
