@@ -9,7 +9,8 @@ SUPPRESSIONS="$(pwd)/scripts/sanitizer_suppressions"
 # allocator_may_return_null: malloc answers an impossible request (HDF5 reading a damaged
 # length asks for 200 GB) with NULL, as glibc's does and as HDF5 checks for, instead of
 # aborting; operator new still reports it, so a runaway allocation of seil's is still found.
-export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:allocator_may_return_null=1:${ASAN_OPTIONS:-}"
+# suppressions: reads inside HDF5 that seil cannot change (asan.supp says which and why).
+export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:allocator_may_return_null=1:suppressions=$SUPPRESSIONS/asan.supp:${ASAN_OPTIONS:-}"
 export UBSAN_OPTIONS="halt_on_error=1:abort_on_error=1:print_stacktrace=1:suppressions=$SUPPRESSIONS/ubsan.supp:${UBSAN_OPTIONS:-}"
 export LSAN_OPTIONS="suppressions=$SUPPRESSIONS/lsan.supp:print_suppressions=0:${LSAN_OPTIONS:-}"
 

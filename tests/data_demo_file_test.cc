@@ -355,6 +355,42 @@ TEST(DemoFileBadInput, DamagedObjectHeadersFoundByFuzzingNameTheObject) {
             dir +
                 "damaged_dataset_header.h5: field 'data/demo_0/obs/cam_left_depth': cannot read the object's "
                 "header (damaged file?)");
+  // HDF5 1.10.8 reads past its own buffer decoding this file's damaged attribute message
+  // (scripts/sanitizer_suppressions/asan.supp); seil still answers with its one-line error.
+  // Which field it names depends on the bytes HDF5 copied from beyond its buffer, so only the
+  // file is checked.
+  const std::string attribute = dir + "damaged_attribute_message.h5";
+  const std::string message = message_of(attribute);
+  EXPECT_EQ(message.substr(0, attribute.size() + 9), attribute + ": field '") << message;
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+}
+
+// A damaged dimension of a dataset (found by fuzz/demo_file_fuzz) made the reader ask for a
+// vector of 2^62 doubles, and std::length_error ended `seil inspect` as an internal error.
+TEST(DemoFileBadInput, AShapeLargerThanItsStorageIsAnErrorNotAnAllocation) {
+  const std::string found = SEIL_FUZZ_CORPUS "/demo_file/damaged_dataset_shape.h5";
+  const auto message_of = [](const std::string& path) {
+    try {
+      data::read_demos(path);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message_of(found),
+            found + ": field 'data/demo_0/states': its shape (29, 7526751281373773897) overflows (damaged file?)");
+  // The same dimension at 10^9: no overflow, but 232 GB from the 16,936 bytes stored.
+  std::ifstream in(found, std::ios::binary);
+  std::string bytes(std::istreambuf_iterator<char>(in), {});
+  const std::uint64_t damaged = 7526751281373773897ULL, large = 1000000000ULL;
+  const std::size_t at = bytes.find(std::string(reinterpret_cast<const char*>(&damaged), 8));
+  ASSERT_NE(at, std::string::npos);
+  bytes.replace(at, 8, std::string(reinterpret_cast<const char*>(&large), 8));
+  const std::string path = tmp_path("shape_claims_too_much.h5");
+  std::ofstream(path, std::ios::binary) << bytes;
+  EXPECT_EQ(message_of(path), path +
+                                  ": field 'data/demo_0/states': its shape (29, 1000000000) claims 2.32e+11 bytes, "
+                                  "more than its 16936 bytes in the file can hold (damaged file?)");
 }
 
 TEST(DemoFileBadInput, MissingFile) { expect_unreadable(tmp_path("does_not_exist.h5"), "", "no such file"); }

@@ -4,8 +4,11 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <limits>
 #include <sstream>
 
 namespace seil::data::h5 {
@@ -312,9 +315,37 @@ void Dataset::expect_integer(std::size_t bytes, bool is_signed) const {
   }
 }
 
-std::size_t Dataset::num_elements() const {
+namespace {
+
+std::string fmt_bytes(double bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, bytes < 1e6 ? "%.0f bytes" : "%.3g bytes", bytes);
+  return text;
+}
+
+}  // namespace
+
+std::size_t Dataset::num_elements(std::size_t element_bytes) const {
   std::size_t n = 1;
-  for (hsize_t d : shape_) n *= static_cast<std::size_t>(d);
+  for (hsize_t d : shape_) {
+    if (d != 0 && n > std::numeric_limits<std::size_t>::max() / d) {
+      throw file_error(file_, field_, "its shape " + shape_string(shape_) + " overflows (damaged file?)");
+    }
+    n *= static_cast<std::size_t>(d);
+  }
+  if (n == 0) return 0;
+  // What is stored lies in the file, and deflate (seil's only compression, with shuffle)
+  // expands at most 1032-fold; 1 MiB more for datasets made of their fill value.
+  std::error_code ec;
+  const std::uintmax_t file_bytes = std::filesystem::file_size(file_, ec);
+  const double stored = static_cast<double>(
+      std::min<std::uintmax_t>(H5Dget_storage_size(handle_.get()), ec ? ~std::uintmax_t{0} : file_bytes));
+  const double claimed = static_cast<double>(n) * static_cast<double>(element_bytes);
+  if (claimed > stored * 1032 + (1 << 20)) {
+    throw file_error(file_, field_,
+                     "its shape " + shape_string(shape_) + " claims " + fmt_bytes(claimed) + ", more than its " +
+                         fmt_bytes(stored) + " in the file can hold (damaged file?)");
+  }
   return n;
 }
 
@@ -324,7 +355,7 @@ void Dataset::read_raw(hid_t memory_type, void* out) const {
   if (type_class != H5T_INTEGER && type_class != H5T_FLOAT) {
     throw file_error(file_, field_, "expected a numeric dataset, got " + class_name(type_class));
   }
-  if (num_elements() == 0) return;
+  if (num_elements(H5Tget_size(memory_type)) == 0) return;
   if (H5Dread(handle_.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0) {
     throw file_error(file_, field_, with_detail("cannot read dataset " + shape_string(shape_)));
   }
@@ -333,7 +364,8 @@ void Dataset::read_raw(hid_t memory_type, void* out) const {
 std::vector<std::uint8_t> Dataset::read_bytes() const {
   Handle type(H5Dget_type(handle_.get()));
   if (!type.valid()) throw file_error(file_, field_, with_detail("cannot read the dataset's type"));
-  std::vector<std::uint8_t> bytes(num_elements() * H5Tget_size(type.get()));
+  const std::size_t element_bytes = H5Tget_size(type.get());
+  std::vector<std::uint8_t> bytes(num_elements(element_bytes) * element_bytes);
   if (!bytes.empty() && H5Dread(handle_.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()) < 0) {
     throw file_error(file_, field_, with_detail("cannot read dataset"));
   }

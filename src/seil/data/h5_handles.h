@@ -155,7 +155,7 @@ class Dataset {
   // Reads every element converted to T (numeric datasets only).
   template <typename T>
   std::vector<T> read() const {
-    std::vector<T> out(num_elements());
+    std::vector<T> out(num_elements(sizeof(T)));
     read_raw(TypeOf<T>::memory(), out.data());
     return out;
   }
@@ -163,7 +163,9 @@ class Dataset {
   std::vector<std::uint8_t> read_bytes() const;
 
  private:
-  std::size_t num_elements() const;
+  // The elements its shape claims, ELEMENT_BYTES each in memory; throws unless the dataset's
+  // storage in the file can hold them, so that a damaged shape is an error, not an allocation.
+  std::size_t num_elements(std::size_t element_bytes) const;
   void read_raw(hid_t memory_type, void* out) const;
 
   std::string file_;
