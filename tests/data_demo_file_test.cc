@@ -393,6 +393,36 @@ TEST(DemoFileBadInput, AShapeLargerThanItsStorageIsAnErrorNotAnAllocation) {
                                   "more than its 16936 bytes in the file can hold (damaged file?)");
 }
 
+// A fixed-length string attribute larger than any seil writes: a damaged type, refused before
+// its size is allocated. (HDF5 stores one this large only in dense attribute storage.)
+TEST(DemoFileBadInput, AFixedLengthStringOfMegabytesIsRefused) {
+  const std::string path = tmp_path("long_fixed_string.h5");
+  {
+    data::h5::Handle fcpl(H5Pcreate(H5P_FILE_CREATE));
+    data::h5::Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
+    H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+    data::h5::Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()));
+    data::h5::Handle ocpl(H5Pcreate(H5P_GROUP_CREATE));
+    H5Pset_attr_phase_change(ocpl.get(), 0, 0);
+    data::h5::Handle group(H5Gcreate2(file.get(), "g", H5P_DEFAULT, ocpl.get(), H5P_DEFAULT));
+    data::h5::Handle type(H5Tcopy(H5T_C_S1));
+    const std::string text((std::size_t{2} << 20), 'x');
+    H5Tset_size(type.get(), text.size());
+    data::h5::Handle space(H5Screate(H5S_SCALAR));
+    data::h5::Handle attr(H5Acreate2(group.get(), "long", type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT));
+    ASSERT_GE(H5Awrite(attr.get(), type.get(), text.data()), 0);
+  }
+  data::h5::Node file = data::h5::open_file(path);
+  data::h5::Node group = data::h5::open_group(file, "g");
+  std::string message;
+  try {
+    data::h5::read_attr_string(group, "long");
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  EXPECT_EQ(message, path + ": field 'g/@long': a fixed-length string of 2097152 bytes (damaged file?)");
+}
+
 TEST(DemoFileBadInput, MissingFile) { expect_unreadable(tmp_path("does_not_exist.h5"), "", "no such file"); }
 
 TEST(DemoFileBadInput, NotHdf5) {

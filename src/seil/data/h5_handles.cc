@@ -445,7 +445,12 @@ std::string read_attr_string(hid_t loc, const std::string& file, const std::stri
     H5free_memory(text);
     return value;
   }
+  // seil writes fixed-length strings below HDF5's 64 KiB limit for compact attributes (longer
+  // values are variable-length): a larger size is a damaged type, not an allocation to make.
   const std::size_t size = H5Tget_size(type.get());
+  if (size > (std::size_t{1} << 20)) {
+    throw file_error(file, where, "a fixed-length string of " + std::to_string(size) + " bytes (damaged file?)");
+  }
   std::string value(size, '\0');
   if (H5Aread(attr.get(), type.get(), value.data()) < 0) throw file_error(file, where, with_detail("cannot read"));
   value.resize(std::strlen(value.c_str()));  // fixed-length strings are NUL- or space-padded
