@@ -359,7 +359,8 @@ TEST(DemoFileBadInput, DamagedObjectHeadersFoundByFuzzingNameTheObject) {
   // (scripts/sanitizer_suppressions/asan.supp); seil still answers with its one-line error.
   // Which field it names depends on the bytes HDF5 copied from beyond its buffer, so only the
   // file is checked.
-  const std::string attribute = dir + "damaged_attribute_message.h5";
+  // Kept out of the fuzz corpus: mutated, it meets the same defect within seconds.
+  const std::string attribute = SEIL_TEST_DATA "/hdf5_damaged_attribute_message.h5";
   const std::string message = message_of(attribute);
   EXPECT_EQ(message.substr(0, attribute.size() + 9), attribute + ": field '") << message;
   EXPECT_EQ(message.find('\n'), std::string::npos) << message;

@@ -159,7 +159,11 @@ Node create_file(const std::string& path) {
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
   // STRONG: closing the file closes everything in it, so the rename that publishes the
   // file never races an object still holding it open.
-  if (!fapl.valid() || H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG) < 0) {
+  // The 1.8 format and later give the superblock, object headers and chunk indexes checksums
+  // that HDF5 verifies before decoding: HDF5 1.10.8 reads past its buffers decoding some damaged
+  // version-1 object headers (docs/reliability.md), and a checksummed header is refused first.
+  if (!fapl.valid() || H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG) < 0 ||
+      H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V110) < 0) {
     throw file_error(path, "", with_detail("cannot create a file access property list"));
   }
   Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()));
