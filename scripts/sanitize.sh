@@ -11,9 +11,6 @@ cmake --build "$SANITIZE_BUILD" -j"$SANITIZE_JOBS"
 # The group-layer equivariance sweep (104 convolutions in libtorch) is left out for time, as are
 # the programs tests/CMakeLists.txt does not build here; its other layer tests run.
 ctest --test-dir "$SANITIZE_BUILD" -LE slow -E '^Groups/LayerEquivariance' --output-on-failure -j"$SANITIZE_JOBS"
-for target in demo_file train_config grid serve_message; do
+for target in demo_file checkpoint train_config grid serve_message; do
   scripts/fuzz.sh "$target" "${SEIL_FUZZ_SECONDS:-30}"
 done
-# Only the corpus for checkpoints: mutated TorchScript code in an archive crashes libtorch 1.13's
-# own parser within seconds (docs/reliability.md), which seil cannot fix.
-scripts/fuzz.sh checkpoint 0
