@@ -83,7 +83,7 @@ py::object evaluate_callback(const py::object& policy, const std::string& task, 
   sim::SimulationConfig sim;
   sim.rig = sim::CameraRigConfig::reference(cameras);
   tasks::Environment env(tasks::make_task(task), sim);
-  if (max_steps > 0) env.set_max_steps(max_steps);
+  env.set_max_steps(max_steps);
   obs::ObservationConfig observation;
   observation.size_px = image_size;
   observation.extent_m = extent;

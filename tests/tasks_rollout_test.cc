@@ -122,6 +122,19 @@ TEST(Rollout, EpisodesEndAtTheStepLimit) {
   EXPECT_FALSE(e.success);
   EXPECT_EQ(e.num_steps(), 100u);
   EXPECT_TRUE(e.observations.back().frames.empty());
+  // Another limit for a measurement, and 0 for the task's own again.
+  env.set_max_steps(7);
+  EXPECT_EQ(tasks::rollout(
+                env, 5,
+                [](const Observation&) {
+                  return Action{1.0, 0, 0, 0, 0};
+                },
+                options)
+                .num_steps(),
+            7u);
+  env.set_max_steps(0);
+  EXPECT_EQ(env.max_steps(), 100);
+  EXPECT_THROW(env.set_max_steps(-1), Error);
 }
 
 TEST(WaypointExpert, SymmetricYawIsNearestToReference) {

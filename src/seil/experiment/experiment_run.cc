@@ -337,9 +337,9 @@ nlohmann::json experiment_status(const ExperimentOptions& o) {
   std::vector<std::string> mismatched;
   for (std::size_t i = 0; i < grid.runs.size(); ++i) {
     // A folder made with other settings is neither done nor resumable: the grid refuses it.
-    const std::string& mismatch = results[i].mismatch;
-    const std::string folder_state = mismatch.empty() ? name_of(results[i].status) : "mismatch";
-    if (!mismatch.empty()) mismatched.push_back(grid.runs[i].dir + " (field '" + mismatch.substr(1) + "')");
+    const std::string field = results[i].mismatch.empty() ? "" : results[i].mismatch.substr(1);
+    const std::string folder_state = field.empty() ? name_of(results[i].status) : "mismatch";
+    if (!field.empty()) mismatched.push_back(grid.runs[i].dir + " (field '" + field + "')");
     const auto q = queued.find(grid.runs[i].dir);
     const std::string slurm_state = q == queued.end() ? "" : q->second;
     ++counts[slurm_state.empty() ? folder_state : slurm_state];
@@ -347,7 +347,7 @@ nlohmann::json experiment_status(const ExperimentOptions& o) {
                     {"folder", folder_state},
                     {"steps_done", results[i].steps_done},
                     {"steps", results[i].steps},
-                    {"mismatch", mismatch.empty() ? "" : mismatch.substr(1)},
+                    {"mismatch", field},
                     {"slurm", slurm_state}});
     table += fmt::format("{:<60} {:<8} {:>6}/{:<6} {}\n", grid.runs[i].dir, folder_state, results[i].steps_done,
                          results[i].steps, slurm_state);

@@ -153,7 +153,7 @@ EvalSummary run_eval(const EvalRunOptions& o) {
     }
   }
   tasks::Environment env(tasks::make_task(task), sim_config);
-  if (o.max_steps > 0) env.set_max_steps(o.max_steps);
+  env.set_max_steps(o.max_steps);
   const OutDirLock lock = lock_out_dir(o.out, "seil eval");
   data::write_json(o.out + "/config.json", {{"command", "eval"},
                                             {"checkpoint", o.checkpoint},

@@ -12,8 +12,8 @@ Environment::Environment(std::unique_ptr<Task> task, sim::SimulationConfig confi
       max_steps_(task_->max_steps()) {}
 
 void Environment::set_max_steps(int steps) {
-  if (steps <= 0) throw Error("an episode's step limit must be positive, got " + std::to_string(steps));
-  max_steps_ = steps;
+  if (steps < 0) throw Error("an episode's step limit must be 0 (the task's) or more, got " + std::to_string(steps));
+  max_steps_ = steps == 0 ? task_->max_steps() : steps;
 }
 
 void Environment::reset(std::uint64_t seed) {

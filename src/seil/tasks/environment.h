@@ -29,6 +29,7 @@ class Environment {
   int steps() const { return steps_; }
   // The episode's step limit: the task's, unless a measurement asks for another.
   int max_steps() const { return max_steps_; }
+  // STEPS 0 restores the task's own limit (as `seil eval --max-steps 0`); negative is an error.
   void set_max_steps(int steps);
 
   static constexpr int kSettleSteps = 100;        // mj_steps for objects to come to rest after reset
