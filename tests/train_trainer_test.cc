@@ -196,6 +196,33 @@ TEST(TrainConfig, ASavedConfigWithoutTheWarmUpFieldHadNone) {
   }
 }
 
+// Found by fuzz/train_config_fuzz: filling in a field added since a saved config was written
+// indexed into whatever stood at its parent, and a number there escaped as nlohmann's
+// out_of_range instead of an error naming the field.
+TEST(TrainConfig, ASavedConfigWithANumberWhereAGroupBelongsNamesTheField) {
+  const train::TrainConfig base = train::make_train_config("seil", "cpu");
+  for (const std::string group : {"buffer", "policy"}) {
+    nlohmann::json saved = to_json(base);
+    saved[group] = 1e-05;
+    try {
+      train::saved_train_config_from_json(saved, base, "config.json");
+      ADD_FAILURE() << "no error for a number as " << group;
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()), "config.json: field '" + group + "': expected an object of settings, got 1e-05");
+    }
+  }
+  nlohmann::json ts_text = to_json(base);
+  ts_text["buffer"]["ts"] = "x";
+  EXPECT_THROW(train::saved_train_config_from_json(ts_text, base, "config.json"), Error);
+  // A key that spells a setting's path is not that setting.
+  try {
+    train::train_config_from_json({{"buffer/ts/sigma", 0.5}}, base, "f.json");
+    ADD_FAILURE() << "a key holding slashes was taken";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "f.json: field 'buffer~1ts~1sigma' is not a training setting");
+  }
+}
+
 TEST(TrainConfig, LearningRateWarmsUpLinearlyThenDecaysStepwise) {
   train::TrainConfig c;
   c.lr = 1e-3;

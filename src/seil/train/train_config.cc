@@ -202,12 +202,19 @@ namespace {
 
 // Leaf paths of a JSON object ("/a/b"), to reject keys no field reads (a typo must not be
 // silently ignored).
-void leaf_paths(const nlohmann::json& j, const std::string& prefix, std::vector<std::string>* out) {
+// Every non-object value below j, with its JSON pointer ("/buffer/ts/sigma"). A key holding
+// '/' is escaped as JSON pointers do ("~1"), so {"buffer/ts/sigma": 1} is no setting's path.
+void leaf_paths(const nlohmann::json& j, const std::string& prefix,
+                std::vector<std::pair<std::string, const nlohmann::json*>>* out) {
   if (!j.is_object()) {
-    out->push_back(prefix);
+    out->emplace_back(prefix, &j);
     return;
   }
-  for (auto it = j.begin(); it != j.end(); ++it) leaf_paths(it.value(), prefix + "/" + it.key(), out);
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    std::string key;
+    for (const char c : it.key()) key += c == '~' ? "~0" : c == '/' ? "~1" : std::string(1, c);
+    leaf_paths(it.value(), prefix + "/" + key, out);
+  }
 }
 
 }  // namespace
@@ -236,12 +243,16 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
   TrainConfig c = base;
   std::vector<std::string> known;
   visit_fields(c, [&known](const char* path, auto&, const Setting&) { known.emplace_back(path); });
-  std::vector<std::string> present;
+  std::vector<std::pair<std::string, const nlohmann::json*>> present;
   leaf_paths(j, "", &present);
-  for (const std::string& path : present) {
-    if (std::find(known.begin(), known.end(), path) == known.end()) {
-      throw Error(source + ": field '" + path.substr(1) + "' is not a training setting");
+  for (const auto& [path, value] : present) {
+    if (std::find(known.begin(), known.end(), path) != known.end()) continue;
+    const bool group = std::any_of(known.begin(), known.end(),
+                                   [&path = path](const std::string& k) { return k.rfind(path + "/", 0) == 0; });
+    if (group) {
+      throw Error(source + ": field '" + path.substr(1) + "': expected an object of settings, got " + value->dump());
     }
+    throw Error(source + ": field '" + path.substr(1) + "' is not a training setting");
   }
   visit_fields(c, [&j, &source](const char* path, auto& value, const Setting&) {
     const nlohmann::json::json_pointer ptr(path);
@@ -304,10 +315,22 @@ TrainConfig saved_train_config_from_json(const nlohmann::json& j, const TrainCon
       {"/norm_statistics_batches", 0}, {"/gradient_shards", 1}, {"/buffer/ts/holding", false},
       {"/buffer/ts/min_motion", 0.0},
   };
+  // Where the field can go: in a damaged file whose "buffer" is a number, it is left out and
+  // train_config_from_json refuses "buffer" by name.
+  const auto room_for = [](const nlohmann::json& root, const std::string& path) {
+    const nlohmann::json* at = &root;
+    for (std::size_t begin = 1, end; (end = path.find('/', begin)) != std::string::npos; begin = end + 1) {
+      if (!at->is_object()) return false;
+      const auto child = at->find(path.substr(begin, end - begin));
+      if (child == at->end()) return true;
+      at = &*child;
+    }
+    return at->is_object();
+  };
   nlohmann::json full = j;
   for (const auto& [path, value] : kBefore) {
     const nlohmann::json::json_pointer ptr(path);
-    if (full.is_object() && !full.contains(ptr)) full[ptr] = value;
+    if (room_for(full, path) && !full.contains(ptr)) full[ptr] = value;
   }
   return train_config_from_json(full, base, source);
 }
