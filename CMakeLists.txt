@@ -36,7 +36,7 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)
-find_package(ZLIB REQUIRED)  # CRC-32 and inflate: checking a checkpoint's records before libtorch reads them
+find_package(ZLIB REQUIRED)  # CRC-32 (checkpoints, demonstration files) and inflate
 find_package(GIF REQUIRED)
 find_package(Torch REQUIRED)
 find_package(benchmark REQUIRED)  # the runner of `seil bench` and of the programs in bench/
@@ -194,6 +194,7 @@ target_link_libraries(seil_viz PUBLIC seil_imageio seil_render seil_sim PRIVATE 
 # data: demonstration files (HDF5, robomimic layout) and the training buffer.
 add_library(seil_data
   src/seil/data/demo_file.cc
+  src/seil/data/file_checksum.cc
   src/seil/data/h5_handles.cc
   src/seil/data/json_file.cc
   src/seil/data/training_buffer.cc
@@ -201,7 +202,8 @@ add_library(seil_data
 # HDF5 is PUBLIC only so the data module's own test can edit files through h5_handles.h;
 # the public header (demo_file.h) does not include hdf5.h.
 target_include_directories(seil_data PUBLIC ${HDF5_INCLUDE_DIRS})
-target_link_libraries(seil_data PUBLIC seil_core seil_obs seil_augment nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+target_link_libraries(seil_data PUBLIC seil_core seil_obs seil_augment nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES}
+  PRIVATE ZLIB::ZLIB)
 
 # sensors: real depth cameras: calibration files, depth -> world-frame cloud, fusion of N cameras
 # with geometric robot removal, crop, voxels, outlier removal (nanoflann) and the synthetic floor;

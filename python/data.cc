@@ -95,6 +95,7 @@ class PyDemoFile {
     d["episodes"] = header_.num_demos;
     d["total_steps"] = header_.total_samples;
     d["seeds"] = header_.seeds;
+    d["checksum_verified"] = header_.checksum_verified;
     d["action_limits"] =
         py::dict(py::arg("dpos_m") = header_.limits.dpos_m, py::arg("drot_rad") = header_.limits.drot_rad);
     return d;
@@ -206,7 +207,8 @@ T actions has T + 1 observations. Episodes are read on demand; the last one read
       .def_property_readonly("episodes", &PyDemoFile::size, "The number of episodes.")
       .def_property_readonly("steps", &PyDemoFile::steps, "Actions per episode (int64 array; reads every episode).")
       .def_property_readonly("header", &PyDemoFile::header,
-                             "The file's attributes: env_args, episodes, total_steps, seeds, action_limits.")
+                             "The file's attributes: env_args, episodes, total_steps, seeds, action_limits, and "
+                             "checksum_verified (False for a file written before seil checksummed files).")
       .def("episode", &PyDemoFile::episode, py::arg("index"), R"doc(
 Episode `index` as a dictionary: 'seed', 'success', 'actions' (T x 5 metric float64),
 'actions_normalized' (T x 5 in [-1, 1], what a network learns), 'poses' (T+1 x 4: x, y, z,

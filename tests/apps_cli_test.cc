@@ -83,6 +83,7 @@ TEST(Collect, WritesDemosConfigAndSummary) {
   EXPECT_FALSE(fs::exists(out + "/demos.h5.partial"));
   const std::string text = jobs::describe_demo_file(out + "/demos.h5");
   EXPECT_NE(text.find("2 demonstrations"), std::string::npos) << text;
+  EXPECT_NE(text.find("checksum: CRC-32 of the whole file matches"), std::string::npos) << text;
 }
 
 TEST(Collect, SameSeedGivesByteIdenticalFileDifferentSeedDifferentStarts) {

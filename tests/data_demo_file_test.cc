@@ -15,6 +15,7 @@
 #include "seil/core/error.h"
 #include "seil/core/segment.h"
 #include "seil/data/demo_file.h"
+#include "seil/data/file_checksum.h"
 #include "seil/data/h5_handles.h"
 
 namespace seil {
@@ -324,6 +325,7 @@ std::string edited_file(const std::string& name, const std::function<void(const 
   const std::string path = tmp_path(name);
   write_file(path, {make_episode(1, 3, true), make_episode(2, 3, true)});
   edit(data::h5::open_file(path, /*writable=*/true));
+  data::write_file_checksum(path);  // the edit is the damage under test, not the checksum
   return path;
 }
 
@@ -422,6 +424,35 @@ TEST(DemoFileBadInput, AFixedLengthStringOfMegabytesIsRefused) {
     message = e.what();
   }
   EXPECT_EQ(message, path + ": field 'g/@long': a fixed-length string of 2097152 bytes (damaged file?)");
+}
+
+// ---- the whole-file checksum ----
+
+// The depth images, poses and MJCF strings have no HDF5 checksum of their own: one flipped
+// byte in them used to read back as a different demonstration.
+TEST(DemoFile, ReadersRefuseAFileWhoseBytesNoLongerMatchItsChecksum) {
+  const std::string path = tmp_path("checksummed.h5");
+  write_file(path, {make_episode(31, 3, true)}, "<mujoco/>");
+  EXPECT_TRUE(data::read_demo_header(path).checksum_verified);
+  std::string bytes = file_bytes(path);
+  ASSERT_EQ(bytes.rfind("seil demonstration file checksum 1\n", 0), 0u);
+  bytes[bytes.size() * 2 / 3] = static_cast<char>(bytes[bytes.size() * 2 / 3] ^ 0x04);
+  const std::string damaged = tmp_path("checksummed_flipped.h5");
+  std::ofstream(damaged, std::ios::binary) << bytes;
+  for (const auto& read : std::vector<std::function<void()>>{
+           [&] { data::read_demo_header(damaged); }, [&] { data::read_demo(damaged, 0); },
+           [&] { data::read_demos(damaged); }, [&] { data::read_demo_model_file(damaged, 0); }}) {
+    expect_bad(read, damaged, "damaged: the CRC-32 of its bytes is");
+  }
+}
+
+TEST(DemoFile, FilesWrittenBeforeChecksumsStillRead) {
+  const std::string old_file = SEIL_FUZZ_CORPUS "/demo_file/block_in_bowl_32px.h5";
+  ASSERT_EQ(file_bytes(old_file).substr(0, 4), "\x89HDF");
+  const data::DemoFileHeader header = data::read_demo_header(old_file);
+  EXPECT_FALSE(header.checksum_verified);
+  EXPECT_EQ(header.num_demos, 1);
+  EXPECT_EQ(data::read_demos(old_file).size(), 1u);
 }
 
 TEST(DemoFileBadInput, MissingFile) { expect_unreadable(tmp_path("does_not_exist.h5"), "", "no such file"); }
@@ -540,6 +571,7 @@ TEST(DemoFileBadInput, CloudSizesDisagreeWithPoints) {
     H5Ldelete(obs.id(), "cloud_sizes", H5P_DEFAULT);
     data::h5::write_dataset(obs, "cloud_sizes", {2}, std::vector<std::int64_t>{5, 7});
   }
+  data::write_file_checksum(path);
   expect_bad([&] { data::read_demo(path, 0); }, path, "data/demo_0/obs/cloud_sizes",
              "the sizes sum to 12 points, but cloud_points holds 11");
 }

@@ -1,5 +1,7 @@
 """Demonstration files, the projection against `seil inspect`, and training batches as tensors."""
 import json
+import pathlib
+import zlib
 
 import numpy as np
 import pytest
@@ -27,6 +29,18 @@ def test_demo_file_arrays(demos):
     assert f.header["seeds"] == [f[0]["seed"], f[1]["seed"]]
     with pytest.raises(IndexError):
         f.episode(2)
+
+
+def test_the_checksum_block_is_what_docs_datasets_md_says(demos, tmp_path):
+    data = pathlib.Path(demos).read_bytes()
+    block = b"seil demonstration file checksum 1\ncrc32 %08x\nsize %d\n" % (zlib.crc32(data[512:]), len(data))
+    assert data[:512] == block.ljust(512, b"\0") and data[512:516] == b"\x89HDF"
+    assert seil.DemoFile(demos).header["checksum_verified"] is True
+    # A byte changed after the block: refused, naming the file, before anything is decoded.
+    damaged = tmp_path / "damaged.h5"
+    damaged.write_bytes(data[:-1] + bytes([data[-1] ^ 1]))
+    with pytest.raises(ValueError, match="damaged.h5: damaged: the CRC-32 of its bytes is"):
+        seil.DemoFile(str(damaged))
 
 
 def test_collect_returns_the_summary(tmp_path):

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "seil/core/error.h"
+#include "seil/data/file_checksum.h"
 #include "seil/data/h5_handles.h"
 
 namespace seil::data {
@@ -403,7 +404,9 @@ void read_states(const Dataset& ds, std::vector<Observation>& observations, std:
 // An open demonstration file whose header has been checked.
 class DemoReader {
  public:
-  explicit DemoReader(const std::string& path) : file_(h5::open_file(path)), data_(h5::open_group(file_, "data")) {
+  explicit DemoReader(const std::string& path)
+      : checksum_(verify_file_checksum(path)), file_(h5::open_file(path)), data_(h5::open_group(file_, "data")) {
+    header_.checksum_verified = checksum_ == FileChecksum::kVerified;
     header_.env_args = parse_env_args();
     header_.limits = parse_limits();
     count_demos();
@@ -560,6 +563,7 @@ class DemoReader {
     return actions;
   }
 
+  FileChecksum checksum_;  // first: nothing reaches HDF5 before the bytes are checked
   Node file_;
   Node data_;
   DemoFileHeader header_;
@@ -597,7 +601,7 @@ DemoWriter::DemoWriter(const std::string& path, nlohmann::json env_args, ActionL
   impl_->limits = limits;
   impl_->model_xml = std::move(model_xml);
   try {
-    impl_->file.emplace(h5::create_file(impl_->partial));
+    impl_->file.emplace(h5::create_file(impl_->partial, kChecksumBlockBytes));
     impl_->data.emplace(h5::create_group(*impl_->file, "data"));
   } catch (...) {
     impl_->close();
@@ -690,6 +694,7 @@ void DemoWriter::finish() {
     const std::string detail = h5::take_error_detail();
     throw file_error(w.partial, "", "cannot close the file" + (detail.empty() ? "" : " (HDF5: " + detail + ")"));
   }
+  write_file_checksum(w.partial);
   if (std::rename(w.partial.c_str(), w.path.c_str()) != 0) {
     throw file_error(w.path, "", "cannot rename " + w.partial + " to it: " + std::strerror(errno));
   }

@@ -38,10 +38,13 @@ struct DemoFileHeader {
   long total_samples = 0;            // sum of num_samples (number of actions) over demos
   std::vector<std::uint64_t> seeds;  // every demo's @seed, in demo order
   ActionLimits limits;               // those the normalised actions were made with
+  // The file carries seil's whole-file checksum (data/file_checksum.h) and its bytes match it;
+  // false for files written before checksums, which are read unchecked.
+  bool checksum_verified = false;
 };
 
 // Writes a demonstration file atomically: everything goes to PATH + ".partial", finish()
-// renames it to PATH. If the writer is destroyed without finish() (exception, interrupt),
+// checksums it, flushes it to the disk and renames it to PATH. If the writer is destroyed without finish() (exception, interrupt),
 // the .partial file is removed and PATH is untouched.
 //
 // env_args must be a JSON object with "env_name" (string) and "env_kwargs" (object); the
@@ -72,7 +75,9 @@ class DemoWriter {
   std::unique_ptr<Impl> impl_;
 };
 
-// Checks the file and its format version; reads attributes only (cheap: no images).
+// Every reader first checks the file's checksum (a damaged file is an error before HDF5 reads
+// it), then its format version.
+// The header: attributes only (cheap: no images).
 DemoFileHeader read_demo_header(const std::string& path);
 // One whole episode, depth back in metres. limits_out receives the action limits stored in
 // env_args (those the normalised actions were made with).

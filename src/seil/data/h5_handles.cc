@@ -152,10 +152,13 @@ std::string shape_string(const std::vector<hsize_t>& shape) {
 
 // ---- files and groups ----
 
-Node create_file(const std::string& path) {
+Node create_file(const std::string& path, hsize_t user_block_bytes) {
   silence_errors();
   Node none(path, "", Handle());
   Handle fcpl = untimed_plist(H5P_FILE_CREATE, none, "");  // the root group's header
+  if (user_block_bytes > 0 && H5Pset_userblock(fcpl.get(), user_block_bytes) < 0) {
+    throw file_error(path, "", with_detail("cannot reserve a user block"));
+  }
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
   // STRONG: closing the file closes everything in it, so the rename that publishes the
   // file never races an object still holding it open.

@@ -68,9 +68,10 @@ class Node {
   Handle handle_;
 };
 
-// Files. create_file truncates; object modification times are off so identical content
-// gives identical bytes. open_file distinguishes missing, non-HDF5 and damaged files.
-Node create_file(const std::string& path);
+// Files. create_file truncates and leaves user_block_bytes (0, or a power of two from 512) at
+// the start for the caller; object modification times are off so identical content gives
+// identical bytes. open_file distinguishes missing, non-HDF5 and damaged files.
+Node create_file(const std::string& path, hsize_t user_block_bytes = 0);
 Node open_file(const std::string& path, bool writable = false);
 
 // Groups.
