@@ -64,7 +64,8 @@ void read_at(const std::string& path, int fd, char* out, std::size_t size, std::
 
 // CRC-32 of bytes kChecksumBlockBytes..size.
 std::uint32_t crc_after_block(const std::string& path, int fd, std::uint64_t size) {
-  std::vector<char> chunk(1 << 20);
+  // 64 KiB: below malloc's mmap threshold, so a check costs no fresh zeroed pages per call.
+  std::vector<char> chunk(std::min<std::uint64_t>(size, std::uint64_t{1} << 16));
   uLong crc = crc32(0L, Z_NULL, 0);
   for (std::uint64_t at = kChecksumBlockBytes; at < size;) {
     const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(chunk.size(), size - at));
