@@ -92,11 +92,11 @@ TEST(FileChecksum, ATruncatedOrExtendedFileIsRefusedWithBothSizes) {
   const std::string good = bytes_of(sealed_file("size_source.h5"));
   const std::string path = tmp_path("resized.h5");
   write_bytes(path, good.substr(0, good.size() - 1));
-  EXPECT_EQ(refusal(path), path + ": is " + std::to_string(good.size() - 1) + " bytes, but was written with " +
-                               std::to_string(good.size()) + " (truncated)");
+  EXPECT_EQ(refusal(path), path + ": is " + std::to_string(good.size() - 1) + " bytes, but " +
+                               std::to_string(good.size()) + " were written (truncated)");
   write_bytes(path, good + "x");
-  EXPECT_EQ(refusal(path), path + ": is " + std::to_string(good.size() + 1) + " bytes, but was written with " +
-                               std::to_string(good.size()) + " (extended or damaged)");
+  EXPECT_EQ(refusal(path), path + ": is " + std::to_string(good.size() + 1) + " bytes, but " +
+                               std::to_string(good.size()) + " were written (extended or damaged)");
 }
 
 TEST(FileChecksum, ADamagedBlockIsRefusedNotReadUnchecked) {

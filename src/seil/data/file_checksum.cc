@@ -153,7 +153,7 @@ FileChecksum verify_file_checksum(const std::string& path) {
   }
   if (recorded != size) {
     throw file_error(path, "",
-                     "is " + std::to_string(size) + " bytes, but was written with " + std::to_string(recorded) +
+                     "is " + std::to_string(size) + " bytes, but " + std::to_string(recorded) + " were written" +
                          (size < recorded ? " (truncated)" : " (extended or damaged)"));
   }
   const std::uint32_t actual = crc_after_block(path, fd.get(), size);
