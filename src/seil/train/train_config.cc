@@ -200,10 +200,9 @@ nlohmann::json to_json(const TrainConfig& config) {
 
 namespace {
 
-// Leaf paths of a JSON object ("/a/b"), to reject keys no field reads (a typo must not be
-// silently ignored).
-// Every non-object value below j, with its JSON pointer ("/buffer/ts/sigma"). A key holding
-// '/' is escaped as JSON pointers do ("~1"), so {"buffer/ts/sigma": 1} is no setting's path.
+// Every non-object value below j with its JSON pointer ("/buffer/ts/sigma"), to reject keys
+// no field reads (a typo must not be silently ignored). A key holding '/' is escaped as JSON
+// pointers do ("~1"), so {"buffer/ts/sigma": 1} is no setting's path.
 void leaf_paths(const nlohmann::json& j, const std::string& prefix,
                 std::vector<std::pair<std::string, const nlohmann::json*>>* out) {
   if (!j.is_object()) {
