@@ -44,8 +44,8 @@ struct DemoFileHeader {
 };
 
 // Writes a demonstration file atomically: everything goes to PATH + ".partial", finish()
-// checksums it, flushes it to the disk and renames it to PATH. If the writer is destroyed without finish() (exception, interrupt),
-// the .partial file is removed and PATH is untouched.
+// checksums it, flushes it to the disk and renames it to PATH. If the writer is destroyed without finish() (exception,
+// interrupt), the .partial file is removed and PATH is untouched.
 //
 // env_args must be a JSON object with "env_name" (string) and "env_kwargs" (object); the
 // writer sets "format_version" and env_kwargs["action_limits"], and "type": 1 if absent.
