@@ -22,7 +22,7 @@ void read_all(const std::string& path) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static seil::fuzz::InputFile file("demos.h5");
-  static const std::string sealed = "seil demonstration file checksum 1\n";
+  static const std::string sealed = seil::data::kChecksumFirstLine;
   const std::string& path = file.write(data, size);
   read_all(path);
   // As it came, a mutated checksummed file is refused before HDF5 reads it. Checksummed again,

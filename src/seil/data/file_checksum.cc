@@ -23,11 +23,11 @@ namespace seil::data {
 namespace {
 
 constexpr std::string_view kHdf5Signature("\x89HDF\r\n\x1a\n", 8);
-constexpr const char* kFirstLine = "seil demonstration file checksum 1\n";
 
 std::string render_block(std::uint32_t crc, std::uint64_t size) {
   char text[128];
-  const int n = std::snprintf(text, sizeof text, "%scrc32 %08" PRIx32 "\nsize %" PRIu64 "\n", kFirstLine, crc, size);
+  const int n =
+      std::snprintf(text, sizeof text, "%scrc32 %08" PRIx32 "\nsize %" PRIu64 "\n", kChecksumFirstLine, crc, size);
   std::string block(text, static_cast<std::size_t>(n));
   block.resize(kChecksumBlockBytes, '\0');
   return block;
@@ -137,11 +137,10 @@ FileChecksum verify_file_checksum(const std::string& path) {
   if (std::string_view(block).substr(0, kHdf5Signature.size()) == kHdf5Signature) return FileChecksum::kAbsent;
   std::uint32_t crc = 0;
   std::uint64_t recorded = 0;
-  const bool parsed =
-      size >= kChecksumBlockBytes &&
-      std::sscanf(block.c_str(), "seil demonstration file checksum 1\ncrc32 %8" SCNx32 "\nsize %" SCNu64 "\n", &crc,
-                  &recorded) == 2 &&
-      render_block(crc, recorded) == block;
+  const bool parsed = size >= kChecksumBlockBytes && block.rfind(kChecksumFirstLine, 0) == 0 &&
+                      std::sscanf(block.c_str() + std::strlen(kChecksumFirstLine),
+                                  "crc32 %8" SCNx32 "\nsize %" SCNu64 "\n", &crc, &recorded) == 2 &&
+                      render_block(crc, recorded) == block;
   if (!parsed) {
     // HDF5 would find its signature after the block and decode the file unchecked.
     std::string signature(kHdf5Signature.size(), '\0');

@@ -19,6 +19,7 @@
 namespace seil::data {
 
 inline constexpr std::uint64_t kChecksumBlockBytes = 512;
+inline constexpr const char* kChecksumFirstLine = "seil demonstration file checksum 1\n";
 
 // Fills the user block of PATH (an HDF5 file created with a 512-byte user block and closed)
 // with the checksum of the rest, and flushes the file to the disk.
