@@ -95,5 +95,21 @@ TEST(JsonFields, BadValuesNameTheirFieldWhereNlohmannWouldConvertSilently) {
             "F: field 'items/0/seed': expected an integer from 0 to 18446744073709551615, got 1.5");
 }
 
+TEST(JsonFields, AHugeWrongValueIsShownCutWithItsLength) {
+  const std::string big(100000, 'x');
+  const std::string message = error_of(nlohmann::json{{"count", big}});
+  EXPECT_EQ(message, "F: field 'count': expected an integer from 0 to 100, got \"" + std::string(79, 'x') +
+                         "... (100002 characters in all)");
+  // A value a little over the cut is shown whole; one that is cut is never cut inside a character.
+  EXPECT_EQ(data::json_excerpt(std::string(100, 'y')), "\"" + std::string(100, 'y') + "\"");
+  std::string accents;
+  for (int i = 0; i < 100; ++i) accents += "\xc3\xa9";  // é, two bytes each
+  const std::string cut = data::json_excerpt(accents);
+  EXPECT_EQ(cut.substr(0, cut.find("...")), "\"" + accents.substr(0, 78));
+  EXPECT_EQ(data::json_excerpt(std::numeric_limits<double>::infinity()), "inf");
+  // A string that is not UTF-8 is shown with a replacement character, not thrown on.
+  EXPECT_EQ(data::json_excerpt(std::string("a\xff")), "\"a\xef\xbf\xbd\"");
+}
+
 }  // namespace
 }  // namespace seil

@@ -10,6 +10,7 @@
 #include "seil/core/error.h"
 #include "seil/data/file_checksum.h"
 #include "seil/data/h5_handles.h"
+#include "seil/data/json_file.h"
 
 namespace seil::data {
 namespace {
@@ -223,7 +224,8 @@ std::vector<double> stack_states(const Episode& episode, std::size_t first, std:
 // Validates the caller's env_args and adds what the format owns.
 nlohmann::json complete_env_args(const std::string& path, nlohmann::json env_args, const ActionLimits& limits) {
   const std::string field = "data/@env_args";
-  if (!env_args.is_object()) throw file_error(path, field, "env_args must be a JSON object, got " + env_args.dump());
+  if (!env_args.is_object())
+    throw file_error(path, field, "env_args must be a JSON object, got " + json_excerpt(env_args));
   if (!env_args.contains("env_name") || !env_args["env_name"].is_string()) {
     throw file_error(path, field, "env_args needs a string \"env_name\"");
   }
@@ -461,16 +463,16 @@ class DemoReader {
     } catch (const nlohmann::json::exception& e) {
       throw data_.error(field, std::string("not valid JSON: ") + e.what());
     }
-    if (!env_args.is_object()) throw data_.error(field, "expected a JSON object, got " + env_args.dump());
+    if (!env_args.is_object()) throw data_.error(field, "expected a JSON object, got " + json_excerpt(env_args));
     if (!env_args.contains("format_version")) {
       throw data_.error(field, "missing \"format_version\" (not a seil demo file, or one older than version 1)");
     }
     const auto& version = env_args["format_version"];
     if (!version.is_number_integer() ||
         (version.get<long>() != kDemoFormatVersion && version.get<long>() != kDemoFormatVersionClouds)) {
-      throw data_.error(field, "format_version " + version.dump() + " is not supported (this build reads versions " +
-                                   std::to_string(kDemoFormatVersion) + " and " +
-                                   std::to_string(kDemoFormatVersionClouds) + ")");
+      throw data_.error(
+          field, "format_version " + json_excerpt(version) + " is not supported (this build reads versions " +
+                     std::to_string(kDemoFormatVersion) + " and " + std::to_string(kDemoFormatVersionClouds) + ")");
     }
     if (!env_args.contains("env_name") || !env_args["env_name"].is_string()) {
       throw data_.error(field, "missing string \"env_name\"");
@@ -491,7 +493,7 @@ class DemoReader {
     if (!positive("dpos_m") || !positive("drot_rad")) {
       throw data_.error(data_.attr_field("env_args"),
                         "env_kwargs.action_limits needs positive dpos_m and drot_rad, got " +
-                            (limits == kwargs.end() ? std::string("none") : limits->dump()));
+                            (limits == kwargs.end() ? std::string("none") : json_excerpt(*limits)));
     }
     return ActionLimits{(*limits)["dpos_m"].get<double>(), (*limits)["drot_rad"].get<double>()};
   }

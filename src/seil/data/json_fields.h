@@ -24,6 +24,7 @@
 
 #include "seil/core/enum_names.h"
 #include "seil/core/error.h"
+#include "seil/data/json_file.h"
 
 namespace seil::data {
 namespace json_fields {
@@ -51,11 +52,6 @@ std::string number_text(T v) {
   out << v;
   return out.str();
 }
-// What a person reads as the value found (nlohmann writes NaN and infinity as null).
-inline std::string found(const nlohmann::json& j) {
-  return j.is_number_float() && !std::isfinite(j.get<double>()) ? number_text(j.get<double>()) : j.dump();
-}
-
 class Reader {
  public:
   Reader(const nlohmann::json& j, std::string prefix) : j_(j), prefix_(std::move(prefix)) {}
@@ -71,7 +67,7 @@ class Reader {
     if (it == j_.end()) return;
     const auto range = [&] {
       return std::string(std::is_integral_v<T> ? "expected an integer from " : "expected a number from ") +
-             number_text(lo) + " to " + number_text(hi) + ", got " + found(*it);
+             number_text(lo) + " to " + number_text(hi) + ", got " + json_excerpt(*it);
     };
     T v{};
     try {
@@ -112,14 +108,14 @@ void read_value(const nlohmann::json& j, T& value, const std::string& field) {
   if constexpr (std::is_same_v<T, nlohmann::json>) {
     value = j;
   } else if constexpr (std::is_same_v<T, bool>) {
-    if (!j.is_boolean()) throw FieldError{field, "expected true or false, got " + j.dump()};
+    if (!j.is_boolean()) throw FieldError{field, "expected true or false, got " + json_excerpt(j)};
     value = j.get<bool>();
   } else if constexpr (std::is_integral_v<T>) {
     const long double lo = static_cast<long double>(std::numeric_limits<T>::min());
     const long double hi = static_cast<long double>(std::numeric_limits<T>::max());
     const auto range = [&] {
       return "expected an integer from " + std::to_string(std::numeric_limits<T>::min()) + " to " +
-             std::to_string(std::numeric_limits<T>::max()) + ", got " + j.dump();
+             std::to_string(std::numeric_limits<T>::max()) + ", got " + json_excerpt(j);
     };
     if (j.is_number_unsigned()) {
       const std::uint64_t v = j.get<std::uint64_t>();
@@ -134,15 +130,15 @@ void read_value(const nlohmann::json& j, T& value, const std::string& field) {
     }
   } else if constexpr (std::is_floating_point_v<T>) {
     if (!j.is_number() || !std::isfinite(j.get<double>())) {
-      throw FieldError{field, "expected a finite number, got " + found(j)};
+      throw FieldError{field, "expected a finite number, got " + json_excerpt(j)};
     }
     value = j.get<T>();
   } else if constexpr (std::is_same_v<T, std::string>) {
-    if (!j.is_string()) throw FieldError{field, "expected a string, got " + j.dump()};
+    if (!j.is_string()) throw FieldError{field, "expected a string, got " + json_excerpt(j)};
     value = j.get<std::string>();
   } else if constexpr (std::is_enum_v<T>) {
     if (!j.is_string() || !enum_from_name(j.get<std::string>(), &value)) {
-      throw FieldError{field, "expected " + enum_names_text<T>() + ", got " + j.dump()};
+      throw FieldError{field, "expected " + enum_names_text<T>() + ", got " + json_excerpt(j)};
     }
   } else if constexpr (is_optional<T>::value) {
     if (j.is_null()) {

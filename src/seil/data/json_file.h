@@ -14,4 +14,9 @@ void write_text_file(const std::string& path, const std::string& text);
 // Reads a JSON file; throws seil::Error "PATH: cannot read WHAT" or "PATH: not valid JSON (...)".
 nlohmann::json read_json_file(const std::string& path, const std::string& what);
 
+// A value as an error message shows it: its JSON (NaN and infinity by name, where nlohmann
+// writes null), cut after about 80 characters with its whole length said, so that a wrong value
+// of megabytes (a dataset's worth of numbers where one was meant) does not become the message.
+std::string json_excerpt(const nlohmann::json& value);
+
 }  // namespace seil::data

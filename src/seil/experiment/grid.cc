@@ -27,7 +27,7 @@ nlohmann::json lookup(const nlohmann::json& sub, const nlohmann::json& top, cons
 
 template <typename T>
 std::vector<T> list_of(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_array() || j.empty()) throw Error(where + ": expected a non-empty list, got " + j.dump());
+  if (!j.is_array() || j.empty()) throw Error(where + ": expected a non-empty list, got " + data::json_excerpt(j));
   std::vector<T> out;
   for (const auto& item : j) {
     if constexpr (std::is_arithmetic_v<T>) {
@@ -35,20 +35,20 @@ std::vector<T> list_of(const nlohmann::json& j, const std::string& where) {
       if (!item.is_number_integer() || (!item.is_number_unsigned() && item.get<long long>() < 0) ||
           item.get<unsigned long long>() > kMax) {
         throw Error(where + ": expected non-negative integers up to " + std::to_string(std::numeric_limits<T>::max()) +
-                    ", got " + item.dump());
+                    ", got " + data::json_excerpt(item));
       }
     }
     try {
       out.push_back(item.get<T>());
     } catch (const nlohmann::json::exception&) {
-      throw Error(where + ": wrong type of element " + item.dump());
+      throw Error(where + ": wrong type of element " + data::json_excerpt(item));
     }
   }
   return out;
 }
 
 void check_keys(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw Error(where + ": expected an object, got " + j.dump());
+  if (!j.is_object()) throw Error(where + ": expected an object, got " + data::json_excerpt(j));
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (!kGridKeys.count(it.key())) throw Error(where + ": unknown field '" + it.key() + "'");
   }
@@ -71,16 +71,17 @@ std::vector<GridVariant> variants_of(const nlohmann::json& sub, const nlohmann::
       out.push_back({m, m, nlohmann::json::object()});
   }
   if (!variants.is_null()) {
-    if (!variants.is_array()) throw Error(where + " field 'variants': expected a list, got " + variants.dump());
+    if (!variants.is_array())
+      throw Error(where + " field 'variants': expected a list, got " + data::json_excerpt(variants));
     for (const auto& v : variants) {
       const std::string w = where + " field 'variants'";
       if (!v.is_object() || !v.contains("name") || !v.contains("method") || !v["name"].is_string() ||
           !v["method"].is_string()) {
-        throw Error(w + ": each needs a string 'name' and 'method', got " + v.dump());
+        throw Error(w + ": each needs a string 'name' and 'method', got " + data::json_excerpt(v));
       }
       for (auto it = v.begin(); it != v.end(); ++it) {
         if (it.key() != "name" && it.key() != "method" && it.key() != "config") {
-          throw Error(w + ": unknown field '" + it.key() + "' in variant " + v["name"].dump());
+          throw Error(w + ": unknown field '" + it.key() + "' in variant " + data::json_excerpt(v["name"]));
         }
       }
       const std::string name = v["name"];
@@ -120,7 +121,7 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
     if (!top.contains(key)) return fallback;
     if (!top[key].is_number_integer() || top[key].get<int>() < min) {
       throw Error(source + " field '" + key + "': expected an integer >= " + std::to_string(min) + ", got " +
-                  top[key].dump());
+                  data::json_excerpt(top[key]));
     }
     return top[key].get<int>();
   };
@@ -133,7 +134,8 @@ Grid parse_grid(const nlohmann::json& top, const std::string& source) {
     const nlohmann::json& sub = subs[g];
     const std::string where = subs.size() > 1 ? source + " grids[" + std::to_string(g) + "]" : source;
     const nlohmann::json protocol_j = lookup(sub, top, "protocol", "cpu");
-    if (!protocol_j.is_string()) throw Error(where + " field 'protocol': expected a string, got " + protocol_j.dump());
+    if (!protocol_j.is_string())
+      throw Error(where + " field 'protocol': expected a string, got " + data::json_excerpt(protocol_j));
     const std::string protocol = protocol_j;
     const nlohmann::json none;
     const auto tasks = list_of<std::string>(lookup(sub, top, "tasks", none), where + " field 'tasks'");

@@ -34,7 +34,7 @@ MainJobSummary run_main_job(const RunOptions& o) {
     const std::string task = header.env_args.value("env_name", std::string("?"));
     if (!kwargs.contains("seed") || !kwargs["seed"].is_number_unsigned()) {
       throw Error(demos + ": field 'env_args/env_kwargs/seed': expected the collection's seed, got " +
-                  (kwargs.contains("seed") ? kwargs["seed"].dump() : std::string("nothing")));
+                  (kwargs.contains("seed") ? data::json_excerpt(kwargs["seed"]) : std::string("nothing")));
     }
     const std::uint64_t seed = kwargs["seed"].get<std::uint64_t>();
     if (task != o.task || header.num_demos != o.demos || seed != o.seed) {

@@ -13,7 +13,7 @@ namespace {
 
 void check_range(const std::vector<double>& range, const std::string& source, const std::string& field) {
   if (range.size() != 2 || !(range[0] < range[1])) {
-    throw file_error(source, field, "expected [lo, hi] with lo < hi, got " + nlohmann::json(range).dump());
+    throw file_error(source, field, "expected [lo, hi] with lo < hi, got " + data::json_excerpt(nlohmann::json(range)));
   }
 }
 
@@ -50,7 +50,7 @@ CameraSet parse_cameras(const nlohmann::json& j, const std::string& source) {
   data::check_keys(j, source, "", data::field_names<CameraSet>(), {"cameras"});
   const auto& list = j["cameras"];
   if (!list.is_array() || list.empty()) {
-    throw file_error(source, "cameras", "expected a non-empty array of cameras, got " + list.dump());
+    throw file_error(source, "cameras", "expected a non-empty array of cameras, got " + data::json_excerpt(list));
   }
   const std::vector<std::string> known = data::field_names<CameraCalibration>();
   std::vector<std::string> required = known;

@@ -88,7 +88,7 @@ RecordedEpisode read_recorded_episode(const std::string& episode_dir) {
   const nlohmann::json info = data::read_json_file(info_path, "the episode's outcome");
   if (!info.is_object() || !info.contains("success")) throw file_error(info_path, "success", "missing");
   if (!info["success"].is_boolean()) {
-    throw file_error(info_path, "success", "expected true or false, got " + info["success"].dump());
+    throw file_error(info_path, "success", "expected true or false, got " + data::json_excerpt(info["success"]));
   }
   episode.success = info["success"].get<bool>();
 

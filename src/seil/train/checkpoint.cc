@@ -8,6 +8,7 @@
 
 #include "seil/core/atomic_file.h"
 #include "seil/core/error.h"
+#include "seil/data/json_file.h"
 #include "seil/train/archive_integrity.h"
 
 namespace seil::train {
@@ -103,7 +104,8 @@ LoadedCheckpoint load_checkpoint(const std::string& path, torch::Device device) 
   if (j.value("format", std::string()) != "seil-checkpoint")
     throw Error(path + ": field 'meta/format': not a seil checkpoint");
   if (j.value("format_version", 0) != kCheckpointFormatVersion) {
-    throw Error(path + ": field 'meta/format_version': " + j.value("format_version", nlohmann::json()).dump() +
+    throw Error(path +
+                ": field 'meta/format_version': " + data::json_excerpt(j.value("format_version", nlohmann::json())) +
                 " is not supported (this build reads " + std::to_string(kCheckpointFormatVersion) + ")");
   }
   LoadedCheckpoint out;

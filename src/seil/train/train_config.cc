@@ -10,6 +10,7 @@
 
 #include "seil/core/error.h"
 #include "seil/data/json_fields.h"
+#include "seil/data/json_file.h"
 #include "seil/nn/policy.h"
 #include "seil/nn/precision.h"
 
@@ -249,7 +250,8 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
     const bool group = std::any_of(known.begin(), known.end(),
                                    [&path = path](const std::string& k) { return k.rfind(path + "/", 0) == 0; });
     if (group) {
-      throw Error(source + ": field '" + path.substr(1) + "': expected an object of settings, got " + value->dump());
+      throw Error(source + ": field '" + path.substr(1) + "': expected an object of settings, got " +
+                  data::json_excerpt(*value));
     }
     throw Error(source + ": field '" + path.substr(1) + "' is not a training setting");
   }
