@@ -4,6 +4,8 @@
 # its committed seed corpus, fuzz/corpus/TARGET/. New inputs go to a scratch corpus in the
 # build folder (kept between runs, so that runs add up); crashing inputs to its findings/.
 # SECONDS 0 replays the corpus without mutating it. Exits non-zero if the run found anything.
+# SEIL_FUZZ_KEEP_GOING=1 goes on after a finding until SECONDS are spent (for a long run over a
+# known defect of a library; scripts/fuzz_triage.sh then groups the findings by their stacks).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 TARGETS="demo_file checkpoint train_config grid serve_message"
@@ -42,7 +44,8 @@ while :; do
   set -e
   execs=$((execs + $(sed -n 's/^stat::number_of_executed_units: *//p' "$scratch/log" | tail -1 | grep . || echo 0)))
   left=$((seconds - (SECONDS - start)))
-  [ "$status" -eq 0 ] && [ "$seconds" -ne 0 ] && [ "$left" -gt 0 ] || break
+  [ "$status" -eq 0 ] || [ "${SEIL_FUZZ_KEEP_GOING:-0}" = 1 ] || break
+  [ "$seconds" -ne 0 ] && [ "$left" -gt 0 ] || break
 done
 elapsed=$((SECONDS - start))
 rate=$((execs / (elapsed > 0 ? elapsed : 1)))
@@ -50,6 +53,7 @@ found=$(($(ls "$scratch/findings" | wc -l) - before))
 echo "fuzz $target: ${execs} executions in ${elapsed} s (${rate}/s), corpus $(ls "$scratch/corpus" | wc -l) inputs, $found new finding(s)"
 if [ "$status" -ne 0 ] || [ "$found" -ne 0 ]; then
   grep -E "ERROR: |SUMMARY: |fuzz: |runtime error" "$scratch/log" | head -20 || true
-  echo "fuzz $target: FAILED (exit $status); the log is $scratch/log, the inputs are in $scratch/findings/"
+  echo "fuzz $target: FAILED (exit $status); the log is $scratch/log, the inputs are in $scratch/findings/" \
+    "(scripts/fuzz_triage.sh $target groups them)"
   exit 1
 fi
