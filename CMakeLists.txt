@@ -195,6 +195,7 @@ target_link_libraries(seil_viz PUBLIC seil_imageio seil_render seil_sim PRIVATE 
 add_library(seil_data
   src/seil/data/demo_file.cc
   src/seil/data/file_checksum.cc
+  src/seil/data/h5_chunks.cc
   src/seil/data/h5_handles.cc
   src/seil/data/json_file.cc
   src/seil/data/training_buffer.cc

@@ -1,7 +1,12 @@
-// Observation projection, Transition Simulation and batch assembly (docs/performance.md).
+// Observation projection, Transition Simulation, batch assembly and reading a demonstration's
+// depth images (docs/performance.md).
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+
 #include "seil/augment/transition_simulation.h"
+#include "seil/data/demo_file.h"
+#include "seil/data/h5_handles.h"
 #include "seil/data/training_buffer.h"
 #include "seil/obs/projection.h"
 #include "seil/tasks/registry.h"
@@ -17,6 +22,35 @@ const Episode& demo() {
   }();
   return episode;
 }
+
+// One camera's depth images of the benchmark's episode as a demonstration file stores them
+// (shuffled, deflated, a chunk per step), read by HDF5's H5Dread (arg 0) and by seil's own
+// chunk decoder (arg 1, data/h5_chunks.h, what the reader uses).
+void BM_ReadDepthImages(benchmark::State& state) {
+  const std::string path = (std::filesystem::temp_directory_path() / "seil_bench_read_depth.h5").string();
+  data::DemoWriter writer(path, {{"env_name", "block_stacking"}, {"env_kwargs", nlohmann::json::object()}},
+                          ActionLimits{});
+  writer.add(demo());
+  writer.finish();
+  const data::h5::Node file = data::h5::open_file(path);  // open while its objects are (strong close)
+  const data::h5::Node obs = data::h5::open_group(file, "data/demo_0/obs");
+  const std::string name = demo().observations[0].frames[0].name + "_depth";
+  const data::h5::Dataset depth(obs, name);
+  std::size_t n = 1;
+  for (hsize_t d : depth.shape()) n *= d;
+  std::vector<std::uint16_t> out(n);
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      H5Dread(depth.id(), H5T_NATIVE_UINT16, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+    } else {
+      out = depth.read<std::uint16_t>();
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["images"] = static_cast<double>(depth.shape()[0]);
+  std::filesystem::remove(path);
+}
+BENCHMARK(BM_ReadDepthImages)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // Pi of the default two-camera cloud (256 x 256 each) at a step near the cube.
 void BM_Projection(benchmark::State& state) {

@@ -368,19 +368,36 @@ TEST(DemoFileBadInput, DamagedObjectHeadersFoundByFuzzingNameTheObject) {
   EXPECT_EQ(message.find('\n'), std::string::npos) << message;
 }
 
+// What read_demos says of PATH: its error, or "no error".
+std::string read_demos_error(const std::string& path) {
+  try {
+    data::read_demos(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// Found by fuzz/demo_file_fuzz: a depth chunk whose deflate stream inflates to 315 of its 2048
+// bytes (HDF5 1.10.8 copied all 2048 out of its 315-byte buffer), and a type claiming 4 GB per
+// number (HDF5 filled and converted gigabytes for it).
+TEST(DemoFileBadInput, DamagedChunksAndTypesFoundByFuzzingNameTheDataset) {
+  const std::string dir = SEIL_FUZZ_CORPUS "/demo_file/";
+  EXPECT_EQ(read_demos_error(dir + "damaged_chunk_short.h5"),
+            dir +
+                "damaged_chunk_short.h5: field 'data/demo_0/obs/cam_left_depth': the chunk at (6, 0, 0) decodes to "
+                "315 bytes, not the chunk's 2048 (damaged file?)");
+  EXPECT_EQ(read_demos_error(dir + "damaged_element_size.h5"),
+            dir +
+                "damaged_element_size.h5: field 'data/demo_0/obs/holding': its numbers are 4294967041 bytes each, "
+                "not 1 to 16 (damaged file?)");
+}
+
 // A damaged dimension of a dataset (found by fuzz/demo_file_fuzz) made the reader ask for a
 // vector of 2^62 doubles, and std::length_error ended `seil inspect` as an internal error.
 TEST(DemoFileBadInput, AShapeLargerThanItsStorageIsAnErrorNotAnAllocation) {
   const std::string found = SEIL_FUZZ_CORPUS "/demo_file/damaged_dataset_shape.h5";
-  const auto message_of = [](const std::string& path) {
-    try {
-      data::read_demos(path);
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  EXPECT_EQ(message_of(found),
+  EXPECT_EQ(read_demos_error(found),
             found + ": field 'data/demo_0/states': its shape (29, 7526751281373773897) overflows (damaged file?)");
   // The same dimension at 10^9: no overflow, but 232 GB from the 16,936 bytes stored.
   std::ifstream in(found, std::ios::binary);
@@ -391,9 +408,10 @@ TEST(DemoFileBadInput, AShapeLargerThanItsStorageIsAnErrorNotAnAllocation) {
   bytes.replace(at, 8, std::string(reinterpret_cast<const char*>(&large), 8));
   const std::string path = tmp_path("shape_claims_too_much.h5");
   std::ofstream(path, std::ios::binary) << bytes;
-  EXPECT_EQ(message_of(path), path +
-                                  ": field 'data/demo_0/states': its shape (29, 1000000000) claims 2.32e+11 bytes, "
-                                  "more than its 16936 bytes in the file can hold (damaged file?)");
+  EXPECT_EQ(read_demos_error(path),
+            path +
+                ": field 'data/demo_0/states': its shape (29, 1000000000) claims 2.32e+11 bytes, "
+                "more than its 16936 bytes in the file can hold (damaged file?)");
 }
 
 // A fixed-length string attribute larger than any seil writes: a damaged type, refused before

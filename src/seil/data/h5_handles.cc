@@ -11,6 +11,8 @@
 #include <limits>
 #include <sstream>
 
+#include "seil/data/h5_chunks.h"
+
 namespace seil::data::h5 {
 namespace {
 
@@ -22,12 +24,6 @@ const bool kExitHandlerOff = (H5dont_atexit(), true);
 
 std::string attr_field_of(const std::string& field, const std::string& attr) {
   return field.empty() ? "@" + attr : field + "/@" + attr;
-}
-
-// Appends HDF5's own reason, when it gave one, to a message.
-std::string with_detail(const std::string& message) {
-  const std::string detail = take_error_detail();
-  return detail.empty() ? message : message + " (HDF5: " + detail + ")";
 }
 
 // HDF5's system-call failures read "file write failed: time = ..., filename = ..., errno = 28,
@@ -97,6 +93,11 @@ std::string take_error_detail() {
   return detail;
 }
 
+std::string with_detail(const std::string& message) {
+  const std::string detail = take_error_detail();
+  return detail.empty() ? message : message + " (HDF5: " + detail + ")";
+}
+
 Handle& Handle::operator=(Handle&& other) noexcept {
   if (this != &other) {
     reset();
@@ -162,9 +163,10 @@ Node create_file(const std::string& path, hsize_t user_block_bytes) {
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
   // STRONG: closing the file closes everything in it, so the rename that publishes the
   // file never races an object still holding it open.
-  // The 1.8 format and later give the superblock, object headers and chunk indexes checksums
-  // that HDF5 verifies before decoding: HDF5 1.10.8 reads past its buffers decoding some damaged
-  // version-1 object headers (docs/reliability.md), and a checksummed header is refused first.
+  // The 1.8 format and later give the superblock and object headers checksums that HDF5
+  // verifies before decoding: HDF5 1.10.8 reads past its buffers decoding some damaged version-1
+  // object headers (docs/reliability.md), and a checksummed header is refused first. The chunk
+  // indexes (version-1 B-trees in this format) and the raw data have none: h5_chunks.h.
   if (!fapl.valid() || H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG) < 0 ||
       H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V110) < 0) {
     throw file_error(path, "", with_detail("cannot create a file access property list"));
@@ -362,7 +364,25 @@ void Dataset::read_raw(hid_t memory_type, void* out) const {
   if (type_class != H5T_INTEGER && type_class != H5T_FLOAT) {
     throw file_error(file_, field_, "expected a numeric dataset, got " + class_name(type_class));
   }
-  if (num_elements(H5Tget_size(memory_type)) == 0) return;
+  const std::size_t file_bytes = H5Tget_size(type.get()), memory_bytes = H5Tget_size(memory_type);
+  // A damaged type of gigabytes per number would have HDF5 fill and convert gigabytes for it.
+  if (file_bytes == 0 || file_bytes > 16) {
+    throw file_error(file_, field_,
+                     "its numbers are " + std::to_string(file_bytes) + " bytes each, not 1 to 16 (damaged file?)");
+  }
+  const std::size_t n = num_elements(std::max(file_bytes, memory_bytes));
+  if (n == 0) return;
+  if (reads_chunked(handle_.get())) {
+    // In the file's layout first, then converted in place (which needs room for the larger type).
+    std::vector<unsigned char> staged(file_bytes == memory_bytes ? 0 : n * std::max(file_bytes, memory_bytes));
+    void* buffer = staged.empty() ? out : staged.data();
+    read_chunked(handle_.get(), shape_, type.get(), buffer, file_, field_);
+    if (H5Tconvert(type.get(), memory_type, n, buffer, nullptr, H5P_DEFAULT) < 0) {
+      throw file_error(file_, field_, with_detail("cannot convert the dataset's elements"));
+    }
+    if (!staged.empty()) std::memcpy(out, staged.data(), n * memory_bytes);
+    return;
+  }
   if (H5Dread(handle_.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0) {
     throw file_error(file_, field_, with_detail("cannot read dataset " + shape_string(shape_)));
   }
@@ -373,7 +393,12 @@ std::vector<std::uint8_t> Dataset::read_bytes() const {
   if (!type.valid()) throw file_error(file_, field_, with_detail("cannot read the dataset's type"));
   const std::size_t element_bytes = H5Tget_size(type.get());
   std::vector<std::uint8_t> bytes(num_elements(element_bytes) * element_bytes);
-  if (!bytes.empty() && H5Dread(handle_.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()) < 0) {
+  if (bytes.empty()) return bytes;
+  if (reads_chunked(handle_.get())) {
+    read_chunked(handle_.get(), shape_, type.get(), bytes.data(), file_, field_);
+    return bytes;
+  }
+  if (H5Dread(handle_.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()) < 0) {
     throw file_error(file_, field_, with_detail("cannot read dataset"));
   }
   return bytes;

@@ -22,6 +22,8 @@ void silence_errors();
 // The innermost message on HDF5's error stack ("truncated file: eof = 1000, ..."), then
 // clears the stack. Empty when the stack is empty.
 std::string take_error_detail();
+// MESSAGE with HDF5's own reason appended, when it gave one: "MESSAGE (HDF5: ...)".
+std::string with_detail(const std::string& message);
 
 // Owns one hid_t of any kind (file, group, dataset, dataspace, attribute, type, plist) and
 // closes it with the matching H5?close.
