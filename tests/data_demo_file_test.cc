@@ -391,6 +391,12 @@ TEST(DemoFileBadInput, DamagedChunksAndTypesFoundByFuzzingNameTheDataset) {
             dir +
                 "damaged_element_size.h5: field 'data/demo_0/obs/holding': its numbers are 4294967041 bytes each, "
                 "not 1 to 16 (damaged file?)");
+  // A damaged chunk index answering two lookups of one chunk with two sizes: H5Dread_chunk
+  // wrote 323 bytes more than the buffer sized by the first.
+  EXPECT_EQ(read_demos_error(dir + "damaged_chunk_index.h5"),
+            dir +
+                "damaged_chunk_index.h5: field 'data/demo_0/obs/cam_left_depth': the chunk index disagrees on the "
+                "size of the chunk at (0, 0, 0) (damaged file?)");
 }
 
 // A damaged dimension of a dataset (found by fuzz/demo_file_fuzz) made the reader ask for a

@@ -90,16 +90,23 @@ void read_chunked(hid_t dataset, const std::vector<hsize_t>& shape, hid_t file_t
   for (;;) {
     unsigned mask = 0;
     haddr_t address = HADDR_UNDEF;
-    hsize_t stored_bytes = 0;
+    hsize_t stored_bytes = 0, read_bytes = 0;
     const auto where = [&] { return "the chunk at " + shape_string(offset); };
     if (H5Dget_chunk_info_by_coord(dataset, offset.data(), &mask, &address, &stored_bytes) < 0) {
       throw file_error(file, field, with_detail("cannot find " + where() + " (damaged file?)"));
     }
     if (address == HADDR_UNDEF) {
       decoded.resize(chunk_bytes);
-      for (std::size_t i = 0; i < chunk_bytes; i += element_bytes)
+      for (std::size_t i = 0; i < chunk_bytes; i += element_bytes) {
         std::memcpy(decoded.data() + i, fill.data(), element_bytes);
+      }
     } else {
+      // H5Dread_chunk writes the size of its own lookup of the index, which a damaged index can
+      // answer differently: H5Dget_chunk_storage_size makes that lookup, and the two must agree.
+      if (H5Dget_chunk_storage_size(dataset, offset.data(), &read_bytes) < 0 || read_bytes != stored_bytes) {
+        throw file_error(file, field,
+                         with_detail("the chunk index disagrees on the size of " + where() + " (damaged file?)"));
+      }
       if (stored_bytes == 0 || (!ec && stored_bytes > file_bytes)) {
         throw file_error(file, field,
                          where() + " claims " + std::to_string(stored_bytes) + " stored bytes (damaged file?)");
