@@ -362,6 +362,14 @@ TEST(DemoFileBadInput, DamagedObjectHeadersFoundByFuzzingNameTheObject) {
   // Which field it names depends on the bytes HDF5 copied from beyond its buffer, so only the
   // file is checked.
   // Kept out of the fuzz corpus: mutated, it meets the same defect within seconds.
+  // Not read under AddressSanitizer: there the copy's report is suppressed, but whether the
+  // 128 bytes beyond HDF5's buffer are mapped depends on the heap's layout, and one build's
+  // layout made it a SEGV inside HDF5's memcpy.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  GTEST_SKIP() << "HDF5's over-read of this file may fault under AddressSanitizer's heap layout";
+#endif
+#endif
   const std::string attribute = SEIL_TEST_DATA "/hdf5_damaged_attribute_message.h5";
   const std::string message = message_of(attribute);
   EXPECT_EQ(message.substr(0, attribute.size() + 9), attribute + ": field '") << message;
