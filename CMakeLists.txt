@@ -105,6 +105,7 @@ add_library(seil_core
   src/seil/core/cpu_info.cc
   src/seil/core/error.cc
   src/seil/core/interrupt.cc
+  src/seil/core/isolated_call.cc
   src/seil/core/output_dir.cc
   src/seil/core/peak_memory.cc
   src/seil/core/pose.cc
