@@ -391,10 +391,11 @@ std::string read_demos_error(const std::string& path) {
 // number (HDF5 filled and converted gigabytes for it).
 TEST(DemoFileBadInput, DamagedChunksAndTypesFoundByFuzzingNameTheDataset) {
   const std::string dir = SEIL_FUZZ_CORPUS "/demo_file/";
+  // Its chunk index says the chunk's filters were skipped, so its 315 stored bytes are the chunk.
   EXPECT_EQ(read_demos_error(dir + "damaged_chunk_short.h5"),
             dir +
-                "damaged_chunk_short.h5: field 'data/demo_0/obs/cam_left_depth': the chunk at (6, 0, 0) decodes to "
-                "315 bytes, not the chunk's 2048 (damaged file?)");
+                "damaged_chunk_short.h5: field 'data/demo_0/obs/cam_left_depth': the chunk at (6, 0, 0): its 315 "
+                "stored bytes cannot hold the chunk's 2048 (damaged file?)");
   EXPECT_EQ(read_demos_error(dir + "damaged_element_size.h5"),
             dir +
                 "damaged_element_size.h5: field 'data/demo_0/obs/holding': its numbers are 4294967041 bytes each, "

@@ -5,11 +5,11 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <functional>
 #include <numeric>
 #include <string>
 #include <vector>
 
+#include "error_of.h"
 #include "seil/data/h5_chunks.h"
 #include "seil/data/h5_handles.h"
 
@@ -17,6 +17,7 @@ namespace seil {
 namespace {
 
 namespace h5 = data::h5;
+using testing::error_of;
 
 std::string temp_path(const std::string& name) {
   const auto dir = std::filesystem::path(SEIL_TEST_TMP) / "h5_chunks";
@@ -28,15 +29,6 @@ std::vector<std::uint16_t> counting(std::size_t n) {
   std::vector<std::uint16_t> v(n);
   std::iota(v.begin(), v.end(), std::uint16_t{1000});
   return v;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 TEST(H5Chunks, ShuffledDeflatedChunksWithEdgesReadBackExactly) {
@@ -53,7 +45,10 @@ TEST(H5Chunks, ShuffledDeflatedChunksWithEdgesReadBackExactly) {
   }
   const h5::Node file = h5::open_file(path);
   const h5::Dataset depth(file, "depth");
-  ASSERT_TRUE(h5::reads_chunked(depth.id()));
+  std::vector<std::uint16_t> direct(values.size());
+  h5::Handle type(H5Dget_type(depth.id()));
+  ASSERT_TRUE(h5::read_chunked(depth.id(), depth.shape(), type.get(), direct.data(), path, "depth"));
+  EXPECT_EQ(direct, values);
   EXPECT_EQ(depth.read<std::uint16_t>(), values);
   const std::vector<float> as_float = depth.read<float>();
   EXPECT_EQ(as_float, std::vector<float>(values.begin(), values.end()));
@@ -92,7 +87,10 @@ TEST(H5Chunks, UnwrittenChunksHoldTheFillValueAndContiguousDatasetsAreLeftToHdf5
   EXPECT_EQ(h5::Dataset(file, "partial").read<std::uint16_t>(),
             (std::vector<std::uint16_t>{1, 2, 7, 7, 3, 4, 7, 7, 7, 7, 7, 7, 7, 7, 7, 7}));
   const h5::Dataset plain(file, "plain");
-  EXPECT_FALSE(h5::reads_chunked(plain.id()));
+  std::vector<std::uint16_t> untouched(3, 0);
+  h5::Handle type(H5Dget_type(plain.id()));
+  EXPECT_FALSE(h5::read_chunked(plain.id(), plain.shape(), type.get(), untouched.data(), path, "plain"));
+  EXPECT_EQ(untouched, std::vector<std::uint16_t>(3, 0));
   EXPECT_EQ(plain.read<std::uint16_t>(), counting(3));
 }
 
@@ -135,9 +133,10 @@ TEST(H5Chunks, AChunkMarkedUnfilteredMustHoldTheWholeChunk) {
   // Bits 0 and 1 of the mask: shuffle and deflate were skipped, so the 100 stored bytes are the chunk.
   const std::string path = file_with_raw_chunk("unfiltered.h5", std::vector<unsigned char>(100, 1), 3);
   const h5::Node file = h5::open_file(path);
-  EXPECT_EQ(
-      error_of([&] { h5::Dataset(file, "depth").read<std::uint16_t>(); }),
-      path + ": field 'depth': the chunk at (1, 0, 0) decodes to 100 bytes, not the chunk's 2048 (damaged file?)");
+  EXPECT_EQ(error_of([&] { h5::Dataset(file, "depth").read<std::uint16_t>(); }),
+            path +
+                ": field 'depth': the chunk at (1, 0, 0): its 100 stored bytes cannot hold the chunk's 2048 (damaged "
+                "file?)");
   // Skipped filters are legitimate where the chunk is whole (deflate is optional, and does not always shrink).
   std::vector<unsigned char> whole(2048);
   for (std::size_t i = 0; i < whole.size(); ++i) whole[i] = static_cast<unsigned char>(i % 2 == 0 ? i / 2 % 256 : 0);
@@ -145,6 +144,27 @@ TEST(H5Chunks, AChunkMarkedUnfilteredMustHoldTheWholeChunk) {
   const std::vector<std::uint16_t> read = h5::Dataset(h5::open_file(ok), "depth").read<std::uint16_t>();
   EXPECT_EQ(read[1024 + 3], 3);
   EXPECT_EQ(read[1024 + 300], 300 % 256);
+}
+
+// A damaged chunk shape can claim up to 4 GiB per chunk; deflate expands at most 1032-fold, so
+// the stored bytes bound what is allocated.
+TEST(H5Chunks, AChunkLargerThanItsStoredBytesCanInflateToIsRefusedBeforeAllocating) {
+  const std::string path = temp_path("claims_too_much.h5");
+  {
+    h5::Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+    const hsize_t dims[3] = {1, 256, 256};
+    h5::Handle space(H5Screate_simple(3, dims, nullptr));
+    h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
+    H5Pset_chunk(dcpl.get(), 3, dims);
+    H5Pset_deflate(dcpl.get(), 4);
+    h5::Handle ds(H5Dcreate2(file.get(), "depth", H5T_STD_U16LE, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
+    const hsize_t first[3] = {0, 0, 0};
+    const std::vector<unsigned char> stream = deflated(100);  // about 12 bytes for 131072
+    ASSERT_GE(H5Dwrite_chunk(ds.get(), H5P_DEFAULT, 0, first, stream.size(), stream.data()), 0);
+  }
+  const std::string message = error_of([&] { h5::Dataset(h5::open_file(path), "depth").read<std::uint16_t>(); });
+  EXPECT_EQ(message.rfind(path + ": field 'depth': the chunk at (0, 0, 0): its ", 0), 0u) << message;
+  EXPECT_NE(message.find(" stored bytes cannot hold the chunk's 131072 (damaged file?)"), std::string::npos) << message;
 }
 
 TEST(H5Chunks, ADamagedDeflateStreamIsAnError) {

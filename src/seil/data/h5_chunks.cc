@@ -45,18 +45,14 @@ std::optional<std::vector<H5Z_filter_t>> filters_of(hid_t dcpl) {
 
 }  // namespace
 
-bool reads_chunked(hid_t dataset) {
-  Handle dcpl(H5Dget_create_plist(dataset));
-  const bool applies = dcpl.valid() && H5Pget_layout(dcpl.get()) == H5D_CHUNKED && filters_of(dcpl.get());
-  take_error_detail();
-  return applies;
-}
-
-void read_chunked(hid_t dataset, const std::vector<hsize_t>& shape, hid_t file_type, void* out, const std::string& file,
+bool read_chunked(hid_t dataset, const std::vector<hsize_t>& shape, hid_t file_type, void* out, const std::string& file,
                   const std::string& field) {
   Handle dcpl(H5Dget_create_plist(dataset));
-  const std::optional<std::vector<H5Z_filter_t>> pipeline = dcpl.valid() ? filters_of(dcpl.get()) : std::nullopt;
-  if (!pipeline) throw file_error(file, field, with_detail("cannot read the dataset's filters (damaged file?)"));
+  if (!dcpl.valid()) throw file_error(file, field, with_detail("cannot read the dataset's layout (damaged file?)"));
+  if (H5Pget_layout(dcpl.get()) != H5D_CHUNKED) return false;
+  const std::optional<std::vector<H5Z_filter_t>> pipeline = filters_of(dcpl.get());
+  take_error_detail();
+  if (!pipeline) return false;
   const std::vector<H5Z_filter_t>& filters = *pipeline;
   const int num_filters = static_cast<int>(filters.size());
   const int rank = static_cast<int>(shape.size());
@@ -95,12 +91,8 @@ void read_chunked(hid_t dataset, const std::vector<hsize_t>& shape, hid_t file_t
     if (H5Dget_chunk_info_by_coord(dataset, offset.data(), &mask, &address, &stored_bytes) < 0) {
       throw file_error(file, field, with_detail("cannot find " + where() + " (damaged file?)"));
     }
-    if (address == HADDR_UNDEF) {
-      decoded.resize(chunk_bytes);
-      for (std::size_t i = 0; i < chunk_bytes; i += element_bytes) {
-        std::memcpy(decoded.data() + i, fill.data(), element_bytes);
-      }
-    } else {
+    const bool written = address != HADDR_UNDEF;
+    if (written) {
       // H5Dread_chunk writes the size of its own lookup of the index, which a damaged index can
       // answer differently: H5Dget_chunk_storage_size makes that lookup, and the two must agree.
       if (H5Dget_chunk_storage_size(dataset, offset.data(), &read_bytes) < 0 || read_bytes != stored_bytes) {
@@ -110,6 +102,17 @@ void read_chunked(hid_t dataset, const std::vector<hsize_t>& shape, hid_t file_t
       if (stored_bytes == 0 || (!ec && stored_bytes > file_bytes)) {
         throw file_error(file, field,
                          where() + " claims " + std::to_string(stored_bytes) + " stored bytes (damaged file?)");
+      }
+      // Nothing is allocated for more than the stored bytes can decode to: deflate expands at
+      // most 1032-fold, and shuffle not at all.
+      bool inflates = false;
+      for (int k = 0; k < num_filters; ++k) {
+        inflates = inflates || ((mask & (1u << k)) == 0 && filters[static_cast<std::size_t>(k)] == H5Z_FILTER_DEFLATE);
+      }
+      if (inflates ? chunk_bytes / 1032 > stored_bytes : chunk_bytes != stored_bytes) {
+        throw file_error(file, field,
+                         where() + ": its " + std::to_string(stored_bytes) + " stored bytes cannot hold the chunk's " +
+                             std::to_string(chunk_bytes) + " (damaged file?)");
       }
       stored.resize(static_cast<std::size_t>(stored_bytes));
       if (H5Dread_chunk(dataset, H5P_DEFAULT, offset.data(), &mask, stored.data()) < 0) {
@@ -151,7 +154,12 @@ void read_chunked(hid_t dataset, const std::vector<hsize_t>& shape, hid_t file_t
         dest_index += (offset[d] + at[d]) * stride[d];
         chunk_index = chunk_index * chunk[d] + at[d];
       }
-      std::memcpy(dest + dest_index * element_bytes, decoded.data() + chunk_index * element_bytes, run * element_bytes);
+      unsigned char* to = dest + dest_index * element_bytes;
+      if (written) {
+        std::memcpy(to, decoded.data() + chunk_index * element_bytes, run * element_bytes);
+      } else {  // a chunk never written holds the fill value, placed straight into OUT
+        for (hsize_t i = 0; i < run; ++i) std::memcpy(to + i * element_bytes, fill.data(), element_bytes);
+      }
       int d = rank - 2;
       for (; d >= 0; --d) {
         if (++at[d] < chunk[d] && offset[d] + at[d] < shape[d]) break;
@@ -165,7 +173,7 @@ void read_chunked(hid_t dataset, const std::vector<hsize_t>& shape, hid_t file_t
       if (offset[d] < shape[d]) break;
       offset[d] = 0;
     }
-    if (d < 0) return;
+    if (d < 0) return true;
   }
 }
 

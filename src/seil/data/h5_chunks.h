@@ -12,14 +12,13 @@
 
 namespace seil::data::h5 {
 
-// Whether read_chunked() reads DATASET: it is chunked, and filtered by nothing but shuffle and
-// deflate (the others, and the other layouts, are left to HDF5's H5Dread).
-bool reads_chunked(hid_t dataset);
-
 // Reads DATASET (of SHAPE, FILE_TYPE elements) into OUT, prod(SHAPE) elements laid out as
-// FILE_TYPE, row-major. Throws seil::Error "FILE: field 'FIELD': ..." for a chunk that cannot
-// be read or does not decode to exactly its size.
-void read_chunked(hid_t dataset, const std::vector<hsize_t>& shape, hid_t file_type, void* out, const std::string& file,
+// FILE_TYPE, row-major, and returns true, when DATASET is chunked and filtered by nothing but
+// shuffle and deflate. Returns false, having read nothing, for other layouts and filters, which
+// are left to HDF5's H5Dread. Throws seil::Error "FILE: field 'FIELD': ..." for a chunk that
+// cannot be read or does not decode to exactly its size; nothing is allocated for more bytes
+// than a chunk's stored bytes can decode to.
+bool read_chunked(hid_t dataset, const std::vector<hsize_t>& shape, hid_t file_type, void* out, const std::string& file,
                   const std::string& field);
 
 }  // namespace seil::data::h5

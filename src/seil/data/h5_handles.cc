@@ -358,6 +358,13 @@ std::size_t Dataset::num_elements(std::size_t element_bytes) const {
   return n;
 }
 
+void Dataset::read_stored(hid_t file_type, void* out) const {
+  if (read_chunked(handle_.get(), shape_, file_type, out, file_, field_)) return;
+  if (H5Dread(handle_.get(), file_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0) {
+    throw file_error(file_, field_, with_detail("cannot read dataset " + shape_string(shape_)));
+  }
+}
+
 void Dataset::read_raw(hid_t memory_type, void* out) const {
   Handle type(H5Dget_type(handle_.get()));
   const H5T_class_t type_class = type.valid() ? H5Tget_class(type.get()) : H5T_NO_CLASS;
@@ -372,20 +379,14 @@ void Dataset::read_raw(hid_t memory_type, void* out) const {
   }
   const std::size_t n = num_elements(std::max(file_bytes, memory_bytes));
   if (n == 0) return;
-  if (reads_chunked(handle_.get())) {
-    // In the file's layout first, then converted in place (which needs room for the larger type).
-    std::vector<unsigned char> staged(file_bytes == memory_bytes ? 0 : n * std::max(file_bytes, memory_bytes));
-    void* buffer = staged.empty() ? out : staged.data();
-    read_chunked(handle_.get(), shape_, type.get(), buffer, file_, field_);
-    if (H5Tconvert(type.get(), memory_type, n, buffer, nullptr, H5P_DEFAULT) < 0) {
-      throw file_error(file_, field_, with_detail("cannot convert the dataset's elements"));
-    }
-    if (!staged.empty()) std::memcpy(out, staged.data(), n * memory_bytes);
-    return;
+  // In the file's layout first, then converted in place (which needs room for the larger type).
+  std::vector<unsigned char> staged(file_bytes == memory_bytes ? 0 : n * std::max(file_bytes, memory_bytes));
+  void* buffer = staged.empty() ? out : staged.data();
+  read_stored(type.get(), buffer);
+  if (H5Tconvert(type.get(), memory_type, n, buffer, nullptr, H5P_DEFAULT) < 0) {
+    throw file_error(file_, field_, with_detail("cannot convert the dataset's elements"));
   }
-  if (H5Dread(handle_.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0) {
-    throw file_error(file_, field_, with_detail("cannot read dataset " + shape_string(shape_)));
-  }
+  if (!staged.empty()) std::memcpy(out, staged.data(), n * memory_bytes);
 }
 
 std::vector<std::uint8_t> Dataset::read_bytes() const {
@@ -393,14 +394,7 @@ std::vector<std::uint8_t> Dataset::read_bytes() const {
   if (!type.valid()) throw file_error(file_, field_, with_detail("cannot read the dataset's type"));
   const std::size_t element_bytes = H5Tget_size(type.get());
   std::vector<std::uint8_t> bytes(num_elements(element_bytes) * element_bytes);
-  if (bytes.empty()) return bytes;
-  if (reads_chunked(handle_.get())) {
-    read_chunked(handle_.get(), shape_, type.get(), bytes.data(), file_, field_);
-    return bytes;
-  }
-  if (H5Dread(handle_.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()) < 0) {
-    throw file_error(file_, field_, with_detail("cannot read dataset"));
-  }
+  if (!bytes.empty()) read_stored(type.get(), bytes.data());
   return bytes;
 }
 

@@ -170,6 +170,9 @@ class Dataset {
   // storage in the file can hold them, so that a damaged shape is an error, not an allocation.
   std::size_t num_elements(std::size_t element_bytes) const;
   void read_raw(hid_t memory_type, void* out) const;
+  // Every element as FILE_TYPE (the dataset's own type) lays it out: chunked datasets through
+  // h5_chunks.h, the rest through H5Dread.
+  void read_stored(hid_t file_type, void* out) const;
 
   std::string file_;
   std::string field_;
