@@ -195,6 +195,7 @@ target_link_libraries(seil_viz PUBLIC seil_imageio seil_render seil_sim PRIVATE 
 # data: demonstration files (HDF5, robomimic layout) and the training buffer.
 add_library(seil_data
   src/seil/data/demo_file.cc
+  src/seil/data/demo_upgrade.cc
   src/seil/data/file_checksum.cc
   src/seil/data/h5_chunks.cc
   src/seil/data/h5_handles.cc
@@ -341,6 +342,7 @@ add_executable(seil
   apps/serve_command.cc
   apps/teleop_command.cc
   apps/train_command.cc
+  apps/upgrade_command.cc
 )
 target_link_libraries(seil PRIVATE seil_jobs CLI11::CLI11 seil_malloc)
 if(SEIL_SANITIZE)

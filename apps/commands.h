@@ -18,6 +18,7 @@ void add_bench_command(CLI::App& app);
 void add_config_command(CLI::App& app);
 void add_serve_command(CLI::App& app);
 void add_teleop_command(CLI::App& app);
+void add_upgrade_command(CLI::App& app);
 
 // --record DIR and --sensor-model FILE, which collect and teleop share (sensors/simulated_recording.h).
 void add_record_flags(CLI::App* cmd, std::string* record, std::string* sensor_model);

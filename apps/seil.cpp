@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   seil::app::add_collect_command(app);
   seil::app::add_import_command(app);
   seil::app::add_inspect_command(app);
+  seil::app::add_upgrade_command(app);
   seil::app::add_train_command(app);
   seil::app::add_eval_command(app);
   seil::app::add_serve_command(app);

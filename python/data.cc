@@ -10,6 +10,7 @@
 #include "seil/augment/transition_simulation.h"
 #include "seil/core/error.h"
 #include "seil/data/demo_file.h"
+#include "seil/data/demo_upgrade.h"
 #include "seil/obs/projection.h"
 #include "seil/sim/config_json.h"
 
@@ -193,6 +194,16 @@ py::dict transition_simulation(PyDemoFile& demos, int episode, int step, int bre
   return out;
 }
 
+py::dict upgrade(const std::string& in, const std::string& out) {
+  data::UpgradeResult result;
+  with_file(in, [&] {
+    py::gil_scoped_release no_gil;  // the child process runs no Python
+    result = data::upgrade_demo_file(in, out);
+  });
+  return py::dict(py::arg("demos") = result.num_demos, py::arg("total_steps") = result.total_samples,
+                  py::arg("had_checksum") = result.had_checksum, py::arg("written") = result.written);
+}
+
 }  // namespace
 
 void bind_data(py::module_& m) {
@@ -208,7 +219,8 @@ T actions has T + 1 observations. Episodes are read on demand; the last one read
       .def_property_readonly("steps", &PyDemoFile::steps, "Actions per episode (int64 array; reads every episode).")
       .def_property_readonly("header", &PyDemoFile::header,
                              "The file's attributes: env_args, episodes, total_steps, seeds, action_limits, and "
-                             "checksum_verified (False for a file written before seil checksummed files).")
+                             "checksum_verified (always True: a file without a checksum is refused; "
+                             "seil.upgrade rewrites it).")
       .def("episode", &PyDemoFile::episode, py::arg("index"), R"doc(
 Episode `index` as a dictionary: 'seed', 'success', 'actions' (T x 5 metric float64),
 'actions_normalized' (T x 5 in [-1, 1], what a network learns), 'poses' (T+1 x 4: x, y, z,
@@ -219,6 +231,13 @@ yaw), 'opening' (T+1,), 'holding' (T+1,).)doc")
       .def("clouds", &PyDemoFile::clouds, py::arg("index"), "Every step's fused cloud of episode `index`.")
       .def("observation", &PyDemoFile::observation, py::arg("index"), py::arg("step"), py::arg("image_size") = 128,
            py::arg("extent") = 0.6, "One step's observation, as Environment.observation() gives it.");
+
+  m.def("upgrade", &upgrade, py::arg("path"), py::arg("out"), R"doc(
+`seil upgrade PATH OUT`: rewrites a demonstration file without seil's checksum (written by seil
+before it checksummed files, or by another program), which DemoFile refuses, as OUT with one.
+PATH is read in a child process, so that HDF5 crashing on a damaged file ends only the child
+(ValueError naming PATH). OUT may be PATH. Returns {'demos', 'total_steps', 'had_checksum',
+'written'}; 'written' is False when PATH had a checksum and OUT is PATH.)doc");
 
   m.def("transition_simulation", &transition_simulation, py::arg("demos"), py::arg("episode"), py::arg("step"),
         py::arg("breadth") = 4, py::arg("depth") = 1, py::arg("sigma") = 0.4, py::arg("seed") = 0,

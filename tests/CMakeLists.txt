@@ -40,6 +40,9 @@ seil_add_test(data_demo_file_test seil_data seil_tasks)
 target_compile_definitions(data_demo_file_test PRIVATE SEIL_FUZZ_CORPUS="${PROJECT_SOURCE_DIR}/fuzz/corpus"
                                                        SEIL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 seil_add_test(data_file_checksum_test seil_data)
+seil_add_test(data_demo_upgrade_test seil_data)
+target_compile_definitions(data_demo_upgrade_test PRIVATE SEIL_FUZZ_CORPUS="${PROJECT_SOURCE_DIR}/fuzz/corpus"
+                                                          SEIL_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 seil_add_test(data_h5_chunks_test seil_data ZLIB::ZLIB)
 seil_add_test(obs_projection_test seil_obs)
 seil_add_test(imageio_test seil_imageio)

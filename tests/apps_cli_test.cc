@@ -56,6 +56,15 @@ int run_seil(const std::string& args, std::string* err = nullptr) {
   return WEXITSTATUS(status);
 }
 
+// The same, with standard output and standard error together in `text`.
+int run_seil_output(const std::string& args, std::string* text) {
+  const std::string out_file = std::string(SEIL_TEST_TMP) + "/apps_cli/output_" +
+                               ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt";
+  const int status = std::system((std::string(SEIL_BINARY) + " " + args + " >" + out_file + " 2>&1").c_str());
+  *text = read_bytes(out_file);
+  return WEXITSTATUS(status);
+}
+
 jobs::CollectOptions small_collect(const std::string& out, std::uint64_t seed = 5) {
   jobs::CollectOptions o;
   o.task = "block_stacking";
@@ -422,6 +431,32 @@ TEST(Cli, InspectOfMissingTruncatedOrForeignFileNamesTheFile) {
   EXPECT_NE(err.find("text.h5"), std::string::npos) << err;
 
   EXPECT_EQ(run_seil("inspect " + dir + "/good/demos.h5", &err), 0) << err;
+}
+
+// A file without a checksum: inspect (every reader) refuses it naming `seil upgrade`, which
+// writes a checksummed copy that inspect then summarises.
+TEST(Cli, UpgradeRewritesAFileThatInspectRefusesForItsMissingChecksum) {
+  const std::string dir = tmp_dir("upgrade");
+  const std::string old_file = std::string(SEIL_SOURCE_DIR) + "/fuzz/corpus/demo_file/block_in_bowl_32px.h5";
+  std::string err;
+  EXPECT_EQ(run_seil("inspect " + old_file, &err), 1);
+  EXPECT_NE(err.find("has no checksum"), std::string::npos) << err;
+  EXPECT_NE(err.find("`seil upgrade " + old_file + " NEW.h5`"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+
+  EXPECT_EQ(run_seil_output("upgrade " + old_file + " " + dir + "/demos.h5", &err), 0) << err;
+  EXPECT_EQ(err, "wrote " + dir + "/demos.h5: 1 demonstrations, 29 samples, checksummed (" + old_file +
+                     " had no checksum)\n");
+  EXPECT_EQ(run_seil_output("inspect " + dir + "/demos.h5", &err), 0) << err;
+  EXPECT_NE(err.find("checksum: CRC-32 of the whole file matches"), std::string::npos) << err;
+  EXPECT_EQ(run_seil_output("upgrade " + dir + "/demos.h5 " + dir + "/demos.h5", &err), 0) << err;
+  EXPECT_EQ(err, dir + "/demos.h5: has a checksum already; left as it is\n");
+
+  EXPECT_NE(run_seil_output("upgrade " + old_file, &err), 0);  // OUT is required
+  EXPECT_NE(err.find("out"), std::string::npos) << err;
+  EXPECT_EQ(run_seil_output("upgrade " + dir + "/missing.h5 " + dir + "/x.h5", &err), 1);
+  EXPECT_NE(err.find(dir + "/missing.h5: "), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/x.h5"));
 }
 
 TEST(Inspect, DrawsTheStepsSamplesAndRejectsBadIndices) {

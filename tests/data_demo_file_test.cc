@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "error_of.h"
 #include "seil/core/action.h"
 #include "seil/core/episode.h"
 #include "seil/core/error.h"
@@ -337,18 +338,19 @@ void remove_link(const data::h5::Node& file, const std::string& path) {
   ASSERT_GE(H5Ldelete(file.id(), path.c_str(), H5P_DEFAULT), 0);
 }
 
+// What the reader of files without a checksum (`seil upgrade`'s) says of PATH. The files
+// below carry none: they were seil's before it checksummed whole files, then damaged.
+std::string unchecked_read_error(const std::string& path) {
+  return testing::error_of([&] { data::read_demo_file_unchecked(path); });
+}
+
 // Found by fuzz/demo_file_fuzz: object headers whose stored lengths are damaged (HDF5 asks for
 // 200 GB, or 3 GB beyond the end of the file) fail in HDF5 while the header is read; that is
 // no wrong object type.
 TEST(DemoFileBadInput, DamagedObjectHeadersFoundByFuzzingNameTheObject) {
   const std::string dir = SEIL_FUZZ_CORPUS "/demo_file/";
   const auto message_of = [](const std::string& path) {
-    std::string message;
-    try {
-      data::read_demos(path);
-    } catch (const Error& e) {
-      message = e.what();
-    }
+    const std::string message = unchecked_read_error(path);
     return message.substr(0, message.find(" (HDF5: "));
   };
   EXPECT_EQ(message_of(dir + "damaged_group_header.h5"),
@@ -357,33 +359,6 @@ TEST(DemoFileBadInput, DamagedObjectHeadersFoundByFuzzingNameTheObject) {
             dir +
                 "damaged_dataset_header.h5: field 'data/demo_0/obs/cam_left_depth': cannot read the object's "
                 "header (damaged file?)");
-  // HDF5 1.10.8 reads past its own buffer decoding this file's damaged attribute message
-  // (scripts/sanitizer_suppressions/asan.supp); seil still answers with its one-line error.
-  // Which field it names depends on the bytes HDF5 copied from beyond its buffer, so only the
-  // file is checked.
-  // Kept out of the fuzz corpus: mutated, it meets the same defect within seconds.
-  // Not read under AddressSanitizer: there the copy's report is suppressed, but whether the
-  // 128 bytes beyond HDF5's buffer are mapped depends on the heap's layout, and one build's
-  // layout made it a SEGV inside HDF5's memcpy.
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-  GTEST_SKIP() << "HDF5's over-read of this file may fault under AddressSanitizer's heap layout";
-#endif
-#endif
-  const std::string attribute = SEIL_TEST_DATA "/hdf5_damaged_attribute_message.h5";
-  const std::string message = message_of(attribute);
-  EXPECT_EQ(message.substr(0, attribute.size() + 9), attribute + ": field '") << message;
-  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-}
-
-// What read_demos says of PATH: its error, or "no error".
-std::string read_demos_error(const std::string& path) {
-  try {
-    data::read_demos(path);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 // Found by fuzz/demo_file_fuzz: a depth chunk whose deflate stream inflates to 315 of its 2048
@@ -392,17 +367,17 @@ std::string read_demos_error(const std::string& path) {
 TEST(DemoFileBadInput, DamagedChunksAndTypesFoundByFuzzingNameTheDataset) {
   const std::string dir = SEIL_FUZZ_CORPUS "/demo_file/";
   // Its chunk index says the chunk's filters were skipped, so its 315 stored bytes are the chunk.
-  EXPECT_EQ(read_demos_error(dir + "damaged_chunk_short.h5"),
+  EXPECT_EQ(unchecked_read_error(dir + "damaged_chunk_short.h5"),
             dir +
                 "damaged_chunk_short.h5: field 'data/demo_0/obs/cam_left_depth': the chunk at (6, 0, 0): its 315 "
                 "stored bytes cannot hold the chunk's 2048 (damaged file?)");
-  EXPECT_EQ(read_demos_error(dir + "damaged_element_size.h5"),
+  EXPECT_EQ(unchecked_read_error(dir + "damaged_element_size.h5"),
             dir +
                 "damaged_element_size.h5: field 'data/demo_0/obs/holding': its numbers are 4294967041 bytes each, "
                 "not 1 to 16 (damaged file?)");
   // A damaged chunk index answering two lookups of one chunk with two sizes: H5Dread_chunk
   // wrote 323 bytes more than the buffer sized by the first.
-  EXPECT_EQ(read_demos_error(dir + "damaged_chunk_index.h5"),
+  EXPECT_EQ(unchecked_read_error(dir + "damaged_chunk_index.h5"),
             dir +
                 "damaged_chunk_index.h5: field 'data/demo_0/obs/cam_left_depth': the chunk index disagrees on the "
                 "size of the chunk at (0, 0, 0) (damaged file?)");
@@ -412,7 +387,7 @@ TEST(DemoFileBadInput, DamagedChunksAndTypesFoundByFuzzingNameTheDataset) {
 // vector of 2^62 doubles, and std::length_error ended `seil inspect` as an internal error.
 TEST(DemoFileBadInput, AShapeLargerThanItsStorageIsAnErrorNotAnAllocation) {
   const std::string found = SEIL_FUZZ_CORPUS "/demo_file/damaged_dataset_shape.h5";
-  EXPECT_EQ(read_demos_error(found),
+  EXPECT_EQ(unchecked_read_error(found),
             found + ": field 'data/demo_0/states': its shape (29, 7526751281373773897) overflows (damaged file?)");
   // The same dimension at 10^9: no overflow, but 232 GB from the 16,936 bytes stored.
   std::ifstream in(found, std::ios::binary);
@@ -423,7 +398,7 @@ TEST(DemoFileBadInput, AShapeLargerThanItsStorageIsAnErrorNotAnAllocation) {
   bytes.replace(at, 8, std::string(reinterpret_cast<const char*>(&large), 8));
   const std::string path = tmp_path("shape_claims_too_much.h5");
   std::ofstream(path, std::ios::binary) << bytes;
-  EXPECT_EQ(read_demos_error(path),
+  EXPECT_EQ(unchecked_read_error(path),
             path +
                 ": field 'data/demo_0/states': its shape (29, 1000000000) claims 2.32e+11 bytes, "
                 "more than its 16936 bytes in the file can hold (damaged file?)");
@@ -479,13 +454,47 @@ TEST(DemoFile, ReadersRefuseAFileWhoseBytesNoLongerMatchItsChecksum) {
   }
 }
 
-TEST(DemoFile, FilesWrittenBeforeChecksumsStillRead) {
+// HDF5 1.10.8 can crash decoding a damaged file that has no checksum, so the readers leave
+// such files to `seil upgrade` (data/demo_upgrade.h) and name it.
+TEST(DemoFile, ReadersRefuseAFileWithoutAChecksumNamingUpgrade) {
   const std::string old_file = SEIL_FUZZ_CORPUS "/demo_file/block_in_bowl_32px.h5";
   ASSERT_EQ(file_bytes(old_file).substr(0, 4), "\x89HDF");
-  const data::DemoFileHeader header = data::read_demo_header(old_file);
-  EXPECT_FALSE(header.checksum_verified);
-  EXPECT_EQ(header.num_demos, 1);
-  EXPECT_EQ(data::read_demos(old_file).size(), 1u);
+  const std::string refusal =
+      old_file +
+      ": has no checksum (written by seil before it checksummed whole files, or by another program), and HDF5 "
+      "may crash on such a file if it is damaged; `seil upgrade " +
+      old_file + " NEW.h5` writes a checksummed copy";
+  EXPECT_EQ(testing::error_of([&] { data::read_demo_header(old_file); }), refusal);
+  EXPECT_EQ(testing::error_of([&] { data::read_demo(old_file, 0); }), refusal);
+  EXPECT_EQ(testing::error_of([&] { data::read_demos(old_file); }), refusal);
+  EXPECT_EQ(testing::error_of([&] { data::read_demo_model_file(old_file, 0); }), refusal);
+
+  const data::DemoFileContents contents = data::read_demo_file_unchecked(old_file);
+  EXPECT_FALSE(contents.header.checksum_verified);
+  EXPECT_EQ(contents.header.num_demos, 1);
+  ASSERT_EQ(contents.episodes.size(), 1u);
+  EXPECT_EQ(contents.episodes[0].num_steps(), 29u);
+  EXPECT_NE(contents.model_xml.find("<mujoco"), std::string::npos);
+}
+
+TEST(DemoFile, TheUncheckedReaderReadsCheckedFilesAndComparesModelStrings) {
+  const std::string path = tmp_path("checked_unchecked.h5");
+  const std::vector<Episode> episodes = {make_episode(41, 2, true), make_episode(42, 3, false)};
+  write_file(path, episodes, "<mujoco model='m'/>");
+  const data::DemoFileContents contents = data::read_demo_file_unchecked(path);
+  EXPECT_TRUE(contents.header.checksum_verified);
+  EXPECT_EQ(contents.model_xml, "<mujoco model='m'/>");
+  ASSERT_EQ(contents.episodes.size(), 2u);
+  expect_same_episode(episodes[1], contents.episodes[1]);
+
+  const std::string mixed = edited_file("mixed_models.h5", [](const data::h5::Node& f) {
+    data::h5::write_attr_string(data::h5::open_group(f, "data/demo_1"), "model_file", "<mujoco model='other'/>",
+                                data::h5::StringKind::kVariable);
+  });
+  EXPECT_EQ(unchecked_read_error(mixed),
+            mixed +
+                ": field 'data/demo_1/@model_file': differs from demo_0's (seil's files hold one model for every "
+                "demonstration)");
 }
 
 TEST(DemoFileBadInput, MissingFile) { expect_unreadable(tmp_path("does_not_exist.h5"), "", "no such file"); }
@@ -504,16 +513,20 @@ TEST(DemoFileBadInput, Truncated) {
   expect_unreadable(path, "", "truncated");
 }
 
+// A checksummed HDF5 file holding one group, `group`.
+std::string sealed_file_with_group(const std::string& name, const std::string& group) {
+  const std::string path = tmp_path(name);
+  data::h5::create_group(data::h5::create_file(path, data::kChecksumBlockBytes), group);
+  data::write_file_checksum(path);
+  return path;
+}
+
 TEST(DemoFileBadInput, MissingDataGroup) {
-  const std::string path = tmp_path("no_data.h5");
-  data::h5::create_group(data::h5::create_file(path), "other");
-  expect_unreadable(path, "field 'data'", "missing group");
+  expect_unreadable(sealed_file_with_group("no_data.h5", "other"), "field 'data'", "missing group");
 }
 
 TEST(DemoFileBadInput, MissingEnvArgs) {
-  const std::string path = tmp_path("no_env_args.h5");
-  data::h5::create_group(data::h5::create_file(path), "data");
-  expect_unreadable(path, "data/@env_args", "missing attribute");
+  expect_unreadable(sealed_file_with_group("no_env_args.h5", "data"), "data/@env_args", "missing attribute");
 }
 
 TEST(DemoFileBadInput, EnvArgsNotJson) {

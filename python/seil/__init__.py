@@ -29,6 +29,7 @@ from ._seil import (  # noqa: F401
     tasks,
     train,
     transition_simulation,
+    upgrade,
 )
 from ._seil import _evaluate_callback, _evaluate_checkpoint
 
@@ -49,6 +50,7 @@ __all__ = [
     "tasks",
     "train",
     "transition_simulation",
+    "upgrade",
 ]
 
 

@@ -80,6 +80,7 @@ class DemoFile:
         self, index: int, step: int, image_size: int = 128, extent: float = 0.6
     ) -> Observation: ...
 
+def upgrade(path: str, out: str) -> Dict[str, Any]: ...
 def transition_simulation(
     demos: DemoFile,
     episode: int,

@@ -8,7 +8,7 @@ import pytest
 import torch
 
 import seil
-from conftest import run_seil
+from conftest import SOURCE_DIR, run_seil
 
 
 def test_demo_file_arrays(demos):
@@ -41,6 +41,23 @@ def test_the_checksum_block_is_what_docs_datasets_md_says(demos, tmp_path):
     damaged.write_bytes(data[:-1] + bytes([data[-1] ^ 1]))
     with pytest.raises(ValueError, match="damaged.h5: damaged: the CRC-32 of its bytes is"):
         seil.DemoFile(str(damaged))
+
+
+def test_a_file_without_a_checksum_is_refused_until_upgraded(tmp_path):
+    old = str(SOURCE_DIR / "fuzz" / "corpus" / "demo_file" / "block_in_bowl_32px.h5")
+    with pytest.raises(ValueError, match=r"has no checksum .*`seil upgrade .*block_in_bowl_32px.h5 NEW.h5`"):
+        seil.DemoFile(old)
+    out = str(tmp_path / "demos.h5")
+    assert seil.upgrade(old, out) == {"demos": 1, "total_steps": 29, "had_checksum": False, "written": True}
+    f = seil.DemoFile(out)
+    assert f.header["checksum_verified"] is True and f.steps.tolist() == [29]
+    assert seil.upgrade(out, out)["written"] is False
+    with pytest.raises(FileNotFoundError, match="missing.h5"):
+        seil.upgrade(str(tmp_path / "missing.h5"), out)
+    damaged = str(SOURCE_DIR / "tests" / "data" / "hdf5_damaged_attribute_message.h5")
+    with pytest.raises(ValueError, match="hdf5_damaged_attribute_message.h5: "):
+        seil.upgrade(damaged, str(tmp_path / "from_damaged.h5"))
+    assert not (tmp_path / "from_damaged.h5").exists() and not (tmp_path / "from_damaged.h5.partial").exists()
 
 
 def test_collect_returns_the_summary(tmp_path):

@@ -403,11 +403,31 @@ void read_states(const Dataset& ds, std::vector<Observation>& observations, std:
   }
 }
 
+enum class Unchecked { kRefused, kRead };
+
+// The file's checksum, checked before HDF5 opens it. An HDF5 file without one is refused
+// unless the caller contains HDF5's crashes (read_demo_file_unchecked).
+FileChecksum check_before_opening(const std::string& path, Unchecked unchecked) {
+  const FileChecksum checksum = verify_file_checksum(path);
+  if (checksum == FileChecksum::kAbsent && unchecked == Unchecked::kRefused) {
+    h5::silence_errors();
+    if (H5Fis_hdf5(path.c_str()) > 0) {  // only looks for the signature: decodes nothing
+      throw file_error(path, "",
+                       "has no checksum (written by seil before it checksummed whole files, or by another "
+                       "program), and HDF5 may crash on such a file if it is damaged; `seil upgrade " +
+                           path + " NEW.h5` writes a checksummed copy");
+    }
+  }
+  return checksum;  // a file that is not HDF5 at all is left to open_file to name
+}
+
 // An open demonstration file whose header has been checked.
 class DemoReader {
  public:
-  explicit DemoReader(const std::string& path)
-      : checksum_(verify_file_checksum(path)), file_(h5::open_file(path)), data_(h5::open_group(file_, "data")) {
+  explicit DemoReader(const std::string& path, Unchecked unchecked = Unchecked::kRefused)
+      : checksum_(check_before_opening(path, unchecked)),
+        file_(h5::open_file(path)),
+        data_(h5::open_group(file_, "data")) {
     header_.checksum_verified = checksum_ == FileChecksum::kVerified;
     header_.env_args = parse_env_args();
     header_.limits = parse_limits();
@@ -424,6 +444,11 @@ class DemoReader {
                                                            std::to_string(header_.num_demos) + " demos");
     }
     return h5::open_group(data_, demo_name(index));
+  }
+
+  std::string model_file(int index) const {
+    Node demo = open_demo(index);
+    return h5::has_attr(demo.id(), "model_file") ? h5::read_attr_string(demo, "model_file") : std::string();
   }
 
   Episode read(int index) const {
@@ -725,8 +750,24 @@ std::vector<Episode> read_demos(const std::string& path) {
 
 std::string read_demo_model_file(const std::string& path, int index) {
   DemoReader reader(path);
-  Node demo = reader.open_demo(index);
-  return h5::has_attr(demo.id(), "model_file") ? h5::read_attr_string(demo, "model_file") : std::string();
+  return reader.model_file(index);
+}
+
+DemoFileContents read_demo_file_unchecked(const std::string& path) {
+  DemoReader reader(path, Unchecked::kRead);
+  DemoFileContents contents;
+  contents.header = reader.header();
+  for (int i = 0; i < reader.header().num_demos; ++i) {
+    contents.episodes.push_back(reader.read(i));
+    std::string model = reader.model_file(i);
+    if (i == 0) {
+      contents.model_xml = std::move(model);
+    } else if (model != contents.model_xml) {
+      throw file_error(path, "data/" + demo_name(i) + "/@model_file",
+                       "differs from demo_0's (seil's files hold one model for every demonstration)");
+    }
+  }
+  return contents;
 }
 
 }  // namespace seil::data

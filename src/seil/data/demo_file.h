@@ -38,8 +38,8 @@ struct DemoFileHeader {
   long total_samples = 0;            // sum of num_samples (number of actions) over demos
   std::vector<std::uint64_t> seeds;  // every demo's @seed, in demo order
   ActionLimits limits;               // those the normalised actions were made with
-  // The file carries seil's whole-file checksum (data/file_checksum.h) and its bytes match it;
-  // false for files written before checksums, which are read unchecked.
+  // The file carries seil's whole-file checksum (data/file_checksum.h) and its bytes match it:
+  // true for every file the readers accept; false only from read_demo_file_unchecked.
   bool checksum_verified = false;
 };
 
@@ -76,7 +76,9 @@ class DemoWriter {
 };
 
 // Every reader first checks the file's checksum (a damaged file is an error before HDF5 reads
-// it), then its format version.
+// it), then its format version. An HDF5 file without a checksum (written by seil before it
+// checksummed whole files, or by another program) is refused, naming `seil upgrade`: HDF5
+// 1.10.8 can crash decoding such a file when it is damaged (docs/reliability.md).
 // The header: attributes only (cheap: no images).
 DemoFileHeader read_demo_header(const std::string& path);
 // One whole episode, depth back in metres. limits_out receives the action limits stored in
@@ -86,5 +88,16 @@ Episode read_demo(const std::string& path, int index, ActionLimits* limits_out =
 std::vector<Episode> read_demos(const std::string& path);
 // The demo's @model_file MJCF string ("" when it has none).
 std::string read_demo_model_file(const std::string& path, int index);
+
+// A whole file as the readers see it, for rewriting it (data/demo_upgrade.h).
+struct DemoFileContents {
+  DemoFileHeader header;
+  std::vector<Episode> episodes;
+  std::string model_xml;  // every demo's @model_file ("" when they have none)
+};
+// Reads PATH whether or not it carries a checksum, checking everything else as the readers do.
+// HDF5 may crash on a damaged file without one, so only a process whose crash is contained calls
+// this: upgrade_demo_file's child process, and the fuzz target.
+DemoFileContents read_demo_file_unchecked(const std::string& path);
 
 }  // namespace seil::data

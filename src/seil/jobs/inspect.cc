@@ -26,8 +26,7 @@ std::string describe_demo_file(const std::string& path) {
   const data::DemoFileHeader header = data::read_demo_header(path);
   std::string text = fmt::format("{}: {} bytes, format version {}\n", path, std::filesystem::file_size(path),
                                  header.env_args.value("format_version", 0));
-  text += header.checksum_verified ? "checksum: CRC-32 of the whole file matches\n"
-                                   : "checksum: none (written before seil checksummed whole files; read unchecked)\n";
+  text += "checksum: CRC-32 of the whole file matches\n";  // the reader refuses files without one
   text += fmt::format("task {}, {} demonstrations, {} samples (steps)\n",
                       header.env_args.value("env_name", std::string("?")), header.num_demos, header.total_samples);
   const nlohmann::json& kwargs = header.env_args["env_kwargs"];
