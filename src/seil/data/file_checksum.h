@@ -27,7 +27,7 @@ void write_file_checksum(const std::string& path);
 
 enum class FileChecksum {
   kVerified,    // the block is present and the bytes match it
-  kAbsent,      // no checksum block: written before checksums, or not seil's; read unchecked
+  kAbsent,      // no checksum block: written before checksums, or not seil's (demo_file.h refuses it)
   kUnreadable,  // the file cannot be opened: the HDF5 reader gives the reason
 };
 
