@@ -445,8 +445,8 @@ TEST(Cli, UpgradeRewritesAFileThatInspectRefusesForItsMissingChecksum) {
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
 
   EXPECT_EQ(run_seil_output("upgrade " + old_file + " " + dir + "/demos.h5", &err), 0) << err;
-  EXPECT_EQ(err, "wrote " + dir + "/demos.h5: 1 demonstrations, 29 samples, checksummed (" + old_file +
-                     " had no checksum)\n");
+  EXPECT_EQ(
+      err, "wrote " + dir + "/demos.h5: 1 demonstration, 29 samples, checksummed (" + old_file + " had no checksum)\n");
   EXPECT_EQ(run_seil_output("inspect " + dir + "/demos.h5", &err), 0) << err;
   EXPECT_NE(err.find("checksum: CRC-32 of the whole file matches"), std::string::npos) << err;
   EXPECT_EQ(run_seil_output("upgrade " + dir + "/demos.h5 " + dir + "/demos.h5", &err), 0) << err;
