@@ -111,5 +111,20 @@ TEST(JsonFields, AHugeWrongValueIsShownCutWithItsLength) {
   EXPECT_EQ(data::json_excerpt(std::string("a\xff")), "\"a\xef\xbf\xbd\"");
 }
 
+// Keys are cut as values are: a program can write a key of megabytes as easily as a value.
+TEST(JsonFields, AHugeUnknownKeyIsNamedCutWithItsLength) {
+  EXPECT_EQ(data::text_excerpt(std::string(120, 'k')), std::string(120, 'k'));
+  EXPECT_EQ(data::text_excerpt(std::string(100000, 'k')), std::string(80, 'k') + "... (100000 characters in all)");
+  const nlohmann::json j = {{std::string(100000, 'k'), 1}};
+  std::string message;
+  try {
+    data::check_keys(j, "F", "cameras/0/", {"fx"}, {});
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  EXPECT_EQ(message, "F: field 'cameras/0/" + std::string(80, 'k') +
+                         "... (100000 characters in all)': not a key of this file's format");
+}
+
 }  // namespace
 }  // namespace seil

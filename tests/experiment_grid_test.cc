@@ -81,6 +81,9 @@ TEST(ExperimentGrid, MistakesNameTheFileAndTheField) {
   EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}}, {"sedes", {0}}})
                 .find("grid.json: unknown field 'sedes'"),
             std::string::npos);
+  EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"seil"}}, {"demos", {1}}, {std::string(5000, 's'), 0}})
+                .find("grid.json: unknown field '" + std::string(80, 's') + "... (5000 characters in all)'"),
+            std::string::npos);
   EXPECT_NE(error_of({{"tasks", {"block_juggling"}}, {"methods", {"seil"}}, {"demos", {1}}}).find("block_juggling"),
             std::string::npos);
   EXPECT_NE(error_of({{"tasks", {"block_in_bowl"}}, {"methods", {"sail"}}, {"demos", {1}}}).find("sail"),

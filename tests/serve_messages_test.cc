@@ -117,6 +117,14 @@ TEST(ServeMessages, BadMessagesNameTheirField) {
                   }};
   EXPECT_EQ(error_of(test::pack_fields(bad_image)),
             "field 'depth/front/dtype': expected '<u2' (16-bit depth), got '<f4'");
+  // A client's key or string of any length is named by its first 80 characters.
+  auto long_key = test::request_fields(r);
+  long_key.emplace_back(std::string(100000, 'z'), [](test::Packer& p) { p.pack(1); });
+  EXPECT_EQ(
+      error_of(test::pack_fields(long_key)),
+      "field '" + std::string(80, 'z') +
+          "... (100000 characters in all)': unknown key (a request has pose, opening, holding and one of cloud or "
+          "depth)");
   const std::string ctrl = encode_control({"episode_restart", false, 0});
   EXPECT_EQ(error_of(ctrl), "field '__ctrl__': expected 'episode_start' or 'episode_end', got 'episode_restart'");
   // A header claiming four billion entries is refused before anything is allocated for them.

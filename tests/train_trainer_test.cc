@@ -221,6 +221,17 @@ TEST(TrainConfig, ASavedConfigWithANumberWhereAGroupBelongsNamesTheField) {
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()), "f.json: field 'buffer~1ts~1sigma' is not a training setting");
   }
+  EXPECT_THROW(
+      {
+        try {
+          train::train_config_from_json({{std::string(100000, 'q'), 1}}, base, "f.json");
+        } catch (const Error& e) {
+          EXPECT_EQ(std::string(e.what()), "f.json: field '" + std::string(80, 'q') +
+                                               "... (100000 characters in all)' is not a training setting");
+          throw;
+        }
+      },
+      Error);
 }
 
 TEST(TrainConfig, LearningRateWarmsUpLinearlyThenDecaysStepwise) {

@@ -215,7 +215,7 @@ inline void check_keys(const nlohmann::json& j, const std::string& source, const
   for (auto it = j.begin(); it != j.end(); ++it) {
     bool is_known = false;
     for (const std::string& k : known) is_known = is_known || k == it.key();
-    if (!is_known) throw file_error(source, prefix + it.key(), "not a key of this file's format");
+    if (!is_known) throw file_error(source, prefix + text_excerpt(it.key()), "not a key of this file's format");
   }
 }
 

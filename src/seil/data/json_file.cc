@@ -28,7 +28,10 @@ std::string json_excerpt(const nlohmann::json& value) {
     return out.str();
   }
   // replace: a string that is not UTF-8 (built by a program, not parsed) is shown, not thrown on.
-  const std::string text = value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  return text_excerpt(value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
+
+std::string text_excerpt(const std::string& text) {
   constexpr std::size_t kShown = 80, kSlack = 40;
   if (text.size() <= kShown + kSlack) return text;
   std::size_t cut = kShown;

@@ -18,5 +18,8 @@ nlohmann::json read_json_file(const std::string& path, const std::string& what);
 // writes null), cut after about 80 characters with its whole length said, so that a wrong value
 // of megabytes (a dataset's worth of numbers where one was meant) does not become the message.
 std::string json_excerpt(const nlohmann::json& value);
+// Text as an error message shows it, cut the same way: a key or a name that a program wrote
+// megabytes long is named by its first 80 characters and its length.
+std::string text_excerpt(const std::string& text);
 
 }  // namespace seil::data

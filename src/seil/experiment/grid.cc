@@ -50,7 +50,7 @@ std::vector<T> list_of(const nlohmann::json& j, const std::string& where) {
 void check_keys(const nlohmann::json& j, const std::string& where) {
   if (!j.is_object()) throw Error(where + ": expected an object, got " + data::json_excerpt(j));
   for (auto it = j.begin(); it != j.end(); ++it) {
-    if (!kGridKeys.count(it.key())) throw Error(where + ": unknown field '" + it.key() + "'");
+    if (!kGridKeys.count(it.key())) throw Error(where + ": unknown field '" + data::text_excerpt(it.key()) + "'");
   }
 }
 
@@ -81,7 +81,8 @@ std::vector<GridVariant> variants_of(const nlohmann::json& sub, const nlohmann::
       }
       for (auto it = v.begin(); it != v.end(); ++it) {
         if (it.key() != "name" && it.key() != "method" && it.key() != "config") {
-          throw Error(w + ": unknown field '" + it.key() + "' in variant " + data::json_excerpt(v["name"]));
+          throw Error(w + ": unknown field '" + data::text_excerpt(it.key()) + "' in variant " +
+                      data::json_excerpt(v["name"]));
         }
       }
       const std::string name = v["name"];

@@ -5,11 +5,14 @@
 #include <limits>
 #include <msgpack.hpp>
 
+#include "seil/data/json_file.h"
+
 namespace seil::serve {
 namespace {
 
 [[noreturn]] void fail(const std::string& field, const std::string& what) {
-  throw MessageError("field '" + field + "': " + what);
+  // The field may be a client's key of any length.
+  throw MessageError("field '" + data::text_excerpt(field) + "': " + what);
 }
 
 const char* type_name(const msgpack::object& o) {
@@ -147,7 +150,7 @@ ArrayView as_array(const msgpack::object& o, const std::string& field) {
   if (!dtype) fail(join(field, "dtype"), "missing");
   if (!shape) fail(join(field, "shape"), "missing");
   const std::size_t item = item_size(a.dtype);
-  if (item == 0) fail(join(field, "dtype"), "unknown numpy dtype '" + a.dtype + "'");
+  if (item == 0) fail(join(field, "dtype"), "unknown numpy dtype '" + data::text_excerpt(a.dtype) + "'");
   std::size_t n = 1;
   for (const std::size_t d : a.shape) {
     if (d != 0 && n > std::numeric_limits<std::size_t>::max() / d) fail(join(field, "shape"), "too large");
@@ -355,7 +358,7 @@ Message decode_message(const char* data, std::size_t size, const DecodeLimits& l
     out.is_control = true;
     out.control.kind = as_string(*ctrl, "__ctrl__");
     if (out.control.kind != "episode_start" && out.control.kind != "episode_end")
-      fail("__ctrl__", "expected 'episode_start' or 'episode_end', got '" + out.control.kind + "'");
+      fail("__ctrl__", "expected 'episode_start' or 'episode_end', got '" + data::text_excerpt(out.control.kind) + "'");
     for (const auto& [key, v] : m) {
       if (key == "__ctrl__") continue;
       if (key != "seed" || out.control.kind != "episode_start") fail(key, "unknown key of a control message");

@@ -18,7 +18,7 @@ RunConfig run_config_of(const nlohmann::json& j, const std::string& source) {
     const std::vector<std::string> keys = data::field_names<RunConfig>();
     for (auto it = j.begin(); it != j.end(); ++it) {
       if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
-        throw Error(source + ": field '" + it.key() +
+        throw Error(source + ": field '" + data::text_excerpt(it.key()) +
                     "' is not a key of a run's config.json (training settings go inside 'train')");
       }
     }

@@ -250,10 +250,10 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
     const bool group = std::any_of(known.begin(), known.end(),
                                    [&path = path](const std::string& k) { return k.rfind(path + "/", 0) == 0; });
     if (group) {
-      throw Error(source + ": field '" + path.substr(1) + "': expected an object of settings, got " +
-                  data::json_excerpt(*value));
+      throw Error(source + ": field '" + data::text_excerpt(path.substr(1)) +
+                  "': expected an object of settings, got " + data::json_excerpt(*value));
     }
-    throw Error(source + ": field '" + path.substr(1) + "' is not a training setting");
+    throw Error(source + ": field '" + data::text_excerpt(path.substr(1)) + "' is not a training setting");
   }
   visit_fields(c, [&j, &source](const char* path, auto& value, const Setting&) {
     const nlohmann::json::json_pointer ptr(path);
