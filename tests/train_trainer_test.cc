@@ -232,6 +232,21 @@ TEST(TrainConfig, ASavedConfigWithANumberWhereAGroupBelongsNamesTheField) {
         }
       },
       Error);
+  // A value that is no integer, or too large for its type, is told the setting's own range.
+  const auto message_of = [&](const nlohmann::json& j) {
+    try {
+      train::train_config_from_json(j, base, "f.json");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message_of({{"batch_size", "x"}}),
+            "f.json: field 'batch_size': expected an integer from 1 to 65536, got \"x\"");
+  EXPECT_EQ(message_of({{"steps", 3000000000LL}}),
+            "f.json: field 'steps': expected an integer from 1 to 2147483647, got 3000000000");
+  EXPECT_EQ(message_of({{"steps", 1e20}}),
+            "f.json: field 'steps': expected an integer from 1 to 2147483647, got 1e+20");
 }
 
 TEST(TrainConfig, LearningRateWarmsUpLinearlyThenDecaysStepwise) {

@@ -255,12 +255,25 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
     }
     throw Error(source + ": field '" + data::text_excerpt(path.substr(1)) + "' is not a training setting");
   }
-  visit_fields(c, [&j, &source](const char* path, auto& value, const Setting&) {
+  visit_fields(c, [&j, &source](const char* path, auto& value, const Setting& s) {
     const nlohmann::json::json_pointer ptr(path);
     if (!j.contains(ptr)) return;
     try {
       data::json_fields::read_value(j.at(ptr), value, path + 1);
     } catch (const data::json_fields::FieldError& e) {
+      using T = std::decay_t<decltype(value)>;
+      if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+        // The setting's own range within its type's, not the type's alone: a string where a
+        // batch size belongs is told "from 1 to 4096", not "from -2147483648".
+        if (s.has_range()) {
+          using Limits = std::numeric_limits<T>;
+          const double first = s.lo_open ? s.lo + 1 : s.lo;
+          const T lo = first <= static_cast<double>(Limits::min()) ? Limits::min() : static_cast<T>(first);
+          const T hi = s.hi >= static_cast<double>(Limits::max()) ? Limits::max() : static_cast<T>(s.hi);
+          throw Error(source + ": field '" + e.field + "': expected an integer from " + std::to_string(lo) + " to " +
+                      std::to_string(hi) + ", got " + data::json_excerpt(j.at(ptr)));
+        }
+      }
       throw Error(source + ": field '" + e.field + "': " + e.what);
     }
   });
