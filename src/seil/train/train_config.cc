@@ -264,7 +264,7 @@ TrainConfig train_config_from_json(const nlohmann::json& j, const TrainConfig& b
       using T = std::decay_t<decltype(value)>;
       if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
         // The setting's own range within its type's, not the type's alone: a string where a
-        // batch size belongs is told "from 1 to 4096", not "from -2147483648".
+        // batch size belongs is told "from 1 to 65536", not "from -2147483648".
         if (s.has_range()) {
           using Limits = std::numeric_limits<T>;
           const double first = s.lo_open ? s.lo + 1 : s.lo;
